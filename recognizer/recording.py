@@ -1,0 +1,286 @@
+"""The one input type of the recognizer, and its on-disk form.
+
+A :class:`Recording` is what a Kinect v1 session gives: depth frames, the user
+(player) mask, a 20-joint skeleton with tracking states, the depth camera's
+intrinsics, the frame rate and labels. The simulator writes it, real-data importers
+produce it, and every recognizer stage reads it.
+
+Conventions (the Kinect SDK's, see ``shared/reference/kinect-formats.md``):
+
+- Skeleton space: metres, origin at the depth sensor, +y up, +z away from the
+  sensor, +x towards the sensor's left (the subject's right when facing it).
+- Depth image: mirrored like the SDK's, planar z in millimetres, 0 = no reading.
+  A point projects as ``u = cx + fx * X / Z``, ``v = cy - fy * Y / Z`` with pixel
+  index ``i`` centred on ``u = i`` (so ``cx = (W - 1) / 2`` for a centred camera;
+  the SDK writes ``W / 2`` in its pixel-corner convention, half a pixel away).
+- Joint order and names: :data:`JOINTS` (``NUI_SKELETON_POSITION_INDEX``).
+- Tracking states: 0 not tracked, 1 inferred, 2 tracked.
+
+File format (one ``.npz`` per sequence, read with ``allow_pickle=False``):
+
+=====================  ==================  ========  =====================================
+key                    shape               dtype     meaning
+=====================  ==================  ========  =====================================
+``skeleton_m``         (T, 20, 3)          float32   reported joints, skeleton space
+``tracking_state``     (T, 20)             uint8     0 / 1 / 2 per joint
+``fps``                ()                  float64   frames per second
+``meta``               ()                  str       JSON object: labels and parameters
+``intrinsics``         (6,)                float64   width, height, fx, fy, cx, cy (optional)
+``depth_mm``           (T, H, W)           uint16    planar z, 0 = no reading (optional)
+``user_mask``          (T, H, W)           bool      pixels of the tracked person (optional)
+``skeleton_px``        (T, 20, 2)          float32   (u, v) of ``skeleton_m`` (optional)
+``skeleton_clean_m``   (T, 20, 3)          float32   ground truth (simulator only)
+``skeleton_clean_px``  (T, 20, 2)          float32   ground truth (simulator only)
+=====================  ==================  ========  =====================================
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "JOINTS",
+    "JOINT_INDEX",
+    "NOT_TRACKED",
+    "INFERRED",
+    "TRACKED",
+    "FORMAT_VERSION",
+    "Intrinsics",
+    "Recording",
+    "RecordingError",
+    "save_recording",
+    "load_recording",
+]
+
+#: Kinect SDK v1 joint order (``NUI_SKELETON_POSITION_INDEX``).
+JOINTS: tuple[str, ...] = (
+    "HIP_CENTER", "SPINE", "SHOULDER_CENTER", "HEAD",
+    "SHOULDER_LEFT", "ELBOW_LEFT", "WRIST_LEFT", "HAND_LEFT",
+    "SHOULDER_RIGHT", "ELBOW_RIGHT", "WRIST_RIGHT", "HAND_RIGHT",
+    "HIP_LEFT", "KNEE_LEFT", "ANKLE_LEFT", "FOOT_LEFT",
+    "HIP_RIGHT", "KNEE_RIGHT", "ANKLE_RIGHT", "FOOT_RIGHT",
+)
+JOINT_INDEX: dict[str, int] = {name: i for i, name in enumerate(JOINTS)}
+NOT_TRACKED, INFERRED, TRACKED = 0, 1, 2
+
+#: Version of the ``.npz`` layout above; bump it when a key changes meaning.
+FORMAT_VERSION = 1
+
+
+class RecordingError(ValueError):
+    """A recording file or array is malformed; the message names the file and the problem."""
+
+
+@dataclass(frozen=True, slots=True)
+class Intrinsics:
+    """Pinhole intrinsics of a depth image in the SDK's mirrored convention.
+
+    ``fx, fy, cx, cy`` are pixels; pixel index ``i`` is centred on coordinate ``i``.
+    """
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    def __post_init__(self) -> None:
+        if self.width <= 0 or self.height <= 0:
+            raise ValueError(f"image size must be positive, got {self.width}x{self.height}")
+        if not (self.fx > 0 and self.fy > 0):
+            raise ValueError(f"focal lengths must be positive, got fx={self.fx}, fy={self.fy}")
+
+    @classmethod
+    def from_array(cls, values: NDArray[np.float64]) -> Intrinsics:
+        w, h, fx, fy, cx, cy = (float(v) for v in np.asarray(values).reshape(6))
+        return cls(int(w), int(h), fx, fy, cx, cy)
+
+    def to_array(self) -> NDArray[np.float64]:
+        return np.array([self.width, self.height, self.fx, self.fy, self.cx, self.cy], np.float64)
+
+    def project(self, points_m: NDArray[np.floating]) -> NDArray[np.float64]:
+        """Skeleton-space points of shape (..., 3) to pixel coordinates (..., 2) as (u, v).
+
+        Points with z <= 0 give NaN.
+        """
+        p = np.asarray(points_m, dtype=np.float64)
+        z = np.where(p[..., 2] > 0, p[..., 2], np.nan)
+        u = self.cx + self.fx * p[..., 0] / z
+        v = self.cy - self.fy * p[..., 1] / z
+        return np.stack([u, v], axis=-1)
+
+    def mm_per_px(self, depth_mm: float | NDArray[np.floating]) -> float | NDArray[np.floating]:
+        """Side of one pixel on a fronto-parallel plane at ``depth_mm`` (the paper's x_world)."""
+        return np.asarray(depth_mm) / self.fx
+
+
+@dataclass(frozen=True, slots=True)
+class Recording:
+    """One signed sequence from a (real or simulated) Kinect; see the module docstring."""
+
+    skeleton_m: NDArray[np.float32]
+    tracking_state: NDArray[np.uint8]
+    fps: float
+    meta: dict[str, Any] = field(default_factory=dict)
+    intrinsics: Intrinsics | None = None
+    depth_mm: NDArray[np.uint16] | None = None
+    user_mask: NDArray[np.bool_] | None = None
+    skeleton_clean_m: NDArray[np.float32] | None = None
+    source: str = "<memory>"
+
+    def __post_init__(self) -> None:
+        def fail(problem: str) -> None:
+            raise RecordingError(f"{self.source}: {problem}")
+
+        sk = self.skeleton_m
+        if not isinstance(sk, np.ndarray) or sk.ndim != 3 or sk.shape[1:] != (len(JOINTS), 3):
+            fail(f"skeleton_m must have shape (T, 20, 3), got {getattr(sk, 'shape', type(sk))}")
+        n = sk.shape[0]
+        if n < 1:
+            fail("recording has no frames")
+        if not np.issubdtype(sk.dtype, np.floating):
+            fail(f"skeleton_m must be floating point, got {sk.dtype}")
+        ts = self.tracking_state
+        if not isinstance(ts, np.ndarray) or ts.shape != (n, len(JOINTS)):
+            fail(f"tracking_state must have shape ({n}, 20), got {getattr(ts, 'shape', type(ts))}")
+        if ts.size and (ts.min() < 0 or ts.max() > TRACKED):
+            fail("tracking_state values must be 0, 1 or 2")
+        if not (np.isfinite(self.fps) and self.fps > 0):
+            fail(f"fps must be positive, got {self.fps}")
+        if self.depth_mm is not None:
+            d = self.depth_mm
+            if d.dtype != np.uint16 or d.ndim != 3 or d.shape[0] != n:
+                fail(f"depth_mm must be uint16 of shape ({n}, H, W), got {d.dtype} {d.shape}")
+            if self.intrinsics is None:
+                fail("depth_mm needs intrinsics")
+            if d.shape[1:] != (self.intrinsics.height, self.intrinsics.width):
+                fail(f"depth_mm frames are {d.shape[2]}x{d.shape[1]} but intrinsics say "
+                     f"{self.intrinsics.width}x{self.intrinsics.height}")
+        if self.user_mask is not None:
+            if self.depth_mm is None or self.user_mask.shape != self.depth_mm.shape:
+                fail("user_mask must have the shape of depth_mm")
+            if self.user_mask.dtype != np.bool_:
+                fail(f"user_mask must be bool, got {self.user_mask.dtype}")
+        if self.skeleton_clean_m is not None and self.skeleton_clean_m.shape != sk.shape:
+            fail(f"skeleton_clean_m must have shape {sk.shape}, got {self.skeleton_clean_m.shape}")
+
+    @property
+    def n_frames(self) -> int:
+        return int(self.skeleton_m.shape[0])
+
+    @property
+    def has_depth(self) -> bool:
+        return self.depth_mm is not None
+
+    @property
+    def label(self) -> str | None:
+        return self.meta.get("sign")
+
+    def joint(self, name: str) -> NDArray[np.float32]:
+        """Trajectory (T, 3) of one joint, by SDK name."""
+        return self.skeleton_m[:, JOINT_INDEX[name]]
+
+
+def save_recording(path: str | os.PathLike[str], rec: Recording, *,
+                   skeleton_px: NDArray[np.float32] | None = None,
+                   skeleton_clean_px: NDArray[np.float32] | None = None,
+                   compresslevel: int = 1) -> Path:
+    """Write ``rec`` to ``path`` atomically (temporary file in the same folder, then rename).
+
+    ``compresslevel`` is zlib's (1 = fastest); depth frames dominate the file size.
+    """
+    path = Path(path)
+    arrays: dict[str, NDArray[Any]] = {
+        "skeleton_m": np.asarray(rec.skeleton_m, np.float32),
+        "tracking_state": np.asarray(rec.tracking_state, np.uint8),
+        "fps": np.asarray(rec.fps, np.float64),
+        "meta": np.asarray(json.dumps({**rec.meta, "format_version": FORMAT_VERSION},
+                                      sort_keys=True)),
+    }
+    optional = {
+        "intrinsics": None if rec.intrinsics is None else rec.intrinsics.to_array(),
+        "depth_mm": rec.depth_mm,
+        "user_mask": rec.user_mask,
+        "skeleton_clean_m": rec.skeleton_clean_m,
+        "skeleton_px": skeleton_px,
+        "skeleton_clean_px": skeleton_clean_px,
+    }
+    arrays.update({k: np.asarray(v) for k, v in optional.items() if v is not None})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh, zipfile.ZipFile(
+                fh, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as zf:
+            for key, value in arrays.items():
+                with zf.open(f"{key}.npy", "w", force_zip64=True) as member:
+                    np.lib.format.write_array(member, np.ascontiguousarray(value),
+                                              allow_pickle=False)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+_REQUIRED = ("skeleton_m", "tracking_state", "fps", "meta")
+
+
+def load_recording(path: str | os.PathLike[str], *, with_depth: bool = True) -> Recording:
+    """Read a sequence file written by :func:`save_recording` (never unpickles).
+
+    ``with_depth=False`` skips the depth and mask arrays (skeleton-only use).
+    Raises :class:`RecordingError` naming the file for a truncated, foreign or
+    inconsistent file.
+    """
+    path = Path(path)
+    src = str(path)
+    try:
+        npz = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise RecordingError(f"{src}: no such file") from None
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+        raise RecordingError(f"{src}: not a readable sequence file ({exc})") from None
+    with npz:
+        missing = [k for k in _REQUIRED if k not in npz.files]
+        if missing:
+            raise RecordingError(f"{src}: not a sequence file (missing {', '.join(missing)})")
+        try:
+            def get(key: str) -> NDArray[Any] | None:
+                return npz[key] if key in npz.files else None
+
+            meta = json.loads(str(npz["meta"][()]))
+            if not isinstance(meta, dict):
+                raise RecordingError(f"{src}: meta is not a JSON object")
+            if meta.get("format_version", FORMAT_VERSION) > FORMAT_VERSION:
+                raise RecordingError(f"{src}: format version {meta['format_version']} is newer "
+                                     f"than this reader ({FORMAT_VERSION})")
+            intr = get("intrinsics")
+            skeleton = npz["skeleton_m"]
+            if np.issubdtype(skeleton.dtype, np.floating) and not np.isfinite(skeleton).all():
+                raise RecordingError(f"{src}: skeleton_m has NaN or infinite joints")
+            return Recording(
+                skeleton_m=skeleton,
+                tracking_state=npz["tracking_state"],
+                fps=float(npz["fps"][()]),
+                meta=meta,
+                intrinsics=None if intr is None else Intrinsics.from_array(intr),
+                depth_mm=get("depth_mm") if with_depth else None,
+                user_mask=get("user_mask") if with_depth else None,
+                skeleton_clean_m=get("skeleton_clean_m"),
+                source=src,
+            )
+        except RecordingError:
+            raise
+        except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError,
+                json.JSONDecodeError) as exc:
+            raise RecordingError(f"{src}: corrupt sequence file ({exc})") from None

@@ -1,0 +1,58 @@
+"""Offscreen depth rendering of a scene through the simulated sensor.
+
+MuJoCo's ``Renderer`` in depth mode returns float32 planar z in metres (distance
+along the optical axis, the Kinect's definition; ``shared/reference/rendering-notes.md``).
+This module flips it into the SDK's mirrored image and marks pixels that hit
+nothing as ``inf``. Noise and quantization come afterwards (:mod:`sim.noise`).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from .camera import DepthSensor
+
+__all__ = ["DepthRenderer", "CAMERA_NAME"]
+
+#: Name of the sensor camera in every scene the simulator builds.
+CAMERA_NAME = "kinect"
+
+
+class DepthRenderer:
+    """Renders the camera :data:`CAMERA_NAME` of ``model`` at the sensor's resolution.
+
+    The model's camera must already have the sensor's field of view (``fovy``);
+    :func:`sim.build.build_scene` sets it. Create one per process: it owns a GL context.
+    """
+
+    def __init__(self, model: mujoco.MjModel, sensor: DepthSensor) -> None:
+        cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA_NAME)
+        if cam_id < 0:
+            raise ValueError(f"model has no camera named {CAMERA_NAME!r}")
+        fovy = float(model.cam_fovy[cam_id])
+        if abs(fovy - sensor.fovy_deg) > 1e-3:
+            raise ValueError(f"camera fovy {fovy:.4f} deg does not match the sensor's "
+                             f"{sensor.fovy_deg:.4f} deg")
+        self.model = model
+        self.sensor = sensor
+        self._cam_id = cam_id
+        self._renderer = mujoco.Renderer(model, sensor.height, sensor.width)
+        self._renderer.enable_depth_rendering()
+        self._far_m = 0.99 * model.vis.map.zfar * model.stat.extent
+
+    def render_m(self, data: mujoco.MjData) -> NDArray[np.float32]:
+        """Planar depth (H, W) float32 in metres, SDK-mirrored, ``inf`` where nothing is hit."""
+        self._renderer.update_scene(data, camera=self._cam_id)
+        z = self._renderer.render()[:, ::-1]
+        return np.where(z < self._far_m, z, np.float32(np.inf)).astype(np.float32, copy=False)
+
+    def close(self) -> None:
+        self._renderer.close()
+
+    def __enter__(self) -> DepthRenderer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
