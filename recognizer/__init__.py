@@ -1,0 +1,57 @@
+"""Depth-based Japanese Sign Language recognizer (Takimoto, Lee & Kanagawa, IJMLC 2013).
+
+Stages (one module each): :mod:`~recognizer.crop` (1, hand crop),
+:mod:`~recognizer.segment` (2, Otsu segmentation), :mod:`~recognizer.arm` (3, arm
+angles), :mod:`~recognizer.descriptor` (4, gradient descriptor),
+:mod:`~recognizer.features` (per-recording extraction, PCA),
+:mod:`~recognizer.conventional` (the Sato et al. baseline), :mod:`~recognizer.hmm`
+(one left-right GMM-HMM per sign), :mod:`~recognizer.pipeline` (the whole recognizer),
+:mod:`~recognizer.model_io` (pickle-free model files).
+
+Only :mod:`~recognizer.recording` and :mod:`~recognizer.dataset` are imported eagerly;
+the other names load their module (OpenCV, scikit-learn, hmmlearn) on first use.
+This package never imports ``sim`` or ``mujoco``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from .dataset import Dataset, DatasetError
+from .recording import JOINTS, Intrinsics, Recording, RecordingError, load_recording
+
+__all__ = [
+    "Recording", "load_recording", "Intrinsics", "JOINTS", "RecordingError",
+    "Dataset", "DatasetError",
+    "SignRecognizer", "HmmSignClassifier", "save_model", "load_model", "ModelFileError",
+    "extract_features", "extract_frames", "FeatureConfig", "FrameFeatures", "HandPCA",
+    "crop_hand", "hand_window", "segment_hand", "otsu_threshold_mm", "arm_angles_rad",
+    "arm_features", "angular_velocity", "hand_orientation_rad", "hand_descriptor",
+    "hand_shape_features", "conventional_frames",
+]
+
+_LAZY = {
+    "SignRecognizer": "pipeline", "HmmSignClassifier": "hmm",
+    "save_model": "model_io", "load_model": "model_io", "ModelFileError": "model_io",
+    "extract_features": "features", "extract_frames": "features",
+    "FeatureConfig": "features", "FrameFeatures": "features", "HandPCA": "features",
+    "crop_hand": "crop", "hand_window": "crop",
+    "segment_hand": "segment", "otsu_threshold_mm": "segment",
+    "arm_angles_rad": "arm", "arm_features": "arm", "angular_velocity": "arm",
+    "hand_orientation_rad": "descriptor", "hand_descriptor": "descriptor",
+    "hand_shape_features": "conventional", "conventional_frames": "conventional",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'recognizer' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -50,6 +50,7 @@ from numpy.typing import NDArray
 __all__ = [
     "JOINTS",
     "JOINT_INDEX",
+    "BONES",
     "NOT_TRACKED",
     "INFERRED",
     "TRACKED",
@@ -70,6 +71,17 @@ JOINTS: tuple[str, ...] = (
     "HIP_RIGHT", "KNEE_RIGHT", "ANKLE_RIGHT", "FOOT_RIGHT",
 )
 JOINT_INDEX: dict[str, int] = {name: i for i, name in enumerate(JOINTS)}
+#: The 19 bones of the SDK's SkeletonBasics sample, as (parent, child) joint indices.
+BONES: tuple[tuple[int, int], ...] = tuple(
+    (JOINT_INDEX[a], JOINT_INDEX[b]) for a, b in (
+        ("HEAD", "SHOULDER_CENTER"), ("SHOULDER_CENTER", "SHOULDER_LEFT"),
+        ("SHOULDER_CENTER", "SHOULDER_RIGHT"), ("SHOULDER_CENTER", "SPINE"),
+        ("SPINE", "HIP_CENTER"), ("HIP_CENTER", "HIP_LEFT"), ("HIP_CENTER", "HIP_RIGHT"),
+        ("SHOULDER_LEFT", "ELBOW_LEFT"), ("ELBOW_LEFT", "WRIST_LEFT"), ("WRIST_LEFT", "HAND_LEFT"),
+        ("SHOULDER_RIGHT", "ELBOW_RIGHT"), ("ELBOW_RIGHT", "WRIST_RIGHT"),
+        ("WRIST_RIGHT", "HAND_RIGHT"), ("HIP_LEFT", "KNEE_LEFT"), ("KNEE_LEFT", "ANKLE_LEFT"),
+        ("ANKLE_LEFT", "FOOT_LEFT"), ("HIP_RIGHT", "KNEE_RIGHT"), ("KNEE_RIGHT", "ANKLE_RIGHT"),
+        ("ANKLE_RIGHT", "FOOT_RIGHT")))
 NOT_TRACKED, INFERRED, TRACKED = 0, 1, 2
 
 #: Version of the ``.npz`` layout above; bump it when a key changes meaning.

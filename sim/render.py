@@ -14,10 +14,12 @@ from numpy.typing import NDArray
 
 from .camera import DepthSensor
 
-__all__ = ["DepthRenderer", "CAMERA_NAME"]
+__all__ = ["DepthRenderer", "CAMERA_NAME", "SIGNER_GROUP"]
 
 #: Name of the sensor camera in every scene the simulator builds.
 CAMERA_NAME = "kinect"
+#: Geom group of the signer's body (the room is group 0).
+SIGNER_GROUP = 1
 
 
 class DepthRenderer:
@@ -41,10 +43,17 @@ class DepthRenderer:
         self._renderer = mujoco.Renderer(model, sensor.height, sensor.width)
         self._renderer.enable_depth_rendering()
         self._far_m = 0.99 * model.vis.map.zfar * model.stat.extent
+        self._room_only = mujoco.MjvOption()
+        self._room_only.geomgroup[SIGNER_GROUP] = 0
 
-    def render_m(self, data: mujoco.MjData) -> NDArray[np.float32]:
-        """Planar depth (H, W) float32 in metres, SDK-mirrored, ``inf`` where nothing is hit."""
-        self._renderer.update_scene(data, camera=self._cam_id)
+    def render_m(self, data: mujoco.MjData, *, signer: bool = True) -> NDArray[np.float32]:
+        """Planar depth (H, W) float32 in metres, SDK-mirrored, ``inf`` where nothing is hit.
+
+        ``signer=False`` renders the room alone (the background the user mask is cut from).
+        ``data`` must have its camera poses computed (``mj_camlight`` or ``mj_forward``).
+        """
+        option = None if signer else self._room_only
+        self._renderer.update_scene(data, camera=self._cam_id, scene_option=option)
         z = self._renderer.render()[:, ::-1]
         return np.where(z < self._far_m, z, np.float32(np.inf)).astype(np.float32, copy=False)
 

@@ -1,0 +1,256 @@
+"""Stage 4 of the paper (§III-C-2, Fig. 6-7, eqs. 8-11): a SURF-like depth-gradient hand descriptor.
+
+SURF's detector and orientation assignment (Bay et al., CVIU 110(3), 2008,
+doi:10.1016/j.cviu.2007.09.014) are replaced by the hand joint (keypoint) and the
+image angle of the elbow→hand vector (orientation). The crop is rotated so that the
+forearm direction is fixed, resampled to a fixed size, and divided into 8x8 blocks;
+each block gives Σdx, Σdy, Σ|dx|, Σ|dy| of the depth gradient divided by the block
+size sh·sw, 8·8·4 = 256 values per hand.
+
+This module works on a depth crop plus an angle alone (no skeleton needed), so hand
+datasets that ship crops can use it directly.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import cv2
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["hand_orientation_rad", "normalize_hand", "gradient_blocks", "hand_descriptor",
+           "n_descriptor_features", "UP_RAD"]
+
+#: Default direction of the forearm in the normalised patch: pointing up (−v), fingers on top.
+UP_RAD = -np.pi / 2
+
+
+def hand_orientation_rad(elbow_px: NDArray[np.floating],
+                         hand_px: NDArray[np.floating]) -> NDArray[np.float64] | float:
+    """Orientation of stage 4 (§III-C-2, Fig. 6): image angle of the elbow→hand vector.
+
+    Parameters
+    ----------
+    elbow_px, hand_px : array-like of shape (..., 2)
+        ``(u, v)`` image coordinates in pixels (column, row; v grows downwards; the
+        image is the SDK's mirrored depth image).
+
+    Returns
+    -------
+    float or ndarray of shape (...)
+        ``atan2(v_hand − v_elbow, u_hand − u_elbow)`` in radians, (−π, π]; −π/2 means
+        the forearm points straight up in the image. A zero-length vector gives 0;
+        callers that care should test the length first (see
+        :func:`recognizer.features.extract_frames`).
+    """
+    e = np.asarray(elbow_px, dtype=np.float64)
+    h = np.asarray(hand_px, dtype=np.float64)
+    d = h - e
+    out = np.arctan2(d[..., 1], d[..., 0])
+    return float(out) if out.ndim == 0 else out
+
+
+def _affine_inverse(angle_rad: float, center_px: tuple[float, float], side_px: float,
+                    out_size: int, target_rad: float) -> NDArray[np.float64]:
+    """2x3 map from normalised-patch pixel (x', y') to crop pixel (x, y)."""
+    a = angle_rad - target_rad
+    c, s = np.cos(a), np.sin(a)
+    scale = side_px / out_size
+    r = scale * np.array([[c, -s], [s, c]])
+    co = (out_size - 1) / 2.0
+    offset = np.asarray(center_px, dtype=np.float64) - r @ np.array([co, co])
+    return np.hstack([r, offset[:, None]])
+
+
+def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
+                   mask: NDArray[np.bool_] | None = None, out_size: int = 32,
+                   center_px: tuple[float, float] | None = None,
+                   side_px: float | None = None, target_rad: float = UP_RAD,
+                   background_mm: float | None = None,
+                   interpolation: int = cv2.INTER_LINEAR,
+                   ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+    """Stage 4 normalisation (§III-C-2, Fig. 7a): rotate and resample the hand region.
+
+    Parameters
+    ----------
+    crop_mm : ndarray of shape (H, W)
+        Depth crop, planar z in millimetres (0 = no reading).
+    angle_rad : float
+        Orientation (:func:`hand_orientation_rad`), radians, image coordinates.
+    mask : ndarray of shape (H, W), dtype bool, optional
+        Hand pixels (stage 2). Default: every nonzero pixel.
+    out_size : int, default 32
+        Side of the normalised patch, pixels.
+    center_px : (float, float), optional
+        ``(u, v)`` of the keypoint (hand joint) in crop coordinates; default the crop's
+        centre ``((W − 1) / 2, (H − 1) / 2)``.
+    side_px : float, optional
+        Side, in crop pixels, of the square that is resampled to ``out_size``;
+        default ``W`` (the whole crop).
+    target_rad : float, default −π/2
+        Direction the forearm gets in the patch (up).
+    background_mm : float, optional
+        Depth given to non-hand pixels and to samples outside the crop. Default: the
+        far-most hand pixel, so the silhouette edge contributes a gradient equal to the
+        hand's own depth relief, not the jump to the body or to "no reading".
+    interpolation : int, default cv2.INTER_LINEAR
+
+    Returns
+    -------
+    patch_mm : ndarray of shape (out_size, out_size), float32
+        Depth relative to the background depth (hand pixels ≤ 0, background 0),
+        millimetres; relative, so adding a constant to the crop changes nothing.
+    patch_mask : ndarray of shape (out_size, out_size), bool
+        Hand pixels in the patch (resampled mask ≥ 0.5).
+
+    Notes
+    -----
+    Departures from the paper: the paper "normalises by rotating and fitting hand
+    pixels" without details; here the fixed 250 mm window (scale from stage 1) is
+    resampled, so one patch pixel is always 250 / out_size mm in the world and the
+    gradients in mm per patch pixel do not depend on the distance. The background
+    rule (``background_mm``) is a choice the paper leaves open.
+    """
+    crop = np.asarray(crop_mm)
+    if crop.ndim != 2:
+        raise ValueError(f"crop_mm must be 2-D (H, W), got shape {crop.shape}")
+    h, w = crop.shape
+    if mask is None:
+        mask = crop > 0
+    elif mask.shape != crop.shape:
+        raise ValueError(f"mask must have shape {crop.shape}, got {mask.shape}")
+    if out_size < 2:
+        raise ValueError(f"out_size must be at least 2, got {out_size}")
+    if not np.isfinite(angle_rad):
+        raise ValueError(f"angle_rad must be finite, got {angle_rad}")
+    if center_px is None:
+        center_px = ((w - 1) / 2.0, (h - 1) / 2.0)
+    if side_px is None:
+        side_px = float(w)
+    if not mask.any():
+        return (np.zeros((out_size, out_size), np.float32),
+                np.zeros((out_size, out_size), bool))
+    crop_f = crop.astype(np.float32)
+    ref = float(crop_f[mask].max()) if background_mm is None else float(background_mm)
+    img = np.where(mask, crop_f - np.float32(ref), np.float32(0.0))
+    m = _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad)
+    flags = interpolation | cv2.WARP_INVERSE_MAP
+    patch = cv2.warpAffine(img, m, (out_size, out_size), flags=flags,
+                           borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
+    pmask = cv2.warpAffine(mask.astype(np.float32), m, (out_size, out_size),
+                           flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+                           borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
+    return patch, pmask >= 0.5
+
+
+def gradient_blocks(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None = None,
+                    *, n_blocks: int = 8) -> NDArray[np.float32]:
+    """Eqs. 8-11 (§III-C-2, Fig. 7b-c): per-block Σdx, Σdy, Σ|dx|, Σ|dy| over sh·sw.
+
+    Parameters
+    ----------
+    patch_mm : ndarray of shape (N, N), float
+        Normalised depth patch (:func:`normalize_hand`), millimetres.
+    patch_mask : ndarray of shape (N, N), bool, optional
+        If given, gradients outside it are set to 0 (the sums run over hand pixels only).
+    n_blocks : int, default 8
+        Blocks per side; ``N`` must be a multiple of it.
+
+    Returns
+    -------
+    ndarray of shape (n_blocks, n_blocks, 4), float32
+        ``[..., 0] = Σdx / (sh sw)``, ``[..., 1] = Σdy / (sh sw)``, ``[..., 2] = Σ|dx| / (sh sw)``,
+        ``[..., 3] = Σ|dy| / (sh sw)``, in mm per patch pixel; block ``[i, j]`` is row
+        ``i``, column ``j``. ``dx`` is along columns (+u), ``dy`` along rows (+v).
+
+    Notes
+    -----
+    The gradient is the central difference ``(I[x+1] − I[x−1]) / 2`` (one-sided halves at
+    the patch border); SURF uses Haar wavelet responses instead (departure, simpler and
+    equivalent up to smoothing at this size).
+    """
+    p = np.asarray(patch_mm, dtype=np.float32)
+    n = p.shape[0]
+    if p.ndim != 2 or p.shape[1] != n or n % n_blocks:
+        raise ValueError(f"patch must be square with a side that is a multiple of n_blocks="
+                         f"{n_blocks}, got shape {p.shape}")
+    dx = cv2.Sobel(p, cv2.CV_32F, 1, 0, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
+    dy = cv2.Sobel(p, cv2.CV_32F, 0, 1, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
+    if patch_mask is not None:
+        keep = patch_mask.astype(np.float32)
+        dx *= keep
+        dy *= keep
+    stack = np.stack([dx, dy, np.abs(dx), np.abs(dy)], axis=-1)
+    bs = n // n_blocks
+    return stack.reshape(n_blocks, bs, n_blocks, bs, 4).mean(axis=(1, 3))
+
+
+def n_descriptor_features(n_blocks: int = 8) -> int:
+    """Length of :func:`hand_descriptor`: ``4 n_blocks²`` (256 for the paper's 8x8)."""
+    return 4 * n_blocks * n_blocks
+
+
+def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
+                    mask: NDArray[np.bool_] | None = None, out_size: int = 32,
+                    n_blocks: int = 8, center_px: tuple[float, float] | None = None,
+                    side_px: float | None = None, target_rad: float = UP_RAD,
+                    background_mm: float | None = None,
+                    gradient_on: Literal["hand", "all"] = "hand",
+                    normalize: Literal["l2"] | None = None) -> NDArray[np.float32]:
+    """Stage 4 (§III-C-2, eqs. 8-11): the 256-value depth-gradient descriptor of one hand.
+
+    Parameters
+    ----------
+    crop_mm : ndarray of shape (H, W)
+        Depth crop in millimetres (stage 1), 0 = no reading.
+    angle_rad : float
+        Orientation, radians (:func:`hand_orientation_rad`).
+    mask : ndarray of shape (H, W), bool, optional
+        Hand pixels (stage 2); default every nonzero pixel.
+    out_size : int, default 32
+        Side of the normalised patch (a multiple of ``n_blocks``).
+    n_blocks : int, default 8
+        The paper's 8x8 blocks.
+    center_px, side_px, target_rad, background_mm
+        See :func:`normalize_hand`.
+    gradient_on : {"hand", "all"}, default "hand"
+        Sum gradients over hand pixels only, or over the whole patch (background is
+        flat, so the difference is the outer side of the silhouette edge).
+    normalize : {None, "l2"}, default None
+        ``"l2"`` divides the vector by its Euclidean norm, as SURF does for contrast
+        invariance (departure; the paper only normalises by block size). A zero vector
+        stays zero.
+
+    Returns
+    -------
+    ndarray of shape (4 n_blocks²,), float32
+        Block-major order ``(block_row, block_col, [Σdx, Σdy, Σ|dx|, Σ|dy|])``, mm per
+        patch pixel. An empty mask gives all zeros.
+
+    Notes
+    -----
+    Invariances: adding a constant depth to the crop changes nothing (depths are taken
+    relative to the background); rotating the crop together with a consistently
+    rotated ``angle_rad`` changes nothing up to resampling; the crop's scale is removed
+    by resampling the 250 mm window.
+
+    Departures from the paper: the background rule, the central-difference gradient
+    (SURF: Haar wavelets), the optional L2 normalisation, and the fixed target
+    direction (see :func:`normalize_hand` and :func:`gradient_blocks`).
+    """
+    patch, pmask = normalize_hand(crop_mm, angle_rad, mask=mask, out_size=out_size,
+                                  center_px=center_px, side_px=side_px,
+                                  target_rad=target_rad, background_mm=background_mm)
+    if gradient_on not in ("hand", "all"):
+        raise ValueError(f"gradient_on must be 'hand' or 'all', got {gradient_on!r}")
+    blocks = gradient_blocks(patch, pmask if gradient_on == "hand" else None,
+                             n_blocks=n_blocks)
+    v = blocks.reshape(-1)
+    if normalize == "l2":
+        norm = float(np.linalg.norm(v))
+        if norm > 0:
+            v = v / np.float32(norm)
+    elif normalize is not None:
+        raise ValueError(f"normalize must be None or 'l2', got {normalize!r}")
+    return v.astype(np.float32, copy=False)

@@ -1,0 +1,479 @@
+"""Per-recording feature extraction (stages 1-4 wired per frame) and the PCA of stage 4.
+
+:func:`extract_frames` turns one :class:`~recognizer.recording.Recording` into
+:class:`FrameFeatures`: per-frame arm features, raw per-hand features and per-frame
+validity. :func:`extract_features` does it for a list (extract once, reuse across
+folds). :class:`HandPCA` is the PCA 256 → 8 per hand of §III-C-2, an sklearn
+transformer fitted on training frames only.
+
+Handling of missing data (the paper says nothing about it):
+
+- A joint is *invalid* in a frame when its tracking state is below ``min_state``
+  (default 1: "inferred" joints are used, "not tracked" ones are not), when it is at
+  exactly (0, 0, 0) (what the SDK and many datasets write for "no data") or when it is
+  not finite. Invalid joint positions are filled over time (``joint_fill``: linear
+  interpolation between valid frames, held at the ends; or hold-last-valid); a joint
+  never valid in the recording is filled with zeros and the features of its arm are
+  set to 0 in every frame.
+- A hand is *invalid* in a frame when its joint is invalid, the crop is None (outside
+  the image, behind the camera), or segmentation leaves fewer than ``min_hand_px``
+  pixels. Its features are filled (``hand_fill``: hold the last valid frame, leading
+  frames take the first valid one; or interpolate; or zeros); a hand never valid gets
+  zeros. ``hand_valid`` records which frames were real.
+- A recording without depth (``depth_mm is None``) gives arm features only
+  (``hand is None``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict, dataclass, field, fields, replace
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.decomposition import PCA
+from sklearn.utils.validation import check_is_fitted
+
+from .arm import ARM_JOINTS, ARMS, ArmVariant, arm_features, n_arm_features
+from .crop import HAND_SIZE_MM, HandCrop, crop_hand
+from .descriptor import UP_RAD, hand_descriptor, n_descriptor_features
+from .recording import INFERRED, JOINT_INDEX, Recording
+from .segment import segment_hand
+
+__all__ = ["FeatureConfig", "FrameFeatures", "HandPCA", "joint_validity", "fill_invalid",
+           "fill_joints", "extract_frames", "extract_features", "HANDS"]
+
+#: Hand order of every (T, 2, ...) array (same as :data:`recognizer.arm.ARMS`).
+HANDS: tuple[str, ...] = ARMS
+_HAND_IDX = tuple(JOINT_INDEX[f"HAND_{s.upper()}"] for s in HANDS)
+_ELBOW_IDX = tuple(JOINT_INDEX[f"ELBOW_{s.upper()}"] for s in HANDS)
+
+Fill = Literal["hold", "interpolate", "zero"]
+Method = Literal["proposed", "conventional"]
+
+
+@dataclass(frozen=True)
+class FeatureConfig:
+    """Every choice of the per-frame feature extraction (all have the paper's value or a
+    documented default). Field names are the keyword options of :func:`extract_frames`.
+
+    Attributes
+    ----------
+    method : {"proposed", "conventional"}
+        The paper's features or the Sato et al. baseline (:mod:`recognizer.conventional`).
+    arm_variant : {"paper", "atan2", "unit"}
+        Stage 3 variant (:func:`recognizer.arm.arm_angles_rad`).
+    hand_size_mm : float
+        Stage 1 window side in the world (250 mm).
+    bin_mm, max_behind_joint_mm, min_gap_mm
+        Stage 2 options (:func:`recognizer.segment.segment_hand`).
+    use_user_mask : bool
+        Restrict segmentation to the recording's user mask when it has one.
+    out_size, n_blocks, gradient_on, normalize
+        Stage 4 options (:func:`recognizer.descriptor.hand_descriptor`).
+    min_hand_px : int
+        Fewer segmented pixels than this marks the hand invalid in that frame.
+    min_forearm_px : float
+        Shorter elbow→hand image vectors do not define an orientation; the hand's
+        previous orientation is used (−π/2, no rotation, before the first one).
+    min_state : int
+        Lowest tracking state treated as valid (1 = inferred, 2 = tracked only).
+    joint_fill, hand_fill : {"hold", "interpolate", "zero"}
+        How invalid joints and invalid hand features are filled.
+    axes_unit : {"px", "crop"}
+        Conventional method: ellipse axes in image pixels (2-D, as the baseline) or as a
+        fraction of the crop side.
+    centroid_velocity : bool
+        Conventional method: add frame differences of the hand centroids.
+    """
+
+    method: Method = "proposed"
+    arm_variant: ArmVariant = "paper"
+    hand_size_mm: float = HAND_SIZE_MM
+    bin_mm: float = 1.0
+    max_behind_joint_mm: float | None = None
+    min_gap_mm: float | None = None
+    use_user_mask: bool = True
+    out_size: int = 32
+    n_blocks: int = 8
+    gradient_on: Literal["hand", "all"] = "hand"
+    normalize: Literal["l2"] | None = None
+    min_hand_px: int = 10
+    min_forearm_px: float = 2.0
+    min_state: int = INFERRED
+    joint_fill: Fill = "interpolate"
+    hand_fill: Fill = "hold"
+    axes_unit: Literal["px", "crop"] = "px"
+    centroid_velocity: bool = True
+
+    def __post_init__(self) -> None:
+        if self.method not in ("proposed", "conventional"):
+            raise ValueError(f"method must be 'proposed' or 'conventional', got {self.method!r}")
+        for name in ("joint_fill", "hand_fill"):
+            if getattr(self, name) not in ("hold", "interpolate", "zero"):
+                raise ValueError(f"{name} must be 'hold', 'interpolate' or 'zero', "
+                                 f"got {getattr(self, name)!r}")
+        if self.out_size % self.n_blocks:
+            raise ValueError(f"out_size ({self.out_size}) must be a multiple of n_blocks "
+                             f"({self.n_blocks})")
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class FrameFeatures:
+    """Per-frame features of one recording.
+
+    Attributes
+    ----------
+    arm : ndarray of shape (T, D_arm), float64
+        Proposed: arm angles and angular velocities (16 for ``"paper"``/``"atan2"``,
+        24 for ``"unit"``). Conventional: hand centroids (u, v) in pixels and, with
+        ``centroid_velocity``, their differences (8; 4 without velocity).
+    hand : ndarray of shape (T, 2, D_hand), or None
+        Proposed: raw descriptors (D_hand = 256). Conventional: 2-D shape features
+        (D_hand = 6). Invalid frames already filled. None without depth.
+    hand_valid : ndarray of shape (T, 2), bool
+        Frames where the hand was really measured (``[:, 0]`` left, ``[:, 1]`` right).
+    arm_valid : ndarray of shape (T, 2), bool
+        Frames where shoulder, elbow and hand of the arm were all valid.
+    label : str or None
+        ``recording.meta["sign"]``.
+    source : str
+        The recording's source (file name).
+    config : dict
+        :class:`FeatureConfig` as a dict (checked when features are reused).
+    """
+
+    arm: NDArray[np.float64]
+    hand: NDArray[np.float32] | None
+    hand_valid: NDArray[np.bool_]
+    arm_valid: NDArray[np.bool_]
+    label: Any = None
+    source: str = "<memory>"
+    config: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_frames(self) -> int:
+        return int(self.arm.shape[0])
+
+    @property
+    def method(self) -> str:
+        return str(self.config.get("method", "proposed"))
+
+
+# --------------------------------------------------------------------------- missing data
+
+def joint_validity(skeleton_m: NDArray[np.floating], tracking_state: NDArray[np.integer], *,
+                   min_state: int = INFERRED) -> NDArray[np.bool_]:
+    """Which joints are usable, per frame.
+
+    Parameters
+    ----------
+    skeleton_m : ndarray of shape (T, 20, 3), metres
+    tracking_state : ndarray of shape (T, 20), 0 / 1 / 2
+    min_state : int, default 1 (inferred)
+
+    Returns
+    -------
+    ndarray of shape (T, 20), bool
+        ``tracking_state >= min_state`` and finite and not exactly (0, 0, 0).
+    """
+    sk = np.asarray(skeleton_m)
+    return ((np.asarray(tracking_state) >= min_state) & np.isfinite(sk).all(axis=-1)
+            & (sk != 0).any(axis=-1))
+
+
+def fill_invalid(values: NDArray[np.floating], valid: NDArray[np.bool_], *,
+                 mode: Fill = "hold") -> NDArray[np.floating]:
+    """Fill the invalid frames of a per-frame array.
+
+    Parameters
+    ----------
+    values : ndarray of shape (T, ...)
+    valid : ndarray of shape (T,), bool
+    mode : {"hold", "interpolate", "zero"}
+        ``"hold"``: the last valid frame (frames before the first valid one take the
+        first valid one); ``"interpolate"``: linear in the frame index between valid
+        frames, held at both ends; ``"zero"``: 0.
+
+    Returns
+    -------
+    ndarray like ``values`` (a copy). With no valid frame at all, zeros.
+    """
+    v = np.array(values, copy=True)
+    valid = np.asarray(valid, dtype=bool)
+    if valid.shape != v.shape[:1]:
+        raise ValueError(f"valid must have shape ({v.shape[0]},), got {valid.shape}")
+    if valid.all():
+        return v
+    if not valid.any() or mode == "zero":
+        v[~valid] = 0
+        return v
+    t = np.arange(v.shape[0])
+    idx_valid = np.flatnonzero(valid)
+    if mode == "hold":
+        last = np.maximum.accumulate(np.where(valid, t, -1))
+        src = np.where(last >= 0, last, idx_valid[0])
+        return v[src]
+    if mode == "interpolate":
+        flat = v.reshape(v.shape[0], -1).astype(np.float64)
+        out = np.empty_like(flat)
+        for j in range(flat.shape[1]):
+            out[:, j] = np.interp(t, idx_valid, flat[idx_valid, j])
+        return out.reshape(v.shape).astype(v.dtype, copy=False)
+    raise ValueError(f"mode must be 'hold', 'interpolate' or 'zero', got {mode!r}")
+
+
+def fill_joints(skeleton_m: NDArray[np.floating], tracking_state: NDArray[np.integer], *,
+                min_state: int = INFERRED, mode: Fill = "interpolate",
+                ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Fill invalid joints over time (see the module docstring).
+
+    Returns
+    -------
+    filled_m : ndarray of shape (T, 20, 3), float64, metres
+        Valid joints unchanged; invalid ones filled per joint with ``mode``; joints
+        never valid are 0.
+    valid : ndarray of shape (T, 20), bool
+        :func:`joint_validity`.
+    """
+    sk = np.asarray(skeleton_m, dtype=np.float64)
+    valid = joint_validity(sk, tracking_state, min_state=min_state)
+    out = np.where(valid[..., None], sk, 0.0)
+    for j in np.flatnonzero(~valid.all(axis=0)):
+        out[:, j] = fill_invalid(out[:, j], valid[:, j], mode=mode)
+    return out, valid
+
+
+# --------------------------------------------------------------------------- the frame loop
+
+def _config(config: FeatureConfig | None, options: dict[str, Any]) -> FeatureConfig:
+    unknown = set(options) - set(FeatureConfig.names())
+    if unknown:
+        raise TypeError(f"unknown feature option(s): {', '.join(sorted(unknown))}; "
+                        f"expected some of {', '.join(FeatureConfig.names())}")
+    base = config if config is not None else FeatureConfig()
+    return replace(base, **options) if options else base
+
+
+def _segmented_hands(rec: Recording, cfg: FeatureConfig, skeleton_m: NDArray[np.float64],
+                     valid: NDArray[np.bool_],
+                     ) -> Iterator[tuple[int, int, HandCrop, NDArray[np.bool_]]]:
+    """Yield ``(frame, hand, crop, mask)`` for every hand that crops and segments."""
+    intr = rec.intrinsics
+    assert rec.depth_mm is not None and intr is not None
+    user = rec.user_mask if cfg.use_user_mask else None
+    for t in range(rec.n_frames):
+        depth_t = rec.depth_mm[t]
+        user_t = None if user is None else user[t]
+        for h, j in enumerate(_HAND_IDX):
+            if not valid[t, j]:
+                continue
+            crop = crop_hand(depth_t, skeleton_m[t, j], intr, user_mask=user_t,
+                             hand_size_mm=cfg.hand_size_mm)
+            if crop is None:
+                continue
+            mask = segment_hand(crop.depth_mm, user_mask=crop.user_mask, bin_mm=cfg.bin_mm,
+                                joint_depth_mm=crop.geometry.joint_depth_mm,
+                                max_behind_joint_mm=cfg.max_behind_joint_mm,
+                                min_gap_mm=cfg.min_gap_mm)
+            if np.count_nonzero(mask) < cfg.min_hand_px:
+                continue
+            yield t, h, crop, mask
+
+
+def _arm_block(skeleton_f: NDArray[np.float64], valid: NDArray[np.bool_],
+               variant: ArmVariant) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    arm = arm_features(skeleton_f, variant=variant)
+    per = arm.shape[1] // len(ARMS)
+    arm_valid = np.zeros((skeleton_f.shape[0], len(ARMS)), bool)
+    for a, side in enumerate(ARMS):
+        joints = list(ARM_JOINTS[side])
+        arm_valid[:, a] = valid[:, joints].all(axis=1)
+        if not valid[:, joints].any(axis=0).all():     # some joint never valid
+            arm[:, a * per:(a + 1) * per] = 0.0
+    return arm, arm_valid
+
+
+def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
+    sk = np.asarray(rec.skeleton_m, dtype=np.float64)
+    skf, valid = fill_joints(sk, rec.tracking_state, min_state=cfg.min_state,
+                             mode=cfg.joint_fill)
+    arm, arm_valid = _arm_block(skf, valid, cfg.arm_variant)
+    n = rec.n_frames
+    hand_valid = np.zeros((n, len(HANDS)), bool)
+    hand = None
+    if rec.depth_mm is not None:
+        intr = rec.intrinsics
+        assert intr is not None
+        dim = n_descriptor_features(cfg.n_blocks)
+        hand = np.zeros((n, len(HANDS), dim), np.float32)
+        elbow_px = intr.project(skf[:, list(_ELBOW_IDX)])        # (T, 2, 2)
+        elbow_known = valid[:, list(_ELBOW_IDX)].any(axis=0)    # elbow valid somewhere
+        last_angle = [UP_RAD] * len(HANDS)
+        for t, h, crop, mask in _segmented_hands(rec, cfg, sk, valid):
+            g = crop.geometry
+            angle = last_angle[h]
+            if elbow_known[h]:
+                du = g.center_px[0] - elbow_px[t, h, 0]
+                dv = g.center_px[1] - elbow_px[t, h, 1]
+                if np.isfinite(du) and np.isfinite(dv) and du * du + dv * dv >= \
+                        cfg.min_forearm_px ** 2:
+                    angle = float(np.arctan2(dv, du))
+            last_angle[h] = angle
+            hand[t, h] = hand_descriptor(crop.depth_mm, angle, mask=mask,
+                                         out_size=cfg.out_size, n_blocks=cfg.n_blocks,
+                                         center_px=g.center_in_crop_px,
+                                         side_px=g.side_exact_px,
+                                         gradient_on=cfg.gradient_on,
+                                         normalize=cfg.normalize)
+            hand_valid[t, h] = True
+        for h in range(len(HANDS)):
+            hand[:, h] = fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill)
+    return FrameFeatures(arm, hand, hand_valid, arm_valid, rec.label, rec.source,
+                         cfg.to_dict())
+
+
+def extract_frames(recording: Recording, config: FeatureConfig | None = None,
+                   **options: Any) -> FrameFeatures:
+    """Per-frame features of one recording (stages 1-4 of §III, per frame).
+
+    Parameters
+    ----------
+    recording : Recording
+    config : FeatureConfig, optional
+        All extraction choices; default :class:`FeatureConfig` ().
+    **options
+        Overrides of single :class:`FeatureConfig` fields, e.g. ``method="conventional"``,
+        ``arm_variant="atan2"``.
+
+    Returns
+    -------
+    FrameFeatures
+        Proposed: ``arm`` (T, 16) (``"unit"``: (T, 24)), ``hand`` (T, 2, 256) raw
+        descriptors or None without depth, validity masks. Conventional: see
+        :func:`recognizer.conventional.conventional_frames`.
+
+    Notes
+    -----
+    Missing data never raises: see the module docstring for what each case gives.
+    Orientation (stage 4) uses the projected elbow, filled over time when it is
+    missing; a forearm shorter than ``min_forearm_px`` in the image keeps the hand's
+    previous orientation.
+    """
+    cfg = _config(config, options)
+    if cfg.method == "conventional":
+        from .conventional import conventional_frames
+        return conventional_frames(recording, cfg)
+    return _proposed_frames(recording, cfg)
+
+
+def extract_features(recordings: Sequence[Recording], config: FeatureConfig | None = None,
+                     **options: Any) -> list[FrameFeatures]:
+    """:func:`extract_frames` for each recording, in order (extract once, reuse across folds).
+
+    ``method`` is one of the ``options`` (``"proposed"`` or ``"conventional"``).
+    """
+    cfg = _config(config, options)
+    return [extract_frames(rec, cfg) for rec in recordings]
+
+
+# --------------------------------------------------------------------------- stage 4 PCA
+
+class HandPCA(TransformerMixin, BaseEstimator):
+    """PCA of the hand descriptors, 256 → ``n_components`` per hand (§III-C-2).
+
+    Works on 2-D frame matrices: ``X`` of shape (n_frames, n_hands · D) with each hand's
+    D values contiguous (``FrameFeatures.hand.reshape(T, -1)``).
+
+    Parameters
+    ----------
+    n_components : int, default 8
+        Components per hand (the paper's 8).
+    n_hands : int, default 2
+    shared : bool, default False
+        False: one PCA per hand (left and right hands play different roles in signing,
+        the dominant hand moves more, so their principal shapes differ); True: one PCA
+        fitted on the valid frames of both hands.
+
+    Attributes
+    ----------
+    pcas_ : list of sklearn.decomposition.PCA
+        One per hand (or one shared).
+    n_features_in_ : int
+
+    Notes
+    -----
+    ``fit`` takes ``valid`` (n_frames, n_hands) and uses only valid frames, so filled
+    frames do not bias the components; fit it on training frames only. If a hand has
+    fewer valid frames (or features) than ``n_components``, the surplus output columns
+    are 0 (the output dimension stays ``n_hands · n_components``). A hand without any
+    valid training frame raises ValueError. Departure from the paper: the paper does
+    not say whether the PCA is per hand or shared, nor how it treats missing hands.
+    """
+
+    def __init__(self, n_components: int = 8, n_hands: int = 2, shared: bool = False):
+        self.n_components = n_components
+        self.n_hands = n_hands
+        self.shared = shared
+
+    def _split(self, X: NDArray) -> NDArray:
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] % self.n_hands:
+            raise ValueError(f"X must have shape (n_frames, n_hands * D) with n_hands="
+                             f"{self.n_hands}, got {X.shape}")
+        if not np.isfinite(X).all():
+            raise ValueError("X contains NaN or infinite values")
+        return X.reshape(X.shape[0], self.n_hands, -1)
+
+    def fit(self, X: NDArray, y: Any = None, valid: NDArray[np.bool_] | None = None) -> HandPCA:
+        Xh = self._split(X)
+        n, nh, d = Xh.shape
+        valid = np.ones((n, nh), bool) if valid is None else np.asarray(valid, bool)
+        if valid.shape != (n, nh):
+            raise ValueError(f"valid must have shape ({n}, {nh}), got {valid.shape}")
+        groups = [np.arange(nh)] if self.shared else [np.array([h]) for h in range(nh)]
+        self.pcas_ = []
+        for g in groups:
+            rows = np.concatenate([Xh[valid[:, h], h] for h in g])
+            if rows.shape[0] == 0:
+                names = ", ".join(HANDS[h] if nh == len(HANDS) else str(h) for h in g)
+                raise ValueError(f"HandPCA: no valid training frames for hand(s) {names}; "
+                                 "cannot fit the hand-shape PCA (use features='arm')")
+            k = max(1, min(self.n_components, rows.shape[0], d))
+            self.pcas_.append(PCA(n_components=k, svd_solver="full").fit(rows))
+        self.n_features_in_ = nh * d
+        return self
+
+    def transform(self, X: NDArray) -> NDArray[np.float64]:
+        check_is_fitted(self, "pcas_")
+        Xh = self._split(X)
+        if Xh.shape[1] * Xh.shape[2] != self.n_features_in_:
+            raise ValueError(f"X has {Xh.shape[1] * Xh.shape[2]} features, HandPCA was "
+                             f"fitted with {self.n_features_in_}")
+        out = np.zeros((Xh.shape[0], self.n_hands, self.n_components))
+        for h in range(self.n_hands):
+            pca = self.pcas_[0 if self.shared else h]
+            out[:, h, :pca.n_components_] = pca.transform(Xh[:, h])
+        return out.reshape(Xh.shape[0], -1)
+
+    def get_feature_names_out(self, input_features: Any = None) -> NDArray[np.object_]:
+        return np.array([f"{HANDS[h] if self.n_hands == 2 else h}_pc{i}"
+                         for h in range(self.n_hands) for i in range(self.n_components)],
+                        dtype=object)
+
+
+def n_proposed_features(features: str = "both", *, arm_variant: ArmVariant = "paper",
+                        n_pca: int = 8) -> int:
+    """Dimension of the proposed method's HMM input (32 for the paper's settings)."""
+    arm = n_arm_features(arm_variant)
+    hand = len(HANDS) * n_pca
+    return {"both": arm + hand, "arm": arm, "hand": hand}[features]

@@ -1,0 +1,346 @@
+"""Classification of the paper (§III-D, Fig. 8): one left-right Gaussian-mixture HMM per sign.
+
+Each sign gets an hmmlearn :class:`~hmmlearn.hmm.GMMHMM` trained by EM on that sign's
+training sequences; a sequence is given the sign whose HMM gives it the highest
+likelihood. The paper's settings are 3 states and 5 mixtures per state.
+
+hmmlearn traps handled here (``shared/reference/hmmlearn-notes.md``):
+
+- left-right structure: ``startprob_ = [1, 0, ..]`` and a banded ``transmat_`` are set
+  before ``fit`` with ``init_params="mcw"``, ``params="tmcw"`` (leaving "s"/"t" in
+  ``init_params`` would replace them with a dense Dirichlet draw); zeros stay zeros
+  through EM;
+- ``transmat_prior`` slightly above 1 gives allowed transitions a pseudo-count, so a
+  state never left in the data does not produce a zero row (NaN after normalisation);
+- hmmlearn's diagonal GMMHMM has no covariance floor during EM: a prior
+  (``covars_prior``, ``covars_weight``) regularises the M-step and ``min_covar`` is a
+  hard floor applied after ``fit``;
+- ``n_states`` is capped by the shortest training sequence of the class;
+- GMMHMM falls back to the *global* ``np.random`` when a k-means cluster is too small:
+  the global generator is seeded from ``random_state`` for the fit and restored after;
+- EM restarts (``n_restarts``) from different seeds keep the best training likelihood;
+  a restart whose parameters are not finite is discarded;
+- sequences are scored one by one (``score`` sums over the sequences it is given).
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import logsumexp
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.preprocessing import StandardScaler
+from sklearn.utils import check_random_state
+from sklearn.utils.validation import check_is_fitted
+
+__all__ = ["HmmSignClassifier", "left_right_transmat", "check_sequences"]
+
+_COVARIANCE_TYPES = ("diag", "spherical")
+
+
+def left_right_transmat(n_states: int, max_jump: int = 1) -> NDArray[np.float64]:
+    """Banded left-right transition matrix of shape (n_states, n_states).
+
+    State ``i`` may stay or move to ``i + 1 .. i + max_jump``; allowed entries of a row
+    are equal, all others exactly 0; the last state is absorbing.
+    """
+    if n_states < 1 or max_jump < 0:
+        raise ValueError(f"need n_states >= 1 and max_jump >= 0, got {n_states}, {max_jump}")
+    i, j = np.indices((n_states, n_states))
+    allowed = (j >= i) & (j <= i + max_jump)
+    return allowed / allowed.sum(axis=1, keepdims=True)
+
+
+def check_sequences(sequences: Sequence[NDArray[np.floating]], *, name: str = "sequences",
+                    n_features: int | None = None) -> list[NDArray[np.float64]]:
+    """Validate a list of (T_i, D) feature sequences; ValueError naming the bad one.
+
+    Rejects: a non-list input, a non-2-D sequence, an empty sequence (T_i = 0),
+    NaN/inf values (with the first bad frame), and differing D (or D != ``n_features``).
+    """
+    if isinstance(sequences, np.ndarray) and sequences.ndim == 2:
+        raise ValueError(f"{name} must be a list of (n_frames, n_features) arrays, got one "
+                         f"2-D array of shape {sequences.shape}; wrap it in a list")
+    out = []
+    for i, s in enumerate(sequences):
+        a = np.asarray(s, dtype=np.float64)
+        if a.ndim != 2:
+            raise ValueError(f"{name}[{i}] must be 2-D (n_frames, n_features), got shape "
+                             f"{a.shape}")
+        if a.shape[0] == 0:
+            raise ValueError(f"{name}[{i}] has no frames")
+        bad = ~np.isfinite(a).all(axis=1)
+        if bad.any():
+            raise ValueError(f"{name}[{i}] has NaN or infinite features (first at frame "
+                             f"{int(np.flatnonzero(bad)[0])}); fill or drop them first")
+        d = a.shape[1] if n_features is None else n_features
+        if a.shape[1] != d:
+            raise ValueError(f"{name}[{i}] has {a.shape[1]} features, expected {d}")
+        n_features = d
+        out.append(a)
+    if not out:
+        raise ValueError(f"{name} is empty")
+    return out
+
+
+class HmmSignClassifier(ClassifierMixin, BaseEstimator):
+    """One left-right GMM-HMM per class over variable-length feature sequences (§III-D).
+
+    Parameters
+    ----------
+    n_states : int, default 3
+        States per class model (the paper's 3), capped per class by its shortest
+        training sequence.
+    n_mix : int, default 5
+        Gaussians per state (the paper's 5).
+    covariance_type : {"diag", "spherical"}, default "diag"
+    n_iter : int, default 100
+        Maximum EM iterations per restart.
+    tol : float, default 1e-2
+        EM stops when the total log-likelihood gains less than this.
+    n_restarts : int, default 3
+        EM runs per class from different seeds; the best training likelihood is kept.
+    transmat_prior : float, default 1.01
+        Dirichlet concentration of every transition row (> 1: pseudo-counts for the
+        allowed transitions; forbidden ones stay 0).
+    weights_prior : float, default 1.01
+        Dirichlet concentration of the mixture weights (> 1 keeps an empty state's
+        weights defined).
+    covars_prior, covars_weight : float, default -1.0, 0.01
+        hmmlearn's diagonal inverse-gamma prior (α, β): each variance becomes
+        ``(Σ post (x − μ)² + 2β) / (Σ post + 1 + 2(α + 1))``; the defaults add ``2β`` to
+        the numerator and 1 to the denominator (hmmlearn's default, α = −1.5, β = 0, has
+        no floor at all).
+    min_covar : float, default 1e-2
+        Variance floor: used by hmmlearn's initialisation and applied to ``covars_``
+        after every fit (in standardised units when ``standardize``).
+    max_jump : int, default 1
+        Left-right band: state i may go to i .. i + max_jump.
+    standardize : bool, default True
+        Fit a StandardScaler on all training frames and apply it before the HMMs.
+    classes : sequence, optional
+        The classes to model (order of ``classes_``). Default: the sorted unique labels.
+        A class listed here without a training sequence raises ValueError.
+    implementation : {"log", "scaling"}, default "log"
+        hmmlearn's forward-backward implementation.
+    random_state : int, RandomState or None, default 0
+        Seeds every restart (hmmlearn's ``random_state`` and the global ``np.random``).
+
+    Attributes
+    ----------
+    classes_ : ndarray of shape (n_classes,)
+    models_ : list of hmmlearn.hmm.GMMHMM
+        One per class, in the order of ``classes_``.
+    scaler_ : StandardScaler or None
+    n_features_in_ : int
+    n_states_ : ndarray of shape (n_classes,), int
+        States actually used per class.
+    fit_history_ : list of list of float
+        EM log-likelihood history of each kept model (``monitor_.history``).
+    fit_report_ : list of dict
+        Per class: sequences, frames, states, kept restart, its log-likelihood,
+        whether EM converged, and the number of failed restarts.
+
+    Notes
+    -----
+    Departures from the paper: per-feature standardisation before the HMMs (the
+    features mix radians, radians per frame and PCA scores of very different spread);
+    the covariance prior and floor; EM restarts; the cap on ``n_states``. The paper
+    gives no training details beyond 3 states and 5 mixtures.
+
+    Sequences of one frame are allowed (in training they cap the class to one state, a
+    GMM); empty sequences and NaN/inf features raise ValueError naming the sequence.
+    ``decision_function`` gives each class's total log-likelihood (a log *density*, so
+    positive values are normal); ``predict_log_proba`` normalises it over classes
+    (equal class priors).
+    """
+
+    def __init__(self, n_states: int = 3, n_mix: int = 5, covariance_type: str = "diag",
+                 n_iter: int = 100, tol: float = 1e-2, n_restarts: int = 3,
+                 transmat_prior: float = 1.01, weights_prior: float = 1.01,
+                 covars_prior: float = -1.0, covars_weight: float = 0.01,
+                 min_covar: float = 1e-2, max_jump: int = 1, standardize: bool = True,
+                 classes: Sequence[Any] | None = None, implementation: str = "log",
+                 random_state: int | np.random.RandomState | None = 0):
+        self.n_states = n_states
+        self.n_mix = n_mix
+        self.covariance_type = covariance_type
+        self.n_iter = n_iter
+        self.tol = tol
+        self.n_restarts = n_restarts
+        self.transmat_prior = transmat_prior
+        self.weights_prior = weights_prior
+        self.covars_prior = covars_prior
+        self.covars_weight = covars_weight
+        self.min_covar = min_covar
+        self.max_jump = max_jump
+        self.standardize = standardize
+        self.classes = classes
+        self.implementation = implementation
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ building blocks
+    def _check_params(self) -> None:
+        if self.covariance_type not in _COVARIANCE_TYPES:
+            raise ValueError(f"covariance_type must be one of {_COVARIANCE_TYPES}, got "
+                             f"{self.covariance_type!r}")
+        for name in ("n_states", "n_mix", "n_iter", "n_restarts"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.min_covar <= 0:
+            raise ValueError(f"min_covar must be positive, got {self.min_covar}")
+
+    def make_model(self, n_states: int, seed: int | None = None) -> Any:
+        """An unfitted GMMHMM with this estimator's settings and the left-right start."""
+        from hmmlearn.hmm import GMMHMM
+
+        model = GMMHMM(n_components=n_states, n_mix=self.n_mix,
+                       covariance_type=self.covariance_type, min_covar=self.min_covar,
+                       startprob_prior=1.0, transmat_prior=self.transmat_prior,
+                       weights_prior=self.weights_prior,
+                       covars_prior=self.covars_prior if self.covariance_type == "diag"
+                       else None,
+                       covars_weight=self.covars_weight if self.covariance_type == "diag"
+                       else None,
+                       random_state=seed, n_iter=self.n_iter, tol=self.tol,
+                       params="tmcw", init_params="mcw", implementation=self.implementation)
+        model.startprob_ = np.eye(1, n_states).ravel()
+        model.transmat_ = left_right_transmat(n_states, self.max_jump)
+        return model
+
+    def _fit_one(self, X: NDArray[np.float64], lengths: NDArray[np.intp], n_states: int,
+                 seed: int) -> tuple[Any, float]:
+        model = self.make_model(n_states, seed)
+        state = np.random.get_state()
+        try:
+            np.random.seed(seed)
+            with warnings.catch_warnings():
+                # k-means on few or repeated frames ("fewer distinct points than clusters")
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                model.fit(X, lengths)
+        finally:
+            np.random.set_state(state)
+        model.covars_ = np.maximum(model.covars_, self.min_covar)
+        arrays = (model.startprob_, model.transmat_, model.weights_, model.means_,
+                  model.covars_)
+        if not all(np.isfinite(a).all() for a in arrays) or \
+                not np.allclose(model.transmat_.sum(axis=1), 1.0):
+            raise FloatingPointError("EM produced non-finite parameters")
+        ll = float(model.score(X, lengths))
+        if not np.isfinite(ll):
+            raise FloatingPointError("training log-likelihood is not finite")
+        return model, ll
+
+    def _transform(self, seqs: list[NDArray[np.float64]]) -> list[NDArray[np.float64]]:
+        if self.scaler_ is None:
+            return seqs
+        return [self.scaler_.transform(s) for s in seqs]
+
+    # ------------------------------------------------------------------ sklearn API
+    def fit(self, sequences: Sequence[NDArray[np.floating]], y: Sequence[Any]
+            ) -> HmmSignClassifier:
+        """Train one HMM per class.
+
+        Parameters
+        ----------
+        sequences : list of ndarray of shape (T_i, D)
+        y : array-like of shape (n_sequences,)
+            Class label of each sequence.
+
+        Returns
+        -------
+        self
+        """
+        self._check_params()
+        seqs = check_sequences(sequences)
+        y_arr = np.asarray(y)
+        if y_arr.shape != (len(seqs),):
+            raise ValueError(f"y must have one label per sequence ({len(seqs)}), got shape "
+                             f"{y_arr.shape}")
+        if self.classes is None:
+            classes = np.unique(y_arr)
+        else:
+            classes = np.asarray(list(self.classes))
+            unknown = sorted(set(y_arr.tolist()) - set(classes.tolist()))
+            if unknown:
+                raise ValueError(f"labels {unknown} are not in classes={list(classes)}")
+        counts = {c: int(np.sum(y_arr == c)) for c in classes.tolist()}
+        empty = [c for c, k in counts.items() if k == 0]
+        if empty:
+            raise ValueError(f"class(es) {empty} have no training sequences")
+        self.n_features_in_ = seqs[0].shape[1]
+        if self.standardize:
+            self.scaler_ = StandardScaler().fit(np.concatenate(seqs))
+        else:
+            self.scaler_ = None
+        tseqs = self._transform(seqs)
+        rs = check_random_state(self.random_state)
+        self.models_, self.fit_history_, self.fit_report_ = [], [], []
+        n_states = []
+        for c in classes.tolist():
+            idx = np.flatnonzero(y_arr == c)
+            X = np.concatenate([tseqs[i] for i in idx])
+            lengths = np.array([tseqs[i].shape[0] for i in idx])
+            k = int(min(self.n_states, lengths.min()))
+            seeds = rs.randint(0, 2**31 - 1, size=int(self.n_restarts))
+            best, best_ll, best_r, errors = None, -np.inf, -1, []
+            for r, seed in enumerate(seeds):
+                try:
+                    model, ll = self._fit_one(X, lengths, k, int(seed))
+                except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+                    errors.append(f"restart {r}: {exc}")
+                    continue
+                if ll > best_ll:
+                    best, best_ll, best_r = model, ll, r
+            if best is None:
+                raise ValueError(f"could not fit the HMM of class {c!r} ({len(idx)} "
+                                 f"sequences, {X.shape[0]} frames): {'; '.join(errors)}")
+            self.models_.append(best)
+            self.fit_history_.append([float(v) for v in best.monitor_.history])
+            self.fit_report_.append({
+                "class": c, "n_sequences": int(len(idx)), "n_frames": int(X.shape[0]),
+                "n_states": k, "restart": best_r, "log_likelihood": best_ll,
+                "converged": bool(best.monitor_.converged), "n_iter": int(best.monitor_.iter),
+                "failed_restarts": len(errors)})
+            n_states.append(k)
+        self.classes_ = classes
+        self.n_states_ = np.array(n_states, dtype=int)
+        return self
+
+    def decision_function(self, sequences: Sequence[NDArray[np.floating]]
+                          ) -> NDArray[np.float64]:
+        """Per-class log-likelihood of each sequence, shape (n_sequences, n_classes).
+
+        Each sequence is scored on its own by every class model (forward algorithm).
+        A model that gives NaN scores ``-inf``.
+        """
+        check_is_fitted(self, "models_")
+        seqs = self._transform(check_sequences(sequences, n_features=self.n_features_in_))
+        out = np.empty((len(seqs), len(self.models_)))
+        for i, s in enumerate(seqs):
+            for k, m in enumerate(self.models_):
+                out[i, k] = m.score(s)
+        out[np.isnan(out)] = -np.inf
+        return out
+
+    def predict(self, sequences: Sequence[NDArray[np.floating]]) -> NDArray[Any]:
+        """The class whose HMM gives each sequence the highest likelihood."""
+        return self.classes_[np.argmax(self.decision_function(sequences), axis=1)]
+
+    def predict_log_proba(self, sequences: Sequence[NDArray[np.floating]]
+                          ) -> NDArray[np.float64]:
+        """Log posterior over classes with equal priors: log-likelihoods minus their logsumexp."""
+        d = self.decision_function(sequences)
+        with np.errstate(invalid="ignore"):
+            out = d - logsumexp(d, axis=1, keepdims=True)
+        return np.where(np.isfinite(d).any(axis=1, keepdims=True), out,
+                        -np.log(d.shape[1]))
+
+    def predict_proba(self, sequences: Sequence[NDArray[np.floating]]) -> NDArray[np.float64]:
+        """``exp(predict_log_proba)``; rows sum to 1."""
+        return np.exp(self.predict_log_proba(sequences))

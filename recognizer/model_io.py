@@ -1,0 +1,297 @@
+"""Trained-model files that never execute code on load (no pickle).
+
+A model file is a ``.npz`` (zip of ``.npy`` arrays, read with ``allow_pickle=False``):
+
+==========================  ====================================================
+key                         content
+==========================  ====================================================
+``header``                  () str: JSON object (below)
+``scaler.mean``             (D,) StandardScaler ``mean_`` (if standardised)
+``scaler.scale``            (D,) ``scale_``;  ``scaler.var`` (D,) ``var_``
+``pca.<h>.components``      (k, 256) PCA ``components_`` of hand (group) ``h``
+``pca.<h>.mean``            (256,) ``mean_``; ``pca.<h>.explained_variance`` (k,)
+``hmm.<c>.startprob``       (S,) of class index ``c``
+``hmm.<c>.transmat``        (S, S)
+``hmm.<c>.weights``         (S, M)
+``hmm.<c>.means``           (S, M, D)
+``hmm.<c>.covars``          (S, M, D) diag, (S, M) spherical
+==========================  ====================================================
+
+The JSON header holds ``format`` (``"jsl-sign-recognizer"``), ``format_version``,
+``estimator`` (``"SignRecognizer"`` or ``"HmmSignClassifier"``), the library versions
+(numpy, scikit-learn, hmmlearn, python), every constructor parameter
+(``get_params``), the class names, per-class state counts, the feature dimension,
+the dataset manifest hash and a free ``extra`` object.
+
+A truncated, foreign or inconsistent file raises :class:`ModelFileError` (a
+``ValueError``) whose one-line message names the file.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .features import HandPCA
+from .hmm import HmmSignClassifier
+from .pipeline import SignRecognizer
+
+__all__ = ["ModelFileError", "save_model", "load_model", "read_model_header",
+           "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
+
+MODEL_FORMAT = "jsl-sign-recognizer"
+MODEL_FORMAT_VERSION = 1
+
+
+class ModelFileError(ValueError):
+    """A model file is unreadable, foreign or inconsistent; the message names the file."""
+
+
+def _versions() -> dict[str, str]:
+    import hmmlearn
+    import sklearn
+    return {"numpy": np.__version__, "scikit-learn": sklearn.__version__,
+            "hmmlearn": hmmlearn.__version__, "python": platform.python_version()}
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    return value
+
+
+def _classifier_arrays(clf: HmmSignClassifier, arrays: dict[str, NDArray[Any]]) -> None:
+    if clf.scaler_ is not None:
+        arrays["scaler.mean"] = clf.scaler_.mean_
+        arrays["scaler.scale"] = clf.scaler_.scale_
+        arrays["scaler.var"] = clf.scaler_.var_
+    for c, m in enumerate(clf.models_):
+        for name in ("startprob", "transmat", "weights", "means", "covars"):
+            arrays[f"hmm.{c}.{name}"] = np.asarray(getattr(m, f"{name}_"), dtype=np.float64)
+
+
+def save_model(path: str | os.PathLike[str], recognizer: SignRecognizer | HmmSignClassifier, *,
+               manifest_hash: str | None = None, extra: dict[str, Any] | None = None) -> Path:
+    """Write a fitted recognizer (or bare HMM classifier) to ``path`` atomically.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; ``.npz`` is the conventional suffix (not added).
+    recognizer : SignRecognizer or HmmSignClassifier, fitted
+    manifest_hash : str, optional
+        :meth:`recognizer.dataset.Dataset.manifest_hash` of the training data.
+    extra : dict, optional
+        Any JSON-serialisable metadata (seeds, fold, accuracy, ...).
+
+    Returns
+    -------
+    Path of the written file.
+    """
+    path = Path(path)
+    if isinstance(recognizer, SignRecognizer):
+        if not hasattr(recognizer, "classifier_"):
+            raise ValueError("save_model: the recognizer is not fitted")
+        clf = recognizer.classifier_
+    elif isinstance(recognizer, HmmSignClassifier):
+        if not hasattr(recognizer, "models_"):
+            raise ValueError("save_model: the classifier is not fitted")
+        clf = recognizer
+    else:
+        raise TypeError(f"save_model: expected SignRecognizer or HmmSignClassifier, got "
+                        f"{type(recognizer).__name__}")
+    classes = clf.classes_
+    if classes.dtype.kind not in "iuUSb":
+        raise ValueError(f"save_model: class labels must be strings or integers, got dtype "
+                         f"{classes.dtype}")
+    arrays: dict[str, NDArray[Any]] = {}
+    _classifier_arrays(clf, arrays)
+    pca_info = None
+    if isinstance(recognizer, SignRecognizer) and recognizer.pca_ is not None:
+        pca = recognizer.pca_
+        for h, p in enumerate(pca.pcas_):
+            arrays[f"pca.{h}.components"] = p.components_
+            arrays[f"pca.{h}.mean"] = p.mean_
+            arrays[f"pca.{h}.explained_variance"] = p.explained_variance_
+        pca_info = {"n_groups": len(pca.pcas_), "n_features_in": int(pca.n_features_in_),
+                    "params": _jsonable(pca.get_params())}
+    header = {
+        "format": MODEL_FORMAT, "format_version": MODEL_FORMAT_VERSION,
+        "estimator": type(recognizer).__name__,
+        "versions": _versions(),
+        "params": _jsonable(recognizer.get_params()),
+        "classifier_params": _jsonable(clf.get_params()),
+        "classes": _jsonable(classes),
+        "classes_kind": classes.dtype.kind,
+        "n_states": _jsonable(clf.n_states_),
+        "n_features": int(clf.n_features_in_),
+        "standardized": clf.scaler_ is not None,
+        "pca": pca_info,
+        "manifest_hash": manifest_hash,
+        "extra": _jsonable(extra) if extra is not None else None,
+    }
+    try:
+        arrays["header"] = np.asarray(json.dumps(header, sort_keys=True))
+    except TypeError as exc:
+        raise ValueError(f"save_model: metadata is not JSON-serialisable ({exc})") from None
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _open(path: Path) -> tuple[Any, dict[str, Any]]:
+    src = str(path)
+    try:
+        npz = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise ModelFileError(f"{src}: no such model file") from None
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
+        raise ModelFileError(f"{src}: not a readable model file ({type(exc).__name__})") from None
+    if not hasattr(npz, "files"):
+        raise ModelFileError(f"{src}: not a model file (a single .npy array)")
+    try:
+        if "header" not in npz.files:
+            raise ModelFileError(f"{src}: not a {MODEL_FORMAT} file (no header)")
+        header = json.loads(str(npz["header"][()]))
+    except ModelFileError:
+        npz.close()
+        raise
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
+        npz.close()
+        raise ModelFileError(f"{src}: corrupt model file ({type(exc).__name__})") from None
+    if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
+        npz.close()
+        raise ModelFileError(f"{src}: not a {MODEL_FORMAT} file")
+    if int(header.get("format_version", 0)) > MODEL_FORMAT_VERSION:
+        npz.close()
+        raise ModelFileError(f"{src}: model format version {header['format_version']} is newer "
+                             f"than this reader ({MODEL_FORMAT_VERSION})")
+    return npz, header
+
+
+def read_model_header(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The JSON header of a model file (versions, settings, classes, manifest hash)."""
+    npz, header = _open(Path(path))
+    npz.close()
+    return header
+
+
+def _build_classifier(npz: Any, header: dict[str, Any]) -> HmmSignClassifier:
+    from sklearn.preprocessing import StandardScaler
+
+    params = dict(header["classifier_params"])
+    clf = HmmSignClassifier(**params)
+    kind = header["classes_kind"]
+    classes = np.asarray(header["classes"])
+    if kind in "iu":
+        classes = classes.astype(np.int64)
+    elif kind == "b":
+        classes = classes.astype(bool)
+    d = int(header["n_features"])
+    clf.n_features_in_ = d
+    if header["standardized"]:
+        sc = StandardScaler()
+        sc.mean_ = np.asarray(npz["scaler.mean"], np.float64)
+        sc.scale_ = np.asarray(npz["scaler.scale"], np.float64)
+        sc.var_ = np.asarray(npz["scaler.var"], np.float64)
+        sc.n_features_in_ = d
+        sc.n_samples_seen_ = 0
+        if sc.mean_.shape != (d,) or sc.scale_.shape != (d,):
+            raise ValueError(f"scaler arrays must have shape ({d},)")
+        clf.scaler_ = sc
+    else:
+        clf.scaler_ = None
+    n_states = [int(s) for s in header["n_states"]]
+    if len(n_states) != len(classes):
+        raise ValueError("n_states and classes differ in length")
+    models = []
+    for c, k in enumerate(n_states):
+        m = clf.make_model(k)
+        m.startprob_ = np.asarray(npz[f"hmm.{c}.startprob"], np.float64)
+        m.transmat_ = np.asarray(npz[f"hmm.{c}.transmat"], np.float64)
+        m.weights_ = np.asarray(npz[f"hmm.{c}.weights"], np.float64)
+        m.means_ = np.asarray(npz[f"hmm.{c}.means"], np.float64)
+        m.covars_ = np.asarray(npz[f"hmm.{c}.covars"], np.float64)
+        m.n_features = d
+        m._check()     # shapes and sums; raises ValueError on inconsistency
+        models.append(m)
+    clf.models_ = models
+    clf.classes_ = classes
+    clf.n_states_ = np.array(n_states, dtype=int)
+    clf.fit_history_ = []
+    clf.fit_report_ = []
+    return clf
+
+
+def load_model(path: str | os.PathLike[str]) -> SignRecognizer | HmmSignClassifier:
+    """Read a model written by :func:`save_model` (never unpickles).
+
+    Returns the same estimator type that was saved, fitted, giving the same
+    ``decision_function``; the header is attached as ``model_header_``.
+
+    Raises
+    ------
+    ModelFileError
+        For a missing, truncated, foreign, newer-format or inconsistent file.
+    """
+    path = Path(path)
+    npz, header = _open(path)
+    try:
+        with npz:
+            clf = _build_classifier(npz, header)
+            if header["estimator"] == "HmmSignClassifier":
+                clf.model_header_ = header
+                return clf
+            if header["estimator"] != "SignRecognizer":
+                raise ValueError(f"unknown estimator {header['estimator']!r}")
+            rec = SignRecognizer(**header["params"])
+            rec.classifier_ = clf
+            rec.classes_ = clf.classes_
+            rec.n_features_ = clf.n_features_in_
+            rec.pca_ = None
+            info = header.get("pca")
+            if info is not None:
+                from sklearn.decomposition import PCA
+
+                pca = HandPCA(**info["params"])
+                pca.n_features_in_ = int(info["n_features_in"])
+                pca.pcas_ = []
+                for h in range(int(info["n_groups"])):
+                    p = PCA(n_components=int(npz[f"pca.{h}.components"].shape[0]))
+                    p.components_ = np.asarray(npz[f"pca.{h}.components"], np.float64)
+                    p.mean_ = np.asarray(npz[f"pca.{h}.mean"], np.float64)
+                    p.explained_variance_ = np.asarray(npz[f"pca.{h}.explained_variance"],
+                                                       np.float64)
+                    p.n_components_ = p.components_.shape[0]
+                    p.n_features_in_ = p.components_.shape[1]
+                    p.whiten = False
+                    pca.pcas_.append(p)
+                rec.pca_ = pca
+            rec.model_header_ = header
+            return rec
+    except ModelFileError:
+        raise
+    except (zipfile.BadZipFile, ValueError, TypeError, KeyError, OSError, EOFError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ModelFileError(f"{path}: corrupt or inconsistent model file ({msg})") from None

@@ -1,0 +1,265 @@
+"""The whole recognizer (Fig. 1): recordings → per-frame features → PCA → one HMM per sign.
+
+:class:`SignRecognizer` wires the stages and nothing else. Its methods accept either
+:class:`~recognizer.recording.Recording` objects (features are extracted on the fly)
+or :class:`~recognizer.features.FrameFeatures` made by
+:func:`~recognizer.features.extract_features` with the same settings
+(:meth:`SignRecognizer.feature_config`), so experiment code can extract once and reuse
+the features across folds. Nothing is cached on disk.
+
+HMM input dimension per frame:
+
+==============  ======================  ============================  ==========
+method          features="both"         "arm"                         "hand"
+==============  ======================  ============================  ==========
+proposed        16 + 2·n_pca = 32       16 (24 for arm_variant unit)  2·n_pca = 16
+conventional    12 + 8 = 20             8 (4 without velocity)        12
+==============  ======================  ============================  ==========
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.metrics import accuracy_score
+from sklearn.utils.validation import check_is_fitted
+
+from .features import FeatureConfig, FrameFeatures, HandPCA, extract_features
+from .hmm import HmmSignClassifier
+from .recording import Recording
+
+__all__ = ["SignRecognizer"]
+
+_FEATURES = ("both", "arm", "hand")
+
+
+class SignRecognizer(ClassifierMixin, BaseEstimator):
+    """Takimoto, Lee & Kanagawa (2013) sign recognizer, or the Sato et al. baseline.
+
+    Parameters
+    ----------
+    method : {"proposed", "conventional"}, default "proposed"
+        The paper's depth features (arm angles + gradient descriptor + PCA) or the 2-D
+        appearance baseline (:mod:`recognizer.conventional`).
+    features : {"both", "arm", "hand"}, default "both"
+        Which feature groups feed the HMM (see the module table). ``"arm"`` works on
+        skeleton-only recordings (proposed; conventional needs intrinsics).
+    n_states, n_mix : int, default 3, 5
+        HMM states per sign and Gaussians per state (the paper's).
+    n_pca : int, default 8
+        PCA components per hand (proposed method; the paper's 8).
+    arm_variant : {"paper", "atan2", "unit"}, default "paper"
+        Stage 3 variant (:func:`recognizer.arm.arm_angles_rad`).
+    pca_shared : bool, default False
+        One PCA for both hands instead of one per hand.
+    standardize, n_restarts, n_iter, tol, min_covar, covars_weight, transmat_prior
+        Passed to :class:`~recognizer.hmm.HmmSignClassifier`.
+    hand_size_mm, max_behind_joint_mm, min_gap_mm, descriptor_size, n_blocks,
+    descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
+    axes_unit, centroid_velocity
+        Feature options (:class:`~recognizer.features.FeatureConfig`;
+        ``descriptor_size`` is ``out_size``, ``descriptor_normalize`` is ``normalize``).
+    random_state : int or None, default 0
+        Seeds the HMM training.
+
+    Attributes
+    ----------
+    classes_ : ndarray of shape (n_classes,)
+    pca_ : HandPCA or None
+        Fitted on the valid hand frames of the training recordings only.
+    classifier_ : HmmSignClassifier
+    n_features_ : int
+        Per-frame HMM input dimension.
+    """
+
+    def __init__(self, method: str = "proposed", features: str = "both", n_states: int = 3,
+                 n_mix: int = 5, n_pca: int = 8, arm_variant: str = "paper",
+                 pca_shared: bool = False, standardize: bool = True, n_restarts: int = 3,
+                 n_iter: int = 100, tol: float = 1e-2, min_covar: float = 1e-2,
+                 covars_weight: float = 0.01, transmat_prior: float = 1.01,
+                 hand_size_mm: float = 250.0, max_behind_joint_mm: float | None = None,
+                 min_gap_mm: float | None = None, descriptor_size: int = 32,
+                 n_blocks: int = 8, descriptor_normalize: str | None = None,
+                 gradient_on: str = "hand", hand_fill: str = "hold",
+                 joint_fill: str = "interpolate", min_state: int = 1, min_hand_px: int = 10,
+                 axes_unit: str = "px", centroid_velocity: bool = True,
+                 random_state: int | None = 0):
+        self.method = method
+        self.features = features
+        self.n_states = n_states
+        self.n_mix = n_mix
+        self.n_pca = n_pca
+        self.arm_variant = arm_variant
+        self.pca_shared = pca_shared
+        self.standardize = standardize
+        self.n_restarts = n_restarts
+        self.n_iter = n_iter
+        self.tol = tol
+        self.min_covar = min_covar
+        self.covars_weight = covars_weight
+        self.transmat_prior = transmat_prior
+        self.hand_size_mm = hand_size_mm
+        self.max_behind_joint_mm = max_behind_joint_mm
+        self.min_gap_mm = min_gap_mm
+        self.descriptor_size = descriptor_size
+        self.n_blocks = n_blocks
+        self.descriptor_normalize = descriptor_normalize
+        self.gradient_on = gradient_on
+        self.hand_fill = hand_fill
+        self.joint_fill = joint_fill
+        self.min_state = min_state
+        self.min_hand_px = min_hand_px
+        self.axes_unit = axes_unit
+        self.centroid_velocity = centroid_velocity
+        self.random_state = random_state
+
+    # ------------------------------------------------------------------ features
+    def feature_config(self) -> FeatureConfig:
+        """The :class:`FeatureConfig` these parameters mean (for :func:`extract_features`)."""
+        return FeatureConfig(
+            method=self.method, arm_variant=self.arm_variant, hand_size_mm=self.hand_size_mm,
+            max_behind_joint_mm=self.max_behind_joint_mm, min_gap_mm=self.min_gap_mm,
+            out_size=self.descriptor_size, n_blocks=self.n_blocks,
+            gradient_on=self.gradient_on, normalize=self.descriptor_normalize,
+            min_hand_px=self.min_hand_px, min_state=self.min_state,
+            joint_fill=self.joint_fill, hand_fill=self.hand_fill, axes_unit=self.axes_unit,
+            centroid_velocity=self.centroid_velocity)
+
+    def extract(self, recordings: Sequence[Recording]) -> list[FrameFeatures]:
+        """``extract_features(recordings, self.feature_config())``."""
+        return extract_features(recordings, self.feature_config())
+
+    def _frames(self, X: Sequence[Recording | FrameFeatures]) -> list[FrameFeatures]:
+        if self.features not in _FEATURES:
+            raise ValueError(f"features must be one of {_FEATURES}, got {self.features!r}")
+        if isinstance(X, (Recording, FrameFeatures)):
+            raise ValueError("expected a list of recordings or FrameFeatures, got a single one")
+        X = list(X)
+        if not X:
+            raise ValueError("no recordings given")
+        want = self.feature_config().to_dict()
+        recs = [x for x in X if isinstance(x, Recording)]
+        extracted = iter(extract_features(recs, self.feature_config())) if recs else iter(())
+        out = []
+        for x in X:
+            if isinstance(x, Recording):
+                out.append(next(extracted))
+            elif isinstance(x, FrameFeatures):
+                diff = sorted(k for k in set(want) | set(x.config)
+                              if want.get(k) != x.config.get(k))
+                if diff:
+                    raise ValueError(f"{x.source}: features were extracted with other settings "
+                                     f"({', '.join(f'{k}={x.config.get(k)!r}' for k in diff)};"
+                                     f" this recognizer wants "
+                                     f"{', '.join(f'{k}={want.get(k)!r}' for k in diff)})")
+                out.append(x)
+            else:
+                raise TypeError(f"expected Recording or FrameFeatures, got {type(x).__name__}")
+        return out
+
+    def _uses_hand(self) -> bool:
+        return self.features in ("both", "hand")
+
+    def _sequences(self, frames: list[FrameFeatures]) -> list[NDArray[np.float64]]:
+        seqs = []
+        for ff in frames:
+            parts = []
+            if self.features in ("both", "arm"):
+                parts.append(ff.arm)
+            if self._uses_hand():
+                if ff.hand is None:
+                    raise ValueError(f"{ff.source}: recording has no depth, so no hand features;"
+                                     " use features='arm'")
+                hand = ff.hand.reshape(ff.n_frames, -1).astype(np.float64)
+                parts.append(self.pca_.transform(hand) if self.pca_ is not None else hand)
+            seqs.append(np.concatenate(parts, axis=1))
+        return seqs
+
+    # ------------------------------------------------------------------ fit / predict
+    def fit(self, X: Sequence[Recording | FrameFeatures], labels: Sequence[Any] | None = None
+            ) -> SignRecognizer:
+        """Fit the PCA (training frames only) and one HMM per sign.
+
+        Parameters
+        ----------
+        X : list of Recording or FrameFeatures
+        labels : sequence, optional
+            One per item; default each recording's ``meta["sign"]``.
+        """
+        frames = self._frames(X)
+        y = self._labels(frames, labels)
+        self.pca_ = None
+        if self.method == "proposed" and self._uses_hand():
+            missing = [ff.source for ff in frames if ff.hand is None]
+            if missing:
+                raise ValueError(f"{missing[0]}: recording has no depth, so no hand features; "
+                                 "use features='arm'")
+            hand = np.concatenate([ff.hand.reshape(ff.n_frames, -1) for ff in frames])
+            valid = np.concatenate([ff.hand_valid for ff in frames])
+            self.pca_ = HandPCA(n_components=self.n_pca, n_hands=frames[0].hand.shape[1],
+                                shared=self.pca_shared).fit(hand, valid=valid)
+        seqs = self._sequences(frames)
+        self.classifier_ = HmmSignClassifier(
+            n_states=self.n_states, n_mix=self.n_mix, n_iter=self.n_iter, tol=self.tol,
+            n_restarts=self.n_restarts, transmat_prior=self.transmat_prior,
+            covars_weight=self.covars_weight, min_covar=self.min_covar,
+            standardize=self.standardize, random_state=self.random_state).fit(seqs, y)
+        self.classes_ = self.classifier_.classes_
+        self.n_features_ = int(seqs[0].shape[1])
+        return self
+
+    @staticmethod
+    def _labels(frames: list[FrameFeatures], labels: Sequence[Any] | None) -> NDArray[Any]:
+        if labels is None:
+            missing = [ff.source for ff in frames if ff.label is None]
+            if missing:
+                raise ValueError(f"{missing[0]}: no label (meta['sign']); pass labels=")
+            return np.asarray([ff.label for ff in frames])
+        y = np.asarray(labels)
+        if y.shape != (len(frames),):
+            raise ValueError(f"labels must have one entry per recording ({len(frames)}), got "
+                             f"shape {y.shape}")
+        return y
+
+    def transform_sequences(self, X: Sequence[Recording | FrameFeatures]
+                            ) -> list[NDArray[np.float64]]:
+        """The per-frame HMM input of each item, list of (T_i, n_features_) arrays."""
+        check_is_fitted(self, "classifier_")
+        return self._sequences(self._frames(X))
+
+    def decision_function(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[np.float64]:
+        """Per-sign log-likelihoods, shape (n_recordings, n_classes)."""
+        return self.classifier_.decision_function(self.transform_sequences(X))
+
+    def predict(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[Any]:
+        """The sign with the highest HMM likelihood for each recording."""
+        return self.classes_[np.argmax(self.decision_function(X), axis=1)]
+
+    def predict_log_proba(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[np.float64]:
+        """Log posterior over signs with equal priors (see HmmSignClassifier)."""
+        return self.classifier_.predict_log_proba(self.transform_sequences(X))
+
+    def score(self, X: Sequence[Recording | FrameFeatures], labels: Sequence[Any] | None = None,
+              sample_weight: Any = None) -> float:
+        """Accuracy on ``X`` (labels default to ``meta["sign"]``)."""
+        frames = self._frames(X)
+        y = self._labels(frames, labels)
+        return float(accuracy_score(y, self.predict(frames), sample_weight=sample_weight))
+
+    # explicit names for pre-extracted features (same behaviour as the methods above)
+    def fit_features(self, frames: Sequence[FrameFeatures], labels: Sequence[Any] | None = None
+                     ) -> SignRecognizer:
+        """:meth:`fit` on features from :func:`extract_features` (settings are checked)."""
+        return self.fit(frames, labels)
+
+    def predict_features(self, frames: Sequence[FrameFeatures]) -> NDArray[Any]:
+        """:meth:`predict` on pre-extracted features."""
+        return self.predict(frames)
+
+    def decision_function_features(self, frames: Sequence[FrameFeatures]) -> NDArray[np.float64]:
+        """:meth:`decision_function` on pre-extracted features."""
+        return self.decision_function(frames)

@@ -1,0 +1,138 @@
+"""Stage 2 of the paper (§III-B, Fig. 3-4): hand segmentation by Otsu's threshold on depth.
+
+A histogram of the valid depths in the hand crop is split in two by Otsu's method
+(N. Otsu, IEEE Trans. SMC 9(1), 1979, doi:10.1109/TSMC.1979.4310076); the class
+nearer to the sensor is the hand, the rest (body, head) is dropped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["otsu_threshold_mm", "segment_hand"]
+
+
+def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
+                      bin_mm: float = 1.0) -> float | None:
+    """Otsu's threshold of a set of depth values, in millimetres.
+
+    The histogram has bins ``bin_mm`` wide starting at the smallest value, so the
+    threshold keeps the sensor's full resolution (no 8-bit rescale). The between-class
+    variance ``w0 w1 (mu0 - mu1)^2`` is maximised over all bin edges; of equal maxima
+    (an empty gap between two clusters) the lowest edge is taken, which puts the
+    threshold just past the near cluster.
+
+    Parameters
+    ----------
+    depths_mm : array-like of shape (N,)
+        Valid depths (no zeros), millimetres.
+    bin_mm : float, default 1
+        Histogram bin width, millimetres.
+
+    Returns
+    -------
+    float or None
+        The threshold ``t``: values ``<= t`` form the near class. None for an empty
+        input; for a single distinct value, that value (everything is near).
+    """
+    if bin_mm <= 0:
+        raise ValueError(f"bin_mm must be positive, got {bin_mm}")
+    d = np.asarray(depths_mm).ravel()
+    if d.size == 0:
+        return None
+    lo = d.min()
+    hi = d.max()
+    if hi == lo:
+        return float(lo)
+    if bin_mm == 1.0 and np.issubdtype(d.dtype, np.integer):
+        idx = (d - lo).astype(np.intp)
+    else:
+        idx = ((d.astype(np.float64) - lo) / bin_mm).astype(np.intp)
+    hist = np.bincount(idx).astype(np.float64)
+    n = hist.sum()
+    levels = np.arange(hist.size, dtype=np.float64)
+    omega = np.cumsum(hist) / n
+    mu = np.cumsum(hist * levels) / n
+    mu_t = mu[-1]
+    omega = omega[:-1]          # threshold after bin i, i = 0 .. nbins-2
+    mu = mu[:-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sigma_b2 = (mu_t * omega - mu) ** 2 / (omega * (1.0 - omega))
+    sigma_b2[~np.isfinite(sigma_b2)] = -1.0
+    best = int(np.argmax(sigma_b2))
+    # Values in bins 0..best are near; report the upper edge of bin ``best`` in mm.
+    if bin_mm == 1.0 and np.issubdtype(d.dtype, np.integer):
+        return float(lo + best)
+    return float(lo + (best + 1) * bin_mm - 1e-9 * bin_mm)
+
+
+def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | None = None,
+                 invalid_mm: int = 0, bin_mm: float = 1.0,
+                 joint_depth_mm: float | None = None,
+                 max_behind_joint_mm: float | None = None,
+                 min_gap_mm: float | None = None) -> NDArray[np.bool_]:
+    """Stage 2 (§III-B, Fig. 3-4): hand mask of a depth crop by Otsu's threshold.
+
+    Parameters
+    ----------
+    crop_mm : ndarray of shape (H, W), dtype uint16 (any real dtype accepted)
+        Planar z-depth in millimetres (distance to the camera plane). Pixels equal
+        to ``invalid_mm`` are "no reading" and never foreground.
+    user_mask : ndarray of shape (H, W), dtype bool, optional
+        The SDK's user image; when given, only its pixels enter the histogram and
+        the mask (the paper uses the user image, §III-A).
+    invalid_mm : int, default 0
+        The "no reading" value.
+    bin_mm : float, default 1
+        Histogram bin width (see :func:`otsu_threshold_mm`).
+    joint_depth_mm : float, optional
+        Depth of the hand joint; needed by ``max_behind_joint_mm``.
+    max_behind_joint_mm : float, optional
+        Departure (off by default): after Otsu, also drop pixels farther than
+        ``joint_depth_mm + max_behind_joint_mm`` (e.g. 150 mm), which removes the
+        body when the other class split happens inside the hand.
+    min_gap_mm : float, optional
+        Departure (off by default): if the means of Otsu's two classes differ by
+        less than this (e.g. 80 mm, about a hand's thickness), the crop is taken to
+        hold a single object and every valid pixel is kept instead of the near half.
+
+    Returns
+    -------
+    mask : ndarray of shape (H, W), dtype bool
+        True for hand pixels (near class, valid, inside the user mask).
+
+    Notes
+    -----
+    Edge cases: an all-invalid crop gives an all-False mask; a crop with a single
+    distinct valid depth gives all valid pixels.
+
+    Departures from the paper: (I) the histogram uses 1 mm bins on the raw
+    millimetre values (the paper does not give its binning); (II) the optional
+    ``max_behind_joint_mm`` and ``min_gap_mm`` rules above. The paper keeps the near
+    class unconditionally, so when the crop contains only the hand (no body behind
+    it, background removed by the user image), Otsu splits the hand itself.
+    """
+    crop = np.asarray(crop_mm)
+    if crop.ndim != 2:
+        raise ValueError(f"crop_mm must be 2-D (H, W), got shape {crop.shape}")
+    valid = crop != invalid_mm
+    if user_mask is not None:
+        if user_mask.shape != crop.shape:
+            raise ValueError(f"user_mask must have shape {crop.shape}, got {user_mask.shape}")
+        valid &= user_mask
+    values = crop[valid]
+    if values.size == 0:
+        return valid  # all False
+    t = otsu_threshold_mm(values, bin_mm=bin_mm)
+    mask = valid & (crop <= t)
+    if min_gap_mm is not None:
+        near = values[values <= t]
+        far = values[values > t]
+        if far.size == 0 or float(far.mean()) - float(near.mean()) < min_gap_mm:
+            mask = valid.copy()
+    if max_behind_joint_mm is not None:
+        if joint_depth_mm is None:
+            raise ValueError("max_behind_joint_mm needs joint_depth_mm")
+        mask &= crop <= joint_depth_mm + max_behind_joint_mm
+    return mask

@@ -1,0 +1,292 @@
+"""The signer: a MuJoCo humanoid with fingered hands, generated from anthropometry.
+
+:func:`build_spec` loads ``models/jsl_signer/signer_template.xml`` (room, floor,
+wall, light, clip planes) with :class:`mujoco.MjSpec` and adds:
+
+- ``root`` free joint on the pelvis (placement and yaw in the room; kinematic only),
+- spine (3 hinges), neck (2 hinges), head,
+- per arm (prefix ``r_`` / ``l_``, menagerie style): shoulder (3 hinges: flexion,
+  abduction, rotation), elbow, forearm pronation, wrist (flexion, deviation),
+- per hand 20 joints: four fingers with MCP flexion + abduction, PIP and DIP, and a
+  thumb with CMC abduction + opposition, MCP and IP,
+- legs (no joints: the signer stands still),
+- a site per Kinect v1 skeleton joint, named as in :data:`recognizer.recording.JOINTS`,
+  and a ``{r,l}_palm`` site per hand, the inverse-kinematics target,
+- the sensor camera :data:`sim.render.CAMERA_NAME` with the sensor's field of view.
+
+Body frame (zero pose): x forward, y to the signer's left, z up; arms hang down with
+the palms facing the thighs. All signer geoms are in geom group 1, the room in group
+0, so a renderer can show either alone. Geometry is capsules and ellipsoids.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from recognizer.recording import JOINTS
+
+from ._paths import data_path
+from .body import Anthropometry
+from .camera import DepthSensor
+from .render import CAMERA_NAME
+
+__all__ = ["build_spec", "build_model", "SignerModel", "ARM_JOINTS", "FINGERS", "HAND_JOINTS",
+           "template_path", "N_HINGES", "THUMB_TILT_RAD"]
+
+_SKIN = (0.87, 0.72, 0.62, 1.0)
+_CLOTH = (0.25, 0.35, 0.55, 1.0)
+_DEG = np.pi / 180
+
+#: Arm joints in kinematic order (prefix with ``r_`` or ``l_``), with ranges in degrees.
+ARM_JOINTS: dict[str, tuple[float, float]] = {
+    "shoulder_flex": (-60, 180),
+    "shoulder_abd": (-45, 170),
+    "shoulder_rot": (-95, 95),
+    "elbow": (0, 150),
+    "forearm_pro": (-95, 95),
+    "wrist_flex": (-75, 80),
+    "wrist_dev": (-30, 40),
+}
+FINGERS = ("index", "middle", "ring", "little")
+#: Hand joints (prefix with ``r_`` or ``l_``).
+HAND_JOINTS: tuple[str, ...] = tuple(
+    [f"{f}_{j}" for f in FINGERS for j in ("mcp", "abd", "pip", "dip")]
+    + ["thumb_cmc_abd", "thumb_cmc_opp", "thumb_mcp", "thumb_ip"])
+#: The thumb's outward angle from alongside the index at zero joint angles.
+THUMB_TILT_RAD = 20 * np.pi / 180
+#: Hinge joints of the whole signer (excluding the root free joint).
+N_HINGES = 3 + 2 + 2 * (len(ARM_JOINTS) + len(HAND_JOINTS))
+
+# Finger segment lengths as fractions of the finger length (middle finger = 1).
+_PHALANGES = (0.45, 0.30, 0.25)
+_FINGER_SCALE = {"index": 0.94, "middle": 1.0, "ring": 0.95, "little": 0.78}
+_FINGER_X = {"index": 0.375, "middle": 0.125, "ring": -0.125, "little": -0.375}
+
+
+def template_path() -> Path:
+    """The MJCF template ``models/jsl_signer/signer_template.xml``."""
+    return data_path("models", "jsl_signer", "signer_template.xml")
+
+
+def _quat_from_matrix(mat: NDArray[np.float64]) -> NDArray[np.float64]:
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.asarray(mat, np.float64).reshape(9))
+    return quat
+
+
+def _capsule(body: mujoco.MjsBody, name: str, start, end, radius: float, rgba=_SKIN) -> None:
+    body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[radius, 0, 0],
+                  fromto=[*start, *end], group=1, contype=0, conaffinity=0, rgba=list(rgba))
+
+
+def _ellipsoid(body: mujoco.MjsBody, name: str, pos, radii, rgba=_SKIN) -> None:
+    body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_ELLIPSOID, size=list(radii), pos=list(pos),
+                  group=1, contype=0, conaffinity=0, rgba=list(rgba))
+
+
+def _hinge(body: mujoco.MjsBody, name: str, axis, range_deg: tuple[float, float]) -> None:
+    body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis),
+                   range=[range_deg[0] * _DEG, range_deg[1] * _DEG], limited=True)
+
+
+def _site(body: mujoco.MjsBody, name: str, pos, quat=None) -> None:
+    kwargs = {} if quat is None else {"quat": list(quat)}
+    body.add_site(name=name, pos=list(pos), size=[0.01, 0, 0], group=4, **kwargs)
+
+
+def _add_hand(forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
+    """Wrist, palm, four fingers and a thumb, hanging down (fingers along -z)."""
+    s = 1.0 if side == "l" else -1.0              # +y is the signer's left
+    f = np.array([0.0, 0.0, -1.0])                # finger direction
+    n = np.array([0.0, -s, 0.0])                  # palm normal: medial
+    flex_axis = np.cross(f, n)                    # positive flexion curls towards the palm
+    palm_len, breadth = a.palm_length_m, a.hand_breadth_m
+    thick = 0.3 * breadth
+    finger_len = a.hand_length_m - palm_len
+
+    hand = forearm.add_body(name=f"{side}_hand", pos=[0, 0, -a.forearm_m])
+    _hinge(hand, f"{side}_wrist_flex", flex_axis, ARM_JOINTS["wrist_flex"])
+    _hinge(hand, f"{side}_wrist_dev", n, ARM_JOINTS["wrist_dev"])
+    _ellipsoid(hand, f"{side}_palm", [0, 0, -0.5 * palm_len],
+               [0.5 * breadth, 0.5 * thick, 0.55 * palm_len])
+    # The palm site's axes are (f, n, f x n): what the IK orientation target refers to.
+    palm_frame = np.column_stack([f, n, np.cross(f, n)])
+    _site(hand, f"{side}_palm", [0, 0, -a.palm_centre_m], _quat_from_matrix(palm_frame))
+    _site(hand, "WRIST_LEFT" if side == "l" else "WRIST_RIGHT", [0, 0, 0])
+    _site(hand, "HAND_LEFT" if side == "l" else "HAND_RIGHT", [0, 0, -a.palm_centre_m])
+
+    radius = 0.105 * breadth
+    for finger in FINGERS:
+        length = finger_len * _FINGER_SCALE[finger]
+        spread_axis = n * (1.0 if finger in ("index", "middle") else 1.0)
+        parent = hand.add_body(name=f"{side}_{finger}_1",
+                               pos=[_FINGER_X[finger] * breadth, 0, -palm_len])
+        _hinge(parent, f"{side}_{finger}_mcp", flex_axis, (-20, 95))
+        _hinge(parent, f"{side}_{finger}_abd", spread_axis, (-25, 25))
+        for k, (frac, joint) in enumerate(zip(_PHALANGES, ("mcp", "pip", "dip"))):
+            seg = frac * length
+            if k > 0:
+                parent = parent.add_body(name=f"{side}_{finger}_{k + 1}", pos=[0, 0, -prev])
+                _hinge(parent, f"{side}_{finger}_{joint}", flex_axis, (0, 110))
+            _capsule(parent, f"{side}_{finger}_{k + 1}", [0, 0, 0], [0, 0, -seg],
+                     radius * (1.0 - 0.08 * k))
+            prev = seg
+
+    # Thumb: from the base of the palm on the thumb side (+x), alongside the index.
+    tilt = THUMB_TILT_RAD
+    d = np.array([np.sin(tilt), 0.0, -np.cos(tilt)])          # thumb direction at zero pose
+    abd_axis = np.cross(d, [1.0, 0.0, 0.0])                    # swings the thumb out to +x
+    abd_axis /= np.linalg.norm(abd_axis)
+    opp_axis = np.cross(d, n)                                  # folds it over the palm
+    opp_axis /= np.linalg.norm(opp_axis)
+    cmc = hand.add_body(name=f"{side}_thumb_1",
+                        pos=[0.38 * breadth, 0.15 * thick * -s, -0.12 * palm_len])
+    _hinge(cmc, f"{side}_thumb_cmc_abd", abd_axis, (-30, 95))
+    _hinge(cmc, f"{side}_thumb_cmc_opp", opp_axis, (-10, 95))
+    lengths = (0.25 * a.hand_length_m, 0.17 * a.hand_length_m, 0.14 * a.hand_length_m)
+    _capsule(cmc, f"{side}_thumb_1", [0, 0, 0], d * lengths[0], 1.25 * radius)
+    mcp = cmc.add_body(name=f"{side}_thumb_2", pos=list(d * lengths[0]))
+    _hinge(mcp, f"{side}_thumb_mcp", opp_axis, (-10, 90))
+    _capsule(mcp, f"{side}_thumb_2", [0, 0, 0], d * lengths[1], 1.05 * radius)
+    ip = mcp.add_body(name=f"{side}_thumb_3", pos=list(d * lengths[1]))
+    _hinge(ip, f"{side}_thumb_ip", opp_axis, (-10, 100))
+    _capsule(ip, f"{side}_thumb_3", [0, 0, 0], d * lengths[2], 0.95 * radius)
+
+
+def _add_arm(torso: mujoco.MjsBody, side: str, a: Anthropometry, shoulder_z: float) -> None:
+    s = 1.0 if side == "l" else -1.0
+    half_w = 0.5 * a.shoulder_width_m
+    name = "SHOULDER_LEFT" if side == "l" else "SHOULDER_RIGHT"
+    upper = torso.add_body(name=f"{side}_upper_arm", pos=[0, s * half_w, shoulder_z])
+    _hinge(upper, f"{side}_shoulder_flex", [0, -1, 0], ARM_JOINTS["shoulder_flex"])
+    _hinge(upper, f"{side}_shoulder_abd", [-s, 0, 0], ARM_JOINTS["shoulder_abd"])
+    _hinge(upper, f"{side}_shoulder_rot", [0, 0, s], ARM_JOINTS["shoulder_rot"])
+    _site(upper, name, [0, 0, 0])
+    r_upper = 0.026 * a.stature_m
+    _ellipsoid(upper, f"{side}_deltoid", [0, 0, -0.05 * a.upper_arm_m],
+               [1.15 * r_upper, 1.15 * r_upper, 1.4 * r_upper], _CLOTH)
+    _capsule(upper, f"{side}_upper_arm", [0, 0, -0.05 * a.upper_arm_m],
+             [0, 0, -0.95 * a.upper_arm_m], r_upper, _CLOTH)
+
+    fore = upper.add_body(name=f"{side}_forearm", pos=[0, 0, -a.upper_arm_m])
+    _hinge(fore, f"{side}_elbow", [0, -1, 0], ARM_JOINTS["elbow"])
+    _hinge(fore, f"{side}_forearm_pro", [0, 0, s], ARM_JOINTS["forearm_pro"])
+    _site(fore, "ELBOW_LEFT" if side == "l" else "ELBOW_RIGHT", [0, 0, 0])
+    r_fore = 0.019 * a.stature_m
+    _capsule(fore, f"{side}_forearm", [0, 0, 0], [0, 0, -0.93 * a.forearm_m], r_fore, _CLOTH)
+    _capsule(fore, f"{side}_wrist", [0, 0, -0.8 * a.forearm_m], [0, 0, -a.forearm_m],
+             0.55 * r_fore)
+    _add_hand(fore, side, a)
+
+
+def _add_leg(pelvis: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
+    s = 1.0 if side == "l" else -1.0
+    up = "LEFT" if side == "l" else "RIGHT"
+    hip_y = s * 0.085 * a.stature_m
+    hip_to_knee = a.hip_height_m - a.knee_height_m
+    knee_to_ankle = a.knee_height_m - a.ankle_height_m
+    leg = pelvis.add_body(name=f"{side}_leg", pos=[0, hip_y, 0])
+    _site(leg, f"HIP_{up}", [0, 0, 0])
+    _site(leg, f"KNEE_{up}", [0, 0, -hip_to_knee])
+    _site(leg, f"ANKLE_{up}", [0, 0, -hip_to_knee - knee_to_ankle])
+    _site(leg, f"FOOT_{up}", [0.1 * a.stature_m, 0, -a.hip_height_m + 0.01])
+    _capsule(leg, f"{side}_thigh", [0, 0, -0.02], [0, 0, -hip_to_knee], 0.04 * a.stature_m, _CLOTH)
+    _capsule(leg, f"{side}_shank", [0, 0, -hip_to_knee], [0, 0, -hip_to_knee - knee_to_ankle],
+             0.028 * a.stature_m, _CLOTH)
+    _ellipsoid(leg, f"{side}_foot", [0.055 * a.stature_m, 0, -a.hip_height_m + 0.035],
+               [0.075 * a.stature_m, 0.03 * a.stature_m, 0.02 * a.stature_m], (0.2, 0.2, 0.2, 1))
+
+
+def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
+    """The scene with ``subject`` standing at the origin, facing +x, and the sensor camera."""
+    spec = mujoco.MjSpec.from_file(str(template_path()))
+    spec.modelname = f"jsl_signer_{subject.name}"
+    a = subject
+    H = a.stature_m
+    pelvis = spec.worldbody.add_body(name="pelvis", pos=[0, 0, a.hip_height_m])
+    pelvis.add_freejoint(name="root")
+    _ellipsoid(pelvis, "pelvis", [0, 0, 0.02 * H], [0.5 * a.torso_depth_m, 0.11 * H, 0.06 * H],
+               _CLOTH)
+    _site(pelvis, "HIP_CENTER", [0, 0, 0.03 * H])
+    for side in ("l", "r"):
+        _add_leg(pelvis, side, a)
+
+    shoulder_z = a.shoulder_height_m - a.hip_height_m - 0.06 * H   # relative to the torso origin
+    torso = pelvis.add_body(name="torso", pos=[0, 0, 0.06 * H])
+    _hinge(torso, "spine_bend", [0, 1, 0], (-20, 30))
+    _hinge(torso, "spine_side", [1, 0, 0], (-15, 15))
+    _hinge(torso, "spine_twist", [0, 0, 1], (-30, 30))
+    _ellipsoid(torso, "abdomen", [0, 0, 0.07 * H],
+               [0.5 * a.torso_depth_m, 0.42 * a.shoulder_width_m, 0.1 * H], _CLOTH)
+    _ellipsoid(torso, "chest", [0, 0, shoulder_z - 0.09 * H],
+               [0.55 * a.torso_depth_m, 0.5 * a.shoulder_width_m, 0.11 * H], _CLOTH)
+    _capsule(torso, "shoulders", [0, -0.45 * a.shoulder_width_m, shoulder_z - 0.015 * H],
+             [0, 0.45 * a.shoulder_width_m, shoulder_z - 0.015 * H], 0.035 * H, _CLOTH)
+    _site(torso, "SPINE", [0, 0, 0.5 * shoulder_z])
+    _site(torso, "SHOULDER_CENTER", [0, 0, shoulder_z + 0.01 * H])
+    for side in ("l", "r"):
+        _add_arm(torso, side, a, shoulder_z)
+
+    neck = torso.add_body(name="neck", pos=[0, 0, shoulder_z + 0.01 * H])
+    _hinge(neck, "neck_nod", [0, 1, 0], (-30, 40))
+    _hinge(neck, "neck_turn", [0, 0, 1], (-60, 60))
+    _capsule(neck, "neck", [0, 0, 0], [0.01 * H, 0, 0.06 * H], 0.03 * H)
+    hh = a.head_height_m
+    _ellipsoid(neck, "head", [0.012 * H, 0, 0.06 * H + 0.5 * hh],
+               [0.5 * 0.75 * hh, 0.5 * 0.66 * hh, 0.5 * hh])
+    _site(neck, "HEAD", [0.012 * H, 0, 0.06 * H + 0.5 * hh])
+
+    spec.worldbody.add_camera(name=CAMERA_NAME, pos=[3, 0, sensor.height_m],
+                              xyaxes=[0, 1, 0, 0, 0, 1], fovy=sensor.fovy_deg)
+    return spec
+
+
+@dataclass(frozen=True)
+class SignerModel:
+    """A compiled signer with the indices the simulator needs, looked up by name once."""
+
+    model: mujoco.MjModel
+    subject: Anthropometry
+    sensor: DepthSensor
+    joint_sites: NDArray[np.int64]          # (20,) site ids in JOINTS order
+    palm_sites: dict[str, int]              # side -> site id
+    arm_dofs: dict[str, NDArray[np.int64]]  # side -> (7,) dof addresses
+    arm_qpos: dict[str, NDArray[np.int64]]  # side -> (7,) qpos addresses
+    hand_qpos: dict[str, NDArray[np.int64]]  # side -> (20,) qpos addresses, HAND_JOINTS order
+
+    def qpos_addr(self, joint: str) -> int:
+        jid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+        if jid < 0:
+            raise KeyError(f"no joint {joint!r} in the signer")
+        return int(self.model.jnt_qposadr[jid])
+
+
+def build_model(subject: Anthropometry, sensor: DepthSensor) -> SignerModel:
+    """Compile :func:`build_spec` and index its sites and joints."""
+    model = build_spec(subject, sensor).compile()
+
+    def site(name: str) -> int:
+        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, name)
+        if sid < 0:
+            raise KeyError(f"no site {name!r} in the signer")
+        return sid
+
+    def joint_ids(side: str, names) -> NDArray[np.int64]:
+        return np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{side}_{j}")
+                         for j in names])
+
+    arm_ids = {side: joint_ids(side, ARM_JOINTS) for side in ("l", "r")}
+    hand_ids = {side: joint_ids(side, HAND_JOINTS) for side in ("l", "r")}
+    return SignerModel(
+        model=model, subject=subject, sensor=sensor,
+        joint_sites=np.array([site(j) for j in JOINTS]),
+        palm_sites={side: site(f"{side}_palm") for side in ("l", "r")},
+        arm_dofs={s: model.jnt_dofadr[ids].astype(np.int64) for s, ids in arm_ids.items()},
+        arm_qpos={s: model.jnt_qposadr[ids].astype(np.int64) for s, ids in arm_ids.items()},
+        hand_qpos={s: model.jnt_qposadr[ids].astype(np.int64) for s, ids in hand_ids.items()},
+    )

@@ -1,0 +1,344 @@
+"""Datasets: many simulated sequences, deterministic, atomic, resumable and parallel.
+
+A :class:`DatasetConfig` names the signs, subjects, distances and repetitions and
+the sensor/noise settings. :func:`generate` renders every sequence it lacks into
+``DIR/sequences/`` (one ``.npz`` each, written to a temporary name and renamed) and
+writes ``DIR/manifest.json`` last (the format: :mod:`recognizer.dataset`).
+
+Determinism: sequence seeds derive from ``(seed, sign, subject, distance,
+repetition)`` through ``numpy.random.SeedSequence``, so the arrays do not depend
+on the worker count or on the order of work, and one sequence can be regenerated
+from its manifest row alone (:func:`spec_from_row`).
+
+Resuming: ``DIR/.jsl-dataset.json`` records the config when generation starts. A
+re-run with the same config skips the sequences whose files exist (a file exists
+only once complete); another config, or a non-empty folder that is no dataset, is
+refused with a one-line error.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import zlib
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from recognizer.dataset import MANIFEST_NAME, DatasetError, read_manifest, write_json_atomic, \
+    write_manifest
+from recognizer.recording import save_recording
+
+from .body import SUBJECTS, Anthropometry, sample_subject
+from .camera import DepthSensor, sensor_preset
+from .noise import noise_preset
+from .perform import Variation
+from .sequence import GENERATOR_VERSION, SequenceSpec, simulate
+from .signs import SIGN_NAMES
+from .skeleton_noise import SkeletonNoise
+
+__all__ = ["DatasetConfig", "PRESETS", "preset_config", "generate", "sequence_seed",
+           "spec_from_row", "resolve_subjects", "GenerationError", "MIN_DISTANCE_MM",
+           "MAX_DISTANCE_MM"]
+
+MIN_DISTANCE_MM, MAX_DISTANCE_MM = 800.0, 4000.0
+_MARKER = ".jsl-dataset.json"
+
+
+class GenerationError(ValueError):
+    """Bad generation settings or output folder; the message is one line."""
+
+
+@dataclass(frozen=True)
+class DatasetConfig:
+    """What to generate. ``subjects`` holds full anthropometry, so sampled ones are kept."""
+
+    signs: tuple[str, ...]
+    subjects: tuple[Anthropometry, ...]
+    distances_mm: tuple[float, ...]
+    repetitions: int
+    seed: int = 0
+    sensor: str = "kinect_v1"
+    resolution: str = "320x240"
+    noise: str = "kinect_v1"
+    noise_scale: float = 1.0
+    skeleton_noise: float = 1.0
+    variation: bool = True
+
+    def __post_init__(self) -> None:
+        if not self.signs:
+            raise GenerationError("no signs selected")
+        unknown = [s for s in self.signs if s not in SIGN_NAMES]
+        if unknown:
+            raise GenerationError(f"unknown sign {unknown[0]!r}; signs: {', '.join(SIGN_NAMES)}")
+        if not self.subjects:
+            raise GenerationError("no subjects selected")
+        names = [s.name for s in self.subjects]
+        if len(set(names)) != len(names):
+            raise GenerationError(f"subject names must be unique, got {', '.join(names)}")
+        if not self.distances_mm:
+            raise GenerationError("no distances selected")
+        for d in self.distances_mm:
+            if not MIN_DISTANCE_MM <= d <= MAX_DISTANCE_MM:
+                raise GenerationError(f"distance {d:g} mm is outside the sensor's range "
+                                      f"{MIN_DISTANCE_MM:g}-{MAX_DISTANCE_MM:g} mm")
+        if self.repetitions < 1:
+            raise GenerationError(f"repetitions must be at least 1, got {self.repetitions}")
+        if self.seed < 0:
+            raise GenerationError(f"seed must be non-negative, got {self.seed}")
+        if self.noise_scale < 0 or self.skeleton_noise < 0:
+            raise GenerationError("noise levels must be non-negative")
+        self.sensor_model()          # validates sensor and resolution
+        noise_preset(self.noise)     # validates the noise preset
+
+    def sensor_model(self) -> DepthSensor:
+        try:
+            return sensor_preset(self.sensor, self.resolution)
+        except ValueError as exc:
+            raise GenerationError(str(exc)) from None
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["subjects"] = [s.to_dict() for s in self.subjects]
+        d["signs"] = list(self.signs)
+        d["distances_mm"] = [float(x) for x in self.distances_mm]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> DatasetConfig:
+        d = dict(d)
+        d["subjects"] = tuple(Anthropometry(**s) for s in d["subjects"])
+        d["signs"] = tuple(d["signs"])
+        d["distances_mm"] = tuple(float(x) for x in d["distances_mm"])
+        return cls(**d)
+
+    def n_sequences(self) -> int:
+        return len(self.signs) * len(self.subjects) * len(self.distances_mm) * self.repetitions
+
+
+#: Named dataset sizes. ``paper``: the paper's protocol (14 x 4 x 3 x 3 = 504 sequences).
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {"signs": SIGN_NAMES, "subjects": tuple(SUBJECTS),
+              "distances_mm": (2000.0, 2500.0, 3000.0), "repetitions": 3},
+    "quick": {"signs": SIGN_NAMES, "subjects": ("aiko", "daichi"),
+              "distances_mm": (2000.0, 3000.0), "repetitions": 2},
+}
+
+
+def resolve_subjects(spec: str | Sequence[str], *, seed: int) -> tuple[Anthropometry, ...]:
+    """Subjects from built-in names, a count N (the first N built-ins) or ``random:K``.
+
+    ``random:K`` draws K new subjects (:func:`sim.body.sample_subject`) from ``seed``.
+    """
+    items = [spec] if isinstance(spec, str) else list(spec)
+    out: list[Anthropometry] = []
+    for item in items:
+        item = item.strip()
+        if item.isdigit():
+            n = int(item)
+            if not 1 <= n <= len(SUBJECTS):
+                raise GenerationError(f"subject count must be 1-{len(SUBJECTS)}, got {n}")
+            out += list(SUBJECTS.values())[:n]
+        elif item.startswith("random:"):
+            k = item.split(":", 1)[1]
+            if not k.isdigit() or int(k) < 1:
+                raise GenerationError(f"random subjects need a positive count, got {item!r}")
+            for i in range(int(k)):
+                rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5B1EC7, i]))
+                out.append(sample_subject(f"sampled{i:03d}", rng=rng))
+        elif item in SUBJECTS:
+            out.append(SUBJECTS[item])
+        else:
+            raise GenerationError(f"unknown subject {item!r}; built-in subjects: "
+                                  f"{', '.join(SUBJECTS)} (or a count, or random:K)")
+    return tuple(out)
+
+
+def preset_config(name: str, **overrides: Any) -> DatasetConfig:
+    """A :data:`PRESETS` entry with ``overrides`` (None values are ignored)."""
+    if name not in PRESETS:
+        raise GenerationError(f"unknown preset {name!r}; presets: {', '.join(PRESETS)}")
+    values = dict(PRESETS[name])
+    values.update({k: v for k, v in overrides.items() if v is not None})
+    seed = int(values.get("seed", 0))
+    if not all(isinstance(s, Anthropometry) for s in values["subjects"]):
+        values["subjects"] = resolve_subjects(values["subjects"], seed=seed)
+    values["signs"] = tuple(values["signs"])
+    values["distances_mm"] = tuple(float(d) for d in values["distances_mm"])
+    try:
+        return DatasetConfig(**values)
+    except TypeError as exc:
+        raise GenerationError(str(exc)) from None
+
+
+def sequence_seed(seed: int, sign: str, subject: str, distance_mm: float, repetition: int) -> int:
+    """The seed of one sequence, from the dataset seed and the sequence's identity."""
+    key = [seed, zlib.crc32(sign.encode()), zlib.crc32(subject.encode()),
+           int(round(distance_mm)), repetition]
+    return int(np.random.SeedSequence(key).generate_state(1, np.uint32)[0])
+
+
+def _file_name(sign: str, subject: str, distance_mm: float, repetition: int) -> str:
+    return f"sequences/{sign}_{subject}_{int(round(distance_mm)):04d}mm_r{repetition}.npz"
+
+
+def _specs(config: DatasetConfig) -> list[tuple[str, SequenceSpec]]:
+    sensor = config.sensor_model()
+    noise = noise_preset(config.noise)
+    if config.noise_scale != 1.0:
+        noise = noise.scaled(config.noise_scale)
+    skel = SkeletonNoise(level=config.skeleton_noise)
+    variation = Variation(enabled=config.variation)
+    jobs = []
+    for subject in config.subjects:
+        for distance in config.distances_mm:
+            for sign in config.signs:
+                for rep in range(config.repetitions):
+                    spec = SequenceSpec(sign=sign, subject=subject, distance_mm=distance,
+                                        repetition=rep, sensor=sensor, noise=noise,
+                                        skeleton_noise=skel, variation=variation,
+                                        seed=sequence_seed(config.seed, sign, subject.name,
+                                                           distance, rep))
+                    jobs.append((_file_name(sign, subject.name, distance, rep), spec))
+    return jobs
+
+
+def _row(file: str, spec: SequenceSpec, n_frames: int, ik_error_mm: float) -> dict[str, Any]:
+    return {"file": file, "sign": spec.sign, "subject": spec.subject.name,
+            "distance_mm": float(spec.distance_mm), "repetition": spec.repetition,
+            "seed": spec.seed, "n_frames": int(n_frames),
+            "ik_error_max_mm": round(float(ik_error_mm), 3)}
+
+
+def _run(root: str, file: str, spec: SequenceSpec) -> dict[str, Any]:
+    """Worker task: simulate one sequence and write it atomically; returns its row."""
+    out = simulate(spec)
+    save_recording(Path(root) / file, out.recording, skeleton_px=out.skeleton_px,
+                   skeleton_clean_px=out.skeleton_clean_px)
+    return _row(file, spec, out.recording.n_frames, out.ik_error_max_m * 1000)
+
+
+def _existing_row(root: Path, file: str, spec: SequenceSpec) -> dict[str, Any] | None:
+    """The row of an already written sequence, or None if it must be (re)made."""
+    path = root / file
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            meta = json.loads(str(npz["meta"][()]))
+            n_frames = npz["skeleton_m"].shape[0]
+    except Exception:        # unreadable: regenerate it (it is replaced atomically)
+        return None
+    if meta.get("seed") != spec.seed:
+        return None
+    return _row(file, spec, n_frames, meta.get("ik_error_max_mm", float("nan")))
+
+
+def _prepare_root(root: Path, config: DatasetConfig) -> None:
+    marker = root / _MARKER
+    if root.exists() and not root.is_dir():
+        raise GenerationError(f"{root}: exists and is not a directory")
+    if root.is_dir() and any(root.iterdir()):
+        if not marker.exists():
+            if (root / MANIFEST_NAME).exists():
+                try:
+                    read_manifest(root)
+                except DatasetError as exc:
+                    raise GenerationError(str(exc)) from None
+            raise GenerationError(f"{root}: directory is not empty and holds no dataset of "
+                                  "this generator; choose an empty or new --out")
+        try:
+            previous = json.loads(marker.read_text())
+        except (OSError, json.JSONDecodeError):
+            raise GenerationError(f"{marker}: corrupt generation record") from None
+        if previous.get("config") != config.to_dict():
+            raise GenerationError(f"{root}: holds a dataset made with other settings; "
+                                  "choose another --out")
+        if (root / MANIFEST_NAME).exists():
+            try:
+                read_manifest(root)
+            except DatasetError as exc:
+                raise GenerationError(f"{exc} (delete it to regenerate)") from None
+    try:
+        (root / "sequences").mkdir(parents=True, exist_ok=True)
+        write_json_atomic(marker, {"config": config.to_dict(),
+                                   "generator_version": GENERATOR_VERSION})
+    except OSError as exc:
+        raise GenerationError(f"{root}: cannot write there ({exc.strerror})") from None
+
+
+def generate(root: str | os.PathLike[str], config: DatasetConfig, *, workers: int = 1,
+             progress: Callable[[int, int], None] | bool = True) -> Path:
+    """Render every missing sequence of ``config`` into ``root`` and write its manifest.
+
+    ``workers`` > 1 uses a ``spawn`` process pool (a GL context must not exist before a
+    fork); each worker process keeps one signer model and renderer per subject.
+    ``progress``: True for a tqdm bar, False for none, or a callback ``(done, total)``.
+    """
+    root = Path(root)
+    if workers < 1:
+        raise GenerationError(f"workers must be at least 1, got {workers}")
+    _prepare_root(root, config)
+    jobs = _specs(config)
+    rows: dict[str, dict[str, Any]] = {}
+    todo = []
+    for file, spec in jobs:
+        row = _existing_row(root, file, spec)
+        if row is None:
+            todo.append((file, spec))
+        else:
+            rows[file] = row
+
+    bar = None
+    if progress is True:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(jobs), initial=len(rows), unit="seq", desc="generate")
+
+    def advance(row: dict[str, Any]) -> None:
+        rows[row["file"]] = row
+        if bar is not None:
+            bar.update(1)
+        elif callable(progress):
+            progress(len(rows), len(jobs))
+
+    try:
+        if workers == 1 or len(todo) <= 1:
+            for file, spec in todo:
+                advance(_run(str(root), file, spec))
+        else:
+            ctx = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx) as pool:
+                pending = {pool.submit(_run, str(root), file, spec) for file, spec in todo}
+                while pending:
+                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in done:
+                        advance(fut.result())
+    finally:
+        if bar is not None:
+            bar.close()
+
+    ordered = [rows[file] for file, _ in jobs]
+    generator = {"name": "jsl-sim", "version": GENERATOR_VERSION,
+                 "numpy": np.__version__, "mujoco": _mujoco_version()}
+    write_manifest(root, ordered, generator=generator, config=config.to_dict())
+    return root
+
+
+def _mujoco_version() -> str:
+    import mujoco
+    return mujoco.__version__
+
+
+def spec_from_row(config: DatasetConfig, row: dict[str, Any]) -> SequenceSpec:
+    """The spec that regenerates one manifest row (with its dataset's config)."""
+    for file, spec in _specs(replace(config, signs=(row["sign"],), distances_mm=(row["distance_mm"],),
+                                     subjects=tuple(s for s in config.subjects
+                                                    if s.name == row["subject"]))):
+        if spec.repetition == row["repetition"]:
+            return spec
+    raise GenerationError(f"row {row.get('file')} does not belong to this config")

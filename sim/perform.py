@@ -1,0 +1,204 @@
+"""A performance: one sign by one signer, with its variation, as joint angles per frame.
+
+The sign script (:mod:`sim.signs`) gives palm targets in the body frame in units of
+the signer's reach L; this module retargets them to the signer, applies the
+performance's variation, solves the arms' inverse kinematics frame by frame
+(warm-started, :mod:`sim.ik`) and sets the finger joints from the handshape.
+
+Variation (each drawn from the sequence's ``numpy.random.Generator``; ranges after
+``shared/reference/jsl_signs.md`` §3.3, the room and camera ones are ours):
+
+==================  ====================================  ============================
+parameter           draw                                  effect
+==================  ====================================  ============================
+duration_scale      U(0.85, 1.2)                          clip length x this
+time_warp           U(-0.3, 0.3)                          t -> t + a sin(pi t) / pi
+amplitude           U(0.8, 1.2)                           movement about the hand's mean
+position_jitter     N(0, 0.02 L) per hand and axis        constant offset of the palm
+flex_jitter         N(0, 0.05) per finger and hand        handshape flexion offset
+body_yaw_deg        U(-8, 8)                              signer's yaw in the room
+body_offset_m       U(-0.15, 0.15) forward and sideways   signer's place in the room
+camera_height_m     U(-0.05, 0.05)                        sensor height offset
+camera_tilt_deg     U(-2, 2)                              sensor pitch offset
+==================  ====================================  ============================
+
+``Variation(enabled=False)`` turns all of it off (every value at its nominal one).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from .build import HAND_JOINTS, THUMB_TILT_RAD, SignerModel
+from .ik import IKSettings, solve_palm
+from .signs import NEUTRAL_SPACE, Sign, finger_joint_angles, to_body_frame
+
+__all__ = ["Variation", "Performance", "perform", "place_signer", "neutral_point_world",
+           "hand_qpos", "NOMINAL"]
+
+_DEG = np.pi / 180
+_SIDES = ("l", "r")
+_SIDE_KEYS = {"l": "L", "r": "R"}
+#: Arm joints (sim.build.ARM_JOINTS order) the IK starts from: a relaxed, bent arm.
+_ARM_START_RAD = np.radians([10.0, 5.0, 0.0, 40.0, 0.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True, slots=True)
+class Performance:
+    """The drawn variation values of one performance (see the module table)."""
+
+    duration_scale: float = 1.0
+    time_warp: float = 0.0
+    amplitude: float = 1.0
+    position_jitter_L: tuple[tuple[float, float, float], ...] = ((0.0, 0.0, 0.0),) * 2
+    flex_jitter: tuple[tuple[float, ...], ...] = ((0.0,) * 5,) * 2
+    body_yaw_deg: float = 0.0
+    body_offset_m: tuple[float, float] = (0.0, 0.0)
+    camera_height_m: float = 0.0
+    camera_tilt_deg: float = 0.0
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def warp(self, t: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Monotone time warp of normalised time (|a| < 1 keeps it monotone)."""
+        return t + self.time_warp * np.sin(np.pi * t) / np.pi
+
+
+NOMINAL = Performance()
+
+
+@dataclass(frozen=True, slots=True)
+class Variation:
+    """Ranges the per-performance values are drawn from; see the module table."""
+
+    enabled: bool = True
+    duration_scale: tuple[float, float] = (0.85, 1.2)
+    time_warp: float = 0.3
+    amplitude: tuple[float, float] = (0.8, 1.2)
+    position_jitter_L: float = 0.02
+    flex_jitter: float = 0.05
+    body_yaw_deg: float = 8.0
+    body_offset_m: float = 0.15
+    camera_height_m: float = 0.05
+    camera_tilt_deg: float = 2.0
+
+    def sample(self, *, rng: np.random.Generator) -> Performance:
+        if not self.enabled:
+            return NOMINAL
+        jitter = rng.normal(0.0, self.position_jitter_L, (2, 3))
+        flex = rng.normal(0.0, self.flex_jitter, (2, 5))
+        return Performance(
+            duration_scale=float(rng.uniform(*self.duration_scale)),
+            time_warp=float(rng.uniform(-self.time_warp, self.time_warp)),
+            amplitude=float(rng.uniform(*self.amplitude)),
+            position_jitter_L=tuple(tuple(map(float, row)) for row in jitter),
+            flex_jitter=tuple(tuple(map(float, row)) for row in flex),
+            body_yaw_deg=float(rng.uniform(-self.body_yaw_deg, self.body_yaw_deg)),
+            body_offset_m=tuple(map(float, rng.uniform(-self.body_offset_m, self.body_offset_m, 2))),
+            camera_height_m=float(rng.uniform(-self.camera_height_m, self.camera_height_m)),
+            camera_tilt_deg=float(rng.uniform(-self.camera_tilt_deg, self.camera_tilt_deg)),
+        )
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _yaw_matrix(yaw_rad: float) -> NDArray[np.float64]:
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def place_signer(sm: SignerModel, data: mujoco.MjData, perf: Performance) -> None:
+    """Set the root free joint: standing on the floor at the performance's place and yaw."""
+    yaw = perf.body_yaw_deg * _DEG
+    data.qpos[:3] = [perf.body_offset_m[0], perf.body_offset_m[1], sm.subject.hip_height_m]
+    data.qpos[3:7] = [np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]
+
+
+def _shoulder_frame(sm: SignerModel, data: mujoco.MjData) -> tuple[NDArray, NDArray]:
+    """World origin (mid-shoulders) and rotation of the sign scripts' body frame."""
+    left = data.site_xpos[sm.joint_sites[4]]
+    right = data.site_xpos[sm.joint_sites[8]]
+    return 0.5 * (left + right), data.xmat[1].reshape(3, 3).copy()   # body 1 = pelvis
+
+
+def hand_qpos(handshape: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Hand joint angles (..., 20) in :data:`sim.build.HAND_JOINTS` order.
+
+    From :func:`sim.signs.finger_joint_angles` (jsl_signs.md §3.5); the thumb's CMC
+    abduction is measured from alongside the index, where the model's thumb points
+    :data:`sim.build.THUMB_TILT_RAD` outwards at zero angle.
+    """
+    angles = finger_joint_angles(handshape)
+    angles["thumb_cmc_abd"] = angles["thumb_cmc_abd"] - THUMB_TILT_RAD
+    return np.stack([angles[j] for j in HAND_JOINTS], axis=-1)
+
+
+def neutral_point_world(sm: SignerModel, perf: Performance) -> NDArray[np.float64]:
+    """World position of the right palm in the neutral signing space for this performance.
+
+    The sensor is placed so that this point is at the requested distance (the paper's
+    protocol: distance from the sensor to the hand).
+    """
+    data = mujoco.MjData(sm.model)
+    place_signer(sm, data, perf)
+    mujoco.mj_kinematics(sm.model, data)
+    origin, body_rot = _shoulder_frame(sm, data)
+    L = sm.subject.arm_reach_m
+    W = 0.5 * sm.subject.shoulder_width_m / L
+    pos_body, _ = to_body_frame("R", NEUTRAL_SPACE, None, W)
+    return origin + body_rot @ (L * pos_body)
+
+
+def perform(sm: SignerModel, sign: Sign, perf: Performance, *, fps: float,
+            ik: IKSettings = IKSettings()) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Joint positions of every frame of ``sign`` performed with ``perf``.
+
+    Returns ``(qpos, ik_error_m)``: ``qpos`` of shape (T, nq) and the palm position
+    error of the IK at every frame, shape (T, 2) for (left, right).
+    """
+    m = sm.model
+    n_frames = max(2, int(round(sign.duration_s * perf.duration_scale * fps)) + 1)
+    t = perf.warp(np.linspace(0.0, 1.0, n_frames))
+    data = mujoco.MjData(m)
+    place_signer(sm, data, perf)
+    mujoco.mj_kinematics(m, data)
+    origin, body_rot = _shoulder_frame(sm, data)
+    L = sm.subject.arm_reach_m
+    W = 0.5 * sm.subject.shoulder_width_m / L
+    # 0 at the rest poses at either end, 1 mid-sign: amplitude scales the movement only.
+    envelope = np.sin(np.pi * t) ** 2
+
+    sampled = sign.sample(t)
+    targets = {}
+    for i, side in enumerate(_SIDES):
+        hand = sampled[_SIDE_KEYS[side]]
+        pos_body, rot_body = to_body_frame(_SIDE_KEYS[side], hand.position, hand.rotation, W)
+        centre = pos_body.mean(axis=0)
+        pos_body = (pos_body + (perf.amplitude - 1.0) * envelope[:, None] * (pos_body - centre)
+                    + np.asarray(perf.position_jitter_L[i]))
+        pos_world = origin + (L * pos_body) @ body_rot.T
+        f_world = rot_body[:, :, 0] @ body_rot.T
+        n_world = rot_body[:, :, 2] @ body_rot.T
+        palm_rot = np.stack([f_world, n_world, np.cross(f_world, n_world)], axis=-1)
+        shape = hand.handshape.copy()
+        shape[:, :5] = np.clip(shape[:, :5] + np.asarray(perf.flex_jitter[i]), 0.0, 1.0)
+        targets[side] = (pos_world, palm_rot, shape)
+
+    qpos = np.empty((n_frames, m.nq))
+    errors = np.empty((n_frames, 2))
+    fingers = {side: hand_qpos(targets[side][2]) for side in _SIDES}
+    for side in _SIDES:     # start bent: a straight arm is a singular, joint-limited pose
+        data.qpos[sm.arm_qpos[side]] = _ARM_START_RAD
+    for k in range(n_frames):
+        for i, side in enumerate(_SIDES):
+            pos_world, palm_rot, _ = targets[side]
+            data.qpos[sm.hand_qpos[side]] = fingers[side][k]
+            errors[k, i] = solve_palm(sm, data, side, pos_world[k], palm_rot[k], ik).pos_error_m
+        qpos[k] = data.qpos
+    return qpos, errors

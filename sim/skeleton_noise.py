@@ -1,0 +1,339 @@
+"""Skeleton-tracking noise: ground-truth joints to what a Kinect v1 tracker reports.
+
+Model and defaults: ``shared/reference/kinect_models.md`` §4.5 (an [E] model built
+on the measurements of §4.4: Livingston et al. 2012 for jitter growing with depth
+and hands being noisiest, Wang et al. 2015 for the Gaussian + uniform-outlier
+mixture, Obdržálek et al. 2012 for several-cm errors, the SDK's INFERRED
+behaviour and left/right swaps). Components, in the order they are applied:
+
+1. **Bias**: per sequence and joint, N(0, s_b) per axis; s_b = 20 mm for the
+   torso, hips, head and shoulders, 30 mm for elbows and knees, 40 mm for
+   wrists, hands, ankles and feet. The three hip joints also get the constant
+   definition offset ``hip_offset_mm`` (+30 mm up, 30 mm towards the sensor, for
+   a user facing it).
+2. **Jitter**: AR(1) per joint and axis, e_t = a·e_{t−1} + sqrt(1 − a²)·ε_t,
+   stationary (e_0 is drawn at the stationary spread), scaled by
+   σ_j·(z/2 m)^p (z = the joint's true depth, p = 2 for structured light) and by
+   1.5 on the depth axis. σ_j at 2 m: torso and hips 4 mm, head and shoulders
+   5, elbows 8, wrists 12, hands 15, knees 10, ankles and feet 15 mm. a = 0.6 at
+   30 Hz; at another rate a = 0.6^(30/fps), the same correlation time (65 ms).
+3. **Outliers**: each tracked joint-frame, with probability 2 %, is replaced by
+   the true position plus a spike in a uniform direction, 10-30 cm long
+   (single-frame spikes from mis-classified pixels, §4.4).
+4. **Inferred joints**: where ``visible`` is False (occluded or out of view) or
+   during a short random dropout (rate 0.05 per joint per second, 0.1-0.3 s),
+   the state is INFERRED and the position is held at the last tracked report
+   plus a decaying trend: after k frames, p = p_last + g·v·(ρ + ρ² + … + ρ^k),
+   v = the last tracked per-frame velocity, g = 0.5, ρ = 0.8 at 30 Hz (adapted
+   like a). A joint never tracked yet reports its noisy position (the tracker's
+   body-model guess). A frame where no joint is visible is NOT_TRACKED for all
+   joints (the skeleton is lost), positions held likewise.
+5. **Left/right swaps**: with probability 5 % per sequence, the elbows, wrists
+   and hands (positions and states) swap sides for 0.07-0.2 s at a random time.
+
+Not modelled: latency, the SDK's Holt smoothing filter (§4.3) and hands
+snapping onto the torso surface.
+
+``level`` scales every magnitude (bias, jitter, hip offset, spike length) and
+every probability or rate (outliers, dropouts, swaps; capped at 1). The error of
+an inferred joint, held position minus truth, is faded in by min(level, 1).
+``level = 0`` is a perfect tracker: positions equal the input (bit-identical as
+float32), states still say which joints are not visible (INFERRED) and which
+frames have no visible joint (NOT_TRACKED). Random numbers for the Gaussian
+components are drawn the same way whatever ``level`` is, so with one seed the
+bias and jitter scale exactly linearly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.signal import lfilter
+
+from recognizer.recording import INFERRED, JOINTS, NOT_TRACKED, TRACKED
+
+__all__ = ["SkeletonNoise", "SWAP_PAIRS"]
+
+_N_JOINTS = len(JOINTS)
+
+#: Joint groups of §4.5 for the per-joint defaults.
+_GROUP: dict[str, str] = {
+    "HIP_CENTER": "torso", "SPINE": "torso", "SHOULDER_CENTER": "torso",
+    "HIP_LEFT": "torso", "HIP_RIGHT": "torso",
+    "HEAD": "head", "SHOULDER_LEFT": "head", "SHOULDER_RIGHT": "head",
+    "ELBOW_LEFT": "elbow", "ELBOW_RIGHT": "elbow",
+    "WRIST_LEFT": "wrist", "WRIST_RIGHT": "wrist",
+    "HAND_LEFT": "hand", "HAND_RIGHT": "hand",
+    "KNEE_LEFT": "knee", "KNEE_RIGHT": "knee",
+    "ANKLE_LEFT": "foot", "ANKLE_RIGHT": "foot", "FOOT_LEFT": "foot", "FOOT_RIGHT": "foot",
+}
+_BIAS_MM = {"torso": 20.0, "head": 20.0, "elbow": 30.0, "knee": 30.0,
+            "wrist": 40.0, "hand": 40.0, "foot": 40.0}
+_JITTER_MM = {"torso": 4.0, "head": 5.0, "elbow": 8.0, "wrist": 12.0, "hand": 15.0,
+              "knee": 10.0, "foot": 15.0}
+_HIPS = ("HIP_CENTER", "HIP_LEFT", "HIP_RIGHT")
+
+#: Joints exchanged by a left/right swap, as (left, right) index pairs.
+SWAP_PAIRS: tuple[tuple[int, int], ...] = tuple(
+    (JOINTS.index(f"{part}_LEFT"), JOINTS.index(f"{part}_RIGHT"))
+    for part in ("ELBOW", "WRIST", "HAND"))
+
+
+def _per_joint(by_group: dict[str, float]) -> tuple[float, ...]:
+    return tuple(by_group[_GROUP[name]] for name in JOINTS)
+
+
+def _check_range(name: str, pair: tuple[float, float]) -> None:
+    if len(pair) != 2 or not 0 <= pair[0] <= pair[1]:
+        raise ValueError(f"{name} must be (low, high) with 0 <= low <= high, got {pair}")
+
+
+@dataclass(frozen=True, slots=True)
+class SkeletonNoise:
+    """Kinect v1 skeleton-tracking error model (see the module docstring).
+
+    Per-joint tuples have 20 entries in the order of
+    :data:`recognizer.recording.JOINTS`.
+
+    Parameters
+    ----------
+    level
+        Overall severity: multiplies every magnitude and probability; 0 = perfect.
+    bias_sigma_mm
+        Per-sequence bias, standard deviation per axis, mm (§4.5 s_b).
+    hip_offset_mm
+        Constant (X, Y, Z) skeleton-space offset of the three hip joints, mm
+        (§4.5 "hips +30 mm up/forward"; forward = towards the sensor, −Z).
+    jitter_sigma_mm
+        Stationary jitter per axis at ``jitter_ref_depth_m``, mm.
+    jitter_ref_depth_m, jitter_depth_power
+        Jitter grows as (z / ref)^power; power 2 for Kinect v1, 1 for v2 (§4.5).
+    jitter_depth_axis_factor
+        Extra factor on the Z (depth) axis.
+    jitter_ar_coeff
+        Lag-one autocorrelation of the jitter at ``ref_fps``.
+    ref_fps
+        Frame rate at which ``jitter_ar_coeff`` and ``hold_decay`` hold.
+    outlier_prob
+        Per joint and frame probability of a spike.
+    outlier_range_mm
+        (shortest, longest) spike length, mm; uniform in between.
+    dropout_rate_hz
+        Short INFERRED dropouts of visible joints, per joint per second.
+    dropout_duration_s
+        (shortest, longest) dropout, seconds.
+    swap_prob
+        Probability per sequence of one left/right arm swap.
+    swap_duration_s
+        (shortest, longest) swap, seconds.
+    hold_trend_gain, hold_decay
+        Extrapolation of held (inferred) joints: g and ρ of the module docstring.
+    """
+
+    level: float = 1.0
+    bias_sigma_mm: tuple[float, ...] = _per_joint(_BIAS_MM)
+    hip_offset_mm: tuple[float, float, float] = (0.0, 30.0, -30.0)
+    jitter_sigma_mm: tuple[float, ...] = _per_joint(_JITTER_MM)
+    jitter_ref_depth_m: float = 2.0
+    jitter_depth_power: float = 2.0
+    jitter_depth_axis_factor: float = 1.5
+    jitter_ar_coeff: float = 0.6
+    ref_fps: float = 30.0
+    outlier_prob: float = 0.02
+    outlier_range_mm: tuple[float, float] = (100.0, 300.0)
+    dropout_rate_hz: float = 0.05
+    dropout_duration_s: tuple[float, float] = (0.1, 0.3)
+    swap_prob: float = 0.05
+    swap_duration_s: tuple[float, float] = (0.07, 0.2)
+    hold_trend_gain: float = 0.5
+    hold_decay: float = 0.8
+
+    def __post_init__(self) -> None:
+        for name in ("bias_sigma_mm", "jitter_sigma_mm", "hip_offset_mm", "outlier_range_mm",
+                     "dropout_duration_s", "swap_duration_s"):
+            object.__setattr__(self, name, tuple(float(v) for v in getattr(self, name)))
+        if not self.level >= 0:
+            raise ValueError(f"level must be >= 0, got {self.level}")
+        for name in ("bias_sigma_mm", "jitter_sigma_mm"):
+            values = getattr(self, name)
+            if len(values) != _N_JOINTS or min(values) < 0:
+                raise ValueError(f"{name} needs {_N_JOINTS} non-negative values, got {values}")
+        if len(self.hip_offset_mm) != 3:
+            raise ValueError(f"hip_offset_mm needs 3 values, got {self.hip_offset_mm}")
+        for name in ("outlier_prob", "swap_prob"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+        for name in ("jitter_ar_coeff", "hold_decay"):
+            if not 0 <= getattr(self, name) < 1:
+                raise ValueError(f"{name} must be in [0, 1), got {getattr(self, name)}")
+        for name in ("jitter_ref_depth_m", "ref_fps"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        for name in ("jitter_depth_power", "jitter_depth_axis_factor", "dropout_rate_hz",
+                     "hold_trend_gain"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+        for name in ("outlier_range_mm", "dropout_duration_s", "swap_duration_s"):
+            _check_range(name, getattr(self, name))
+
+    # ------------------------------------------------------------------ public
+
+    def apply(self, joints_m: NDArray[np.floating], visible: NDArray[np.bool_], *,
+              fps: float, rng: np.random.Generator
+              ) -> tuple[NDArray[np.float32], NDArray[np.uint8]]:
+        """Corrupt a ground-truth joint sequence the way a Kinect v1 tracker would.
+
+        Parameters
+        ----------
+        joints_m
+            (T, 20, 3) true joint positions, SDK skeleton space, metres.
+        visible
+            (T, 20) bool, False where the joint is occluded or outside the image.
+        fps
+            Frame rate of the sequence (adapts the temporal correlations).
+        rng
+            Source of all randomness.
+
+        Returns
+        -------
+        noisy_joints_m : numpy.ndarray
+            (T, 20, 3) float32 reported positions.
+        tracking_state : numpy.ndarray
+            (T, 20) uint8: 0 not tracked, 1 inferred, 2 tracked.
+        """
+        truth, vis = self._check_inputs(joints_m, visible, fps)
+        frame_seen = vis.any(axis=1)
+        if self.level == 0:
+            return truth.astype(np.float32), self._states(vis, frame_seen)
+
+        lvl = float(self.level)
+        hold_weight = min(lvl, 1.0)
+        a = self.jitter_ar_coeff ** (self.ref_fps / fps)
+        rho = self.hold_decay ** (self.ref_fps / fps)
+        n_frames = truth.shape[0]
+
+        # 1-2. bias, hip offset and AR(1) jitter: drawn identically at every level.
+        bias_m = rng.standard_normal((_N_JOINTS, 3)) * (
+            np.asarray(self.bias_sigma_mm)[:, None] * 1e-3)
+        bias_m[[JOINTS.index(h) for h in _HIPS]] += np.asarray(self.hip_offset_mm) * 1e-3
+        jitter_m = self._unit_ar1(rng, n_frames, a) * self._jitter_scale_m(truth)
+        noisy = truth + lvl * (bias_m + jitter_m)
+
+        # 3. single-frame spikes.
+        spike = rng.random((n_frames, _N_JOINTS)) < min(1.0, lvl * self.outlier_prob)
+        direction = rng.standard_normal((n_frames, _N_JOINTS, 3))
+        direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+        length_m = rng.uniform(*self.outlier_range_mm, (n_frames, _N_JOINTS)) * 1e-3
+        noisy = np.where(spike[..., None], truth + lvl * length_m[..., None] * direction, noisy)
+
+        # 4. inferred joints: occluded, lost frames and random dropouts.
+        tracked = vis & frame_seen[:, None] & ~self._dropouts(rng, n_frames, fps, lvl)
+        held = self._hold(noisy, tracked, rho)
+        report = np.where(tracked[..., None], noisy, truth + hold_weight * (held - truth))
+        states = np.where(tracked, TRACKED, INFERRED).astype(np.uint8)
+        states[~frame_seen] = NOT_TRACKED
+
+        # 5. left/right arm swap.
+        swap_draw, swap_start, swap_len_s = rng.random(), rng.random(), rng.uniform(
+            *self.swap_duration_s)
+        if swap_draw < min(1.0, lvl * self.swap_prob):
+            t0 = int(swap_start * n_frames)
+            t1 = min(n_frames, t0 + max(1, round(swap_len_s * fps)))
+            left, right = (list(side) for side in zip(*SWAP_PAIRS))
+            report[t0:t1, left + right] = report[t0:t1, right + left]
+            states[t0:t1, left + right] = states[t0:t1, right + left]
+        return report.astype(np.float32), states
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready parameters; per-joint tuples become ``{joint name: value}``."""
+        out: dict[str, Any] = {"model": type(self).__name__}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name in ("bias_sigma_mm", "jitter_sigma_mm"):
+                value = dict(zip(JOINTS, value))
+            elif isinstance(value, tuple):
+                value = list(value)
+            out[f.name] = value
+        return out
+
+    # ------------------------------------------------------------------ parts
+
+    @staticmethod
+    def _check_inputs(joints_m: NDArray[np.floating], visible: NDArray[np.bool_], fps: float
+                      ) -> tuple[NDArray[np.floating], NDArray[np.bool_]]:
+        truth = np.asarray(joints_m)
+        if truth.ndim != 3 or truth.shape[1:] != (_N_JOINTS, 3) or truth.shape[0] < 1:
+            raise ValueError(f"joints_m must have shape (T, {_N_JOINTS}, 3), got {truth.shape}")
+        if not np.issubdtype(truth.dtype, np.floating) or not np.isfinite(truth).all():
+            raise ValueError("joints_m must be finite floating-point metres")
+        vis = np.asarray(visible)
+        if vis.shape != truth.shape[:2] or vis.dtype != np.bool_:
+            raise ValueError(f"visible must be bool of shape {truth.shape[:2]}, got "
+                             f"{vis.dtype} {vis.shape}")
+        if not (np.isfinite(fps) and fps > 0):
+            raise ValueError(f"fps must be positive, got {fps}")
+        return truth, vis
+
+    @staticmethod
+    def _states(tracked: NDArray[np.bool_], frame_seen: NDArray[np.bool_]) -> NDArray[np.uint8]:
+        states = np.where(tracked, TRACKED, INFERRED).astype(np.uint8)
+        states[~frame_seen] = NOT_TRACKED
+        return states
+
+    @staticmethod
+    def _unit_ar1(rng: np.random.Generator, n_frames: int, a: float) -> NDArray[np.float64]:
+        """Stationary unit-variance AR(1) noise (T, 20, 3) with lag-one correlation ``a``."""
+        innovations = rng.standard_normal((n_frames, _N_JOINTS, 3))
+        c = np.sqrt(1.0 - a * a)
+        # y_t = a·y_{t−1} + c·w_t with y_0 = w_0 (stationary start): zi = (1 − c)·w_0.
+        zi = ((1.0 - c) * innovations[0])[None]
+        out, _ = lfilter([c], [1.0, -a], innovations, axis=0, zi=zi)
+        return out
+
+    def _jitter_scale_m(self, truth: NDArray[np.floating]) -> NDArray[np.float64]:
+        """Per-axis jitter standard deviation (T, 20, 3), metres."""
+        depth_ratio = np.clip(truth[..., 2], 0.0, None) / self.jitter_ref_depth_m
+        sigma_m = np.asarray(self.jitter_sigma_mm) * 1e-3 * depth_ratio ** self.jitter_depth_power
+        axis = np.array([1.0, 1.0, self.jitter_depth_axis_factor])
+        return sigma_m[..., None] * axis
+
+    def _dropouts(self, rng: np.random.Generator, n_frames: int, fps: float, lvl: float
+                  ) -> NDArray[np.bool_]:
+        """(T, 20) mask of short random dropouts (Poisson events per joint)."""
+        rate = lvl * self.dropout_rate_hz * n_frames / fps
+        counts = rng.poisson(rate, _N_JOINTS)
+        joint = np.repeat(np.arange(_N_JOINTS), counts)
+        start = rng.integers(0, n_frames, joint.size)
+        length = np.maximum(1, np.rint(rng.uniform(*self.dropout_duration_s, joint.size) * fps))
+        edges = np.zeros((n_frames + 1, _N_JOINTS), np.int32)
+        np.add.at(edges, (start, joint), 1)
+        np.add.at(edges, (np.minimum(start + length.astype(int), n_frames), joint), -1)
+        return np.cumsum(edges[:-1], axis=0) > 0
+
+    def _hold(self, noisy: NDArray[np.float64], tracked: NDArray[np.bool_], rho: float
+              ) -> NDArray[np.float64]:
+        """Positions a tracker reports for untracked joints: last tracked + decaying trend."""
+        held = noisy.copy()
+        position = noisy[0].copy()
+        step = np.zeros((_N_JOINTS, 3))
+        seen = np.zeros(_N_JOINTS, bool)
+        was_tracked = np.zeros(_N_JOINTS, bool)
+        for t in range(noisy.shape[0]):  # vectorised over joints; T is a few hundred
+            tr = tracked[t]
+            if not tr.all():
+                lost = ~tr
+                step[lost] *= rho
+                position[lost] += step[lost]
+                held[t, lost & seen] = position[lost & seen]
+            if tr.any():
+                velocity = noisy[t] - noisy[t - 1] if t else np.zeros((_N_JOINTS, 3))
+                step[tr] = np.where((was_tracked[tr])[:, None],
+                                    self.hold_trend_gain * velocity[tr], 0.0)
+                position[tr] = noisy[t, tr]
+                seen |= tr
+            was_tracked = tr
+        return held
