@@ -77,6 +77,8 @@ def hand_shape_features(mask: NDArray[np.bool_], *, axes_unit: Literal["px", "cr
     ``φ = ½ atan2(2b, a − c)``. Departure: the paper gives no formulas for the
     baseline; these are the standard moment ellipse (e.g. as in regionprops).
     """
+    if axes_unit not in ("px", "crop"):
+        raise ValueError(f"axes_unit must be 'px' or 'crop', got {axes_unit!r}")
     m = np.asarray(mask, dtype=bool)
     if m.ndim != 2:
         raise ValueError(f"mask must be 2-D, got shape {m.shape}")
@@ -90,8 +92,6 @@ def hand_shape_features(mask: NDArray[np.bool_], *, axes_unit: Literal["px", "cr
     l2 = max((a + c) / 2 - root, 0.0)
     phi = 0.5 * np.arctan2(2 * b, a - c)
     scale = 1.0 / m.shape[1] if axes_unit == "crop" else 1.0
-    if axes_unit not in ("px", "crop"):
-        raise ValueError(f"axes_unit must be 'px' or 'crop', got {axes_unit!r}")
     ecc = np.sqrt(1.0 - l2 / l1) if l1 > 0 else 0.0
     return np.array([m00 / m.size, 4 * np.sqrt(l1) * scale, 4 * np.sqrt(l2) * scale,
                      np.cos(2 * phi), np.sin(2 * phi), ecc])

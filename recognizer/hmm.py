@@ -25,6 +25,7 @@ hmmlearn traps handled here (``shared/reference/hmmlearn-notes.md``):
 
 from __future__ import annotations
 
+import logging
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -41,6 +42,15 @@ from sklearn.utils.validation import check_is_fitted
 __all__ = ["HmmSignClassifier", "left_right_transmat", "check_sequences"]
 
 _COVARIANCE_TYPES = ("diag", "spherical")
+
+
+class _DropNotConverging(logging.Filter):
+    """Drops hmmlearn's "Model is not converging" records during our fits: with the MAP
+    priors used here EM increases likelihood + log-prior, so the likelihood alone may dip
+    by a hair near convergence. The size of any dip is kept in ``fit_report_``."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not str(record.msg).startswith("Model is not converging")
 
 
 def left_right_transmat(n_states: int, max_jump: int = 1) -> NDArray[np.float64]:
@@ -144,7 +154,9 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         EM log-likelihood history of each kept model (``monitor_.history``).
     fit_report_ : list of dict
         Per class: sequences, frames, states, kept restart, its log-likelihood,
-        whether EM converged, and the number of failed restarts.
+        whether EM converged, iterations, the largest drop of the EM log-likelihood
+        history (``ll_max_decrease``; 0 for plain EM, tiny with the MAP priors) and the
+        number of failed restarts.
 
     Notes
     -----
@@ -217,6 +229,9 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
                  seed: int) -> tuple[Any, float]:
         model = self.make_model(n_states, seed)
         state = np.random.get_state()
+        hmm_log = logging.getLogger("hmmlearn.base")
+        quiet = _DropNotConverging()
+        hmm_log.addFilter(quiet)
         try:
             np.random.seed(seed)
             with warnings.catch_warnings():
@@ -225,6 +240,7 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
                 model.fit(X, lengths)
         finally:
             np.random.set_state(state)
+            hmm_log.removeFilter(quiet)
         model.covars_ = np.maximum(model.covars_, self.min_covar)
         arrays = (model.startprob_, model.transmat_, model.weights_, model.means_,
                   model.covars_)
@@ -301,11 +317,14 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
                 raise ValueError(f"could not fit the HMM of class {c!r} ({len(idx)} "
                                  f"sequences, {X.shape[0]} frames): {'; '.join(errors)}")
             self.models_.append(best)
-            self.fit_history_.append([float(v) for v in best.monitor_.history])
+            hist = np.array(best.monitor_.history, dtype=np.float64)
+            self.fit_history_.append(hist.tolist())
             self.fit_report_.append({
                 "class": c, "n_sequences": int(len(idx)), "n_frames": int(X.shape[0]),
                 "n_states": k, "restart": best_r, "log_likelihood": best_ll,
                 "converged": bool(best.monitor_.converged), "n_iter": int(best.monitor_.iter),
+                "ll_max_decrease": float(max(0.0, -np.diff(hist).min())) if hist.size > 1
+                else 0.0,
                 "failed_restarts": len(errors)})
             n_states.append(k)
         self.classes_ = classes

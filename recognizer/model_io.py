@@ -32,7 +32,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -40,6 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._atomic import atomic_path
 from .features import HandPCA
 from .hmm import HmmSignClassifier
 from .pipeline import SignRecognizer
@@ -148,15 +148,8 @@ def save_model(path: str | os.PathLike[str], recognizer: SignRecognizer | HmmSig
         arrays["header"] = np.asarray(json.dumps(header, sort_keys=True))
     except TypeError as exc:
         raise ValueError(f"save_model: metadata is not JSON-serialisable ({exc})") from None
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)      # a file object: no ".npz" is appended to the name
     return path
 
 

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,6 +45,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from ._atomic import atomic_path
 
 __all__ = [
     "JOINTS",
@@ -228,19 +229,12 @@ def save_recording(path: str | os.PathLike[str], rec: Recording, *,
         "skeleton_clean_px": skeleton_clean_px,
     }
     arrays.update({k: np.asarray(v) for k, v in optional.items() if v is not None})
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh, zipfile.ZipFile(
-                fh, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as zf:
-            for key, value in arrays.items():
-                with zf.open(f"{key}.npy", "w", force_zip64=True) as member:
-                    np.lib.format.write_array(member, np.ascontiguousarray(value),
-                                              allow_pickle=False)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, zipfile.ZipFile(
+            tmp, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as zf:
+        for key, value in arrays.items():
+            with zf.open(f"{key}.npy", "w", force_zip64=True) as member:
+                np.lib.format.write_array(member, np.require(value, requirements="C"),
+                                          allow_pickle=False)
     return path
 
 

@@ -90,21 +90,23 @@ class NoiseStep(Protocol):
 def _normal_table() -> NDArray[np.float32]:
     """Standard-normal quantiles at the centres of 2**16 equal-probability bins.
 
-    Renormalised to unit variance (the tails are cut at ±4.32 σ, which removes
-    1e-5 of the variance).
+    Renormalised to unit variance (cutting the tails at ±4.32 σ loses 2e-5 of it).
+    Read-only: it is shared.
     """
     from scipy.special import ndtri
 
     q = ndtri((np.arange(2 ** _LUT_BITS) + 0.5) / 2 ** _LUT_BITS)
-    return (q / q.std()).astype(np.float32)
+    table = (q / q.std()).astype(np.float32)
+    table.setflags(write=False)
+    return table
 
 
 def _standard_normal(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.float32]:
     """N(0, 1) float32 samples by inverse-CDF lookup of 16-bit uniform integers.
 
     Exact Gaussian quantiles at a probability resolution of 2**-16, truncated at
-    ±4.32 σ: indistinguishable from Gaussian for sensor noise, and about 5x faster
-    than ``rng.standard_normal`` (0.15 vs 0.8 ms for 320x240 samples).
+    ±4.32 σ: indistinguishable from Gaussian for sensor noise, and about 4x faster
+    than ``rng.standard_normal`` (0.2 vs 0.8 ms for 320x240 samples).
     """
     codes = rng.integers(0, 2 ** _LUT_BITS, size=shape, dtype=np.uint16)
     return np.take(_normal_table(), codes)
@@ -116,10 +118,10 @@ def _shift_sampler(sigma_px: float, height: int, width: int
     """Tables that draw rounded 2-D Gaussian pixel shifts with one 16-bit code per pixel.
 
     The shift (round(σ·n_v), round(σ·n_u)), n ~ N(0, 1) independent, takes
-    values in [-R, R]² with R = ceil(4.4·σ − 0.5) (larger shifts have probability
-    < 2**-17). Its joint distribution is tabulated as an inverse CDF over 2**16
-    equal-probability codes, each holding the shift as a flat index offset into
-    the image padded by R pixels.
+    values in [-R, R]² with R = ceil(4.4·σ − 0.5) (a larger shift has probability
+    1e-5, under the table's resolution). Its joint distribution is tabulated as an
+    inverse CDF over 2**16 equal-probability codes, each holding the shift as a
+    flat index offset into the image padded by R pixels. The arrays are read-only.
 
     Returns
     -------
@@ -141,6 +143,8 @@ def _shift_sampler(sigma_px: float, height: int, width: int
     offsets = flat_offset[pick].astype(np.int32)
     base = ((np.arange(height)[:, None] + reach) * padded_w
             + np.arange(width)[None, :] + reach).astype(np.int32)
+    base.setflags(write=False)
+    offsets.setflags(write=False)
     return reach, base, offsets
 
 
@@ -296,12 +300,14 @@ class ProjectorShadow:
     render_kinect/BlenSor), with parallel axes. A point (X, Y, Z) appears in the
     mirrored SDK image at column u = cx + f·X/Z and, in the projector's (equally
     mirrored) image, at u_p = cx + f·(X + b)/Z = u + f·b/Z on the same row
-    (rows are the epipolar lines). Along a row the projector's rays sweep u_p
-    monotonically, and a point is hidden from the projector iff some point of
-    the same row nearer the projector, i.e. to its LEFT, has u_p at least as
-    large. So pixel u is lit iff u_p(u) > max(u_p(u') for u' < u). Shadows are
-    bands on the right side of foreground objects, f·b·(1/z_fg − 1/z_bg) px wide
-    (f = ``sensor.focal_px``, the output image's focal length).
+    (rows are the epipolar lines). Take two points of a row with u_A < u_B: the
+    projector is on A's side, and if u_p(A) >= u_p(B) the surface the camera sees
+    between A and B crosses the projector's ray to B before B (the stereo
+    ordering constraint), so B is dark. Hence pixel u is lit iff
+    u_p(u) > max(u_p(u') for u' < u). Shadows are bands on the right side of
+    foreground objects in the SDK image, f·b·(1/z_fg − 1/z_bg) px wide
+    (f = ``sensor.focal_px``, the output image's focal length): 10.7 px for 1 m
+    in front of 2 m at 320x240.
 
     Pixels without a reading (inf) have u_p = u and never occlude. Only surfaces
     the camera sees can cast shadows (an occluder hidden from the camera but in
@@ -644,9 +650,9 @@ class DepthNoise:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description: ``{"name": ..., "steps": [{"step": class name, **fields}]}``."""
-        return {"name": self.name,
-                "steps": [{"step": type(s).__name__, **dataclasses.asdict(s)}  # type: ignore[call-overload]
-                          for s in self.steps]}
+        steps = [{"step": type(s).__name__, **dataclasses.asdict(s)}  # type: ignore[call-overload]
+                 for s in self.steps]
+        return {"name": self.name, "steps": steps}
 
     @classmethod
     def from_dict(cls, description: Mapping[str, Any]) -> DepthNoise:

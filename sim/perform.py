@@ -156,15 +156,20 @@ def neutral_point_world(sm: SignerModel, perf: Performance) -> NDArray[np.float6
 
 
 def perform(sm: SignerModel, sign: Sign, perf: Performance, *, fps: float,
+            t_norm: NDArray[np.float64] | None = None,
             ik: IKSettings = IKSettings()) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Joint positions of every frame of ``sign`` performed with ``perf``.
 
-    Returns ``(qpos, ik_error_m)``: ``qpos`` of shape (T, nq) and the palm position
-    error of the IK at every frame, shape (T, 2) for (left, right).
+    Frames are ``fps`` apart over the performance's duration, or at the normalised
+    times ``t_norm`` (increasing, in [0, 1]) when given. Returns ``(qpos,
+    ik_error_m)``: ``qpos`` of shape (T, nq) and the palm position error of the IK at
+    every frame, shape (T, 2) for (left, right).
     """
     m = sm.model
-    n_frames = max(2, int(round(sign.duration_s * perf.duration_scale * fps)) + 1)
-    t = perf.warp(np.linspace(0.0, 1.0, n_frames))
+    if t_norm is None:
+        t_norm = sign.frame_times(fps, sign.duration_s * perf.duration_scale)
+    t = perf.warp(np.asarray(t_norm, np.float64))
+    n_frames = len(t)
     data = mujoco.MjData(m)
     place_signer(sm, data, perf)
     mujoco.mj_kinematics(m, data)

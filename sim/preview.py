@@ -15,6 +15,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from recognizer._atomic import atomic_path
 from recognizer.recording import BONES, INFERRED, TRACKED, Recording
 
 __all__ = ["depth_image", "draw_skeleton", "write_animation", "write_contact_sheet",
@@ -66,11 +67,6 @@ def _frame(rec: Recording, k: int, scale: int) -> NDArray[np.uint8]:
     return img
 
 
-def _atomic_target(path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return path.with_name(f".{path.stem}.tmp{os.getpid()}{path.suffix}")
-
-
 def write_animation(rec: Recording, path: str | os.PathLike[str], *, scale: int = 2) -> Path:
     """An animated GIF (or MP4 when imageio's ffmpeg plugin is installed) of every frame."""
     import imageio.v3 as iio
@@ -79,15 +75,13 @@ def write_animation(rec: Recording, path: str | os.PathLike[str], *, scale: int 
     if path.suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"{path}: preview must be a .gif or .mp4 file")
     frames = [cv2.cvtColor(_frame(rec, k, scale), cv2.COLOR_BGR2RGB) for k in range(rec.n_frames)]
-    tmp = _atomic_target(path)
     try:
-        if path.suffix.lower() == ".gif":
-            iio.imwrite(tmp, np.stack(frames), duration=1000 / rec.fps, loop=0)
-        else:
-            iio.imwrite(tmp, np.stack(frames), fps=rec.fps, codec="libx264")
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            if path.suffix.lower() == ".gif":
+                iio.imwrite(tmp, np.stack(frames), duration=1000 / rec.fps, loop=0)
+            else:
+                iio.imwrite(tmp, np.stack(frames), fps=rec.fps, codec="libx264")
     except Exception as exc:
-        tmp.unlink(missing_ok=True)
         if path.suffix.lower() == ".mp4":
             raise ValueError(f"{path}: cannot write MP4 ({exc}); install imageio-ffmpeg or "
                              "write a .gif") from None
@@ -104,10 +98,9 @@ def write_contact_sheet(rec: Recording, path: str | os.PathLike[str], *, n: int 
     while len(tiles) % columns:
         tiles.append(np.zeros_like(tiles[0]))
     rows = [np.hstack(tiles[i:i + columns]) for i in range(0, len(tiles), columns)]
-    tmp = _atomic_target(path)
-    if not cv2.imwrite(str(tmp), np.vstack(rows)):
-        raise ValueError(f"{path}: cannot write PNG")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        if not cv2.imwrite(str(tmp), np.vstack(rows)):
+            raise ValueError(f"{path}: cannot write PNG")
     return path
 
 
@@ -134,7 +127,6 @@ def export_point_cloud(rec: Recording, frame: int, path: str | os.PathLike[str])
     points = np.vstack([points, joints])
     colours = np.vstack([colours, np.tile([40, 220, 40, 255], (len(joints), 1))])
     path = Path(path)
-    tmp = _atomic_target(path)
-    trimesh.PointCloud(points, colors=colours.astype(np.uint8)).export(tmp)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        trimesh.PointCloud(points, colors=colours.astype(np.uint8)).export(tmp)
     return path

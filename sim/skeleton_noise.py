@@ -230,18 +230,17 @@ class SkeletonNoise:
         length_m = rng.uniform(*self.outlier_range_mm, (n_frames, _N_JOINTS)) * 1e-3
         noisy = np.where(spike[..., None], truth + lvl * length_m[..., None] * direction, noisy)
 
-        # 4. inferred joints: occluded, lost frames and random dropouts.
-        tracked = vis & frame_seen[:, None] & ~self._dropouts(rng, n_frames, fps, lvl)
+        # 4. inferred joints: occluded (lost frames included) and random dropouts.
+        tracked = vis & ~self._dropouts(rng, n_frames, fps, lvl)
         held = self._hold(noisy, tracked, rho)
         report = np.where(tracked[..., None], noisy, truth + hold_weight * (held - truth))
-        states = np.where(tracked, TRACKED, INFERRED).astype(np.uint8)
-        states[~frame_seen] = NOT_TRACKED
+        states = self._states(tracked, frame_seen)
 
-        # 5. left/right arm swap.
-        swap_draw, swap_start, swap_len_s = rng.random(), rng.random(), rng.uniform(
-            *self.swap_duration_s)
-        if swap_draw < min(1.0, lvl * self.swap_prob):
-            t0 = int(swap_start * n_frames)
+        # 5. left/right arm swap (drawn at every level, like the rest).
+        swap_u = rng.random(2)
+        swap_len_s = rng.uniform(*self.swap_duration_s)
+        if swap_u[0] < min(1.0, lvl * self.swap_prob):
+            t0 = int(swap_u[1] * n_frames)
             t1 = min(n_frames, t0 + max(1, round(swap_len_s * fps)))
             left, right = (list(side) for side in zip(*SWAP_PAIRS))
             report[t0:t1, left + right] = report[t0:t1, right + left]
@@ -280,6 +279,7 @@ class SkeletonNoise:
 
     @staticmethod
     def _states(tracked: NDArray[np.bool_], frame_seen: NDArray[np.bool_]) -> NDArray[np.uint8]:
+        """TRACKED / INFERRED per joint; NOT_TRACKED for frames with no visible joint."""
         states = np.where(tracked, TRACKED, INFERRED).astype(np.uint8)
         states[~frame_seen] = NOT_TRACKED
         return states

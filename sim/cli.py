@@ -1,0 +1,279 @@
+"""``jsl``: the project's one command line program.
+
+Subcommands: ``signs``, ``generate``, ``preview`` (simulator); ``train``,
+``evaluate``, ``recognize`` (recognizer); ``reproduce`` (the paper's experiment end
+to end). Errors are one line on stderr and exit status 2; nothing is written half-way.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+__all__ = ["main"]
+
+
+class CLIError(Exception):
+    """A usage problem reported as ``jsl: error: ...``."""
+
+
+def _csv(value: str) -> list[str]:
+    return [v.strip() for v in value.split(",") if v.strip()]
+
+
+def _floats(value: str) -> list[float]:
+    try:
+        return [float(v) for v in _csv(value)]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected numbers separated by commas, got {value!r}")
+
+
+def _non_negative_int(value: str) -> int:
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must not be negative, got {n}")
+    return n
+
+
+def _workers(value: str) -> int:
+    n = _non_negative_int(value)
+    return n or (os.cpu_count() or 1)
+
+
+# ---------------------------------------------------------------------------- simulator
+
+def _cmd_signs(args: argparse.Namespace) -> None:
+    from sim.signs import load_signs
+    signs = load_signs()
+    width = max(map(len, signs))
+    for name, sign in signs.items():
+        hands = "2 hands" if sign.hands == 2 else "1 hand "
+        print(f"{name:<{width}}  {sign.ja}  {hands}  {sign.description}")
+
+
+def _dataset_config(args: argparse.Namespace):
+    from sim.dataset import preset_config, resolve_subjects
+    overrides = {
+        "signs": tuple(_csv(args.signs)) if args.signs else None,
+        "distances_mm": tuple(args.distances) if args.distances else None,
+        "repetitions": args.reps,
+        "seed": args.seed,
+        "sensor": args.sensor,
+        "resolution": args.resolution,
+        "noise": args.noise,
+        "noise_scale": args.noise_scale,
+        "skeleton_noise": args.skeleton_noise,
+        "variation": False if args.no_variation else None,
+    }
+    if args.subjects:
+        overrides["subjects"] = resolve_subjects(_csv(args.subjects), seed=args.seed or 0)
+    return preset_config(args.preset, **overrides)
+
+
+def _add_generation_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--preset", default="quick", help="paper (504 sequences) or quick "
+                   "(default: %(default)s); the options below override its values")
+    p.add_argument("--signs", help="comma-separated sign names (see `jsl signs`)")
+    p.add_argument("--subjects", help="built-in names, a count N (first N), or random:K")
+    p.add_argument("--distances", type=_floats, help="sensor-to-hand distances in mm, e.g. "
+                   "2000,2500,3000")
+    p.add_argument("--reps", type=_non_negative_int, help="repetitions per sign, subject and "
+                   "distance")
+    p.add_argument("--seed", type=_non_negative_int, help="dataset seed (default 0)")
+    p.add_argument("--sensor", choices=("kinect_v1", "kinect_v2"), help="default kinect_v1")
+    p.add_argument("--resolution", choices=("320x240", "640x480", "512x424"),
+                   help="depth resolution (default 320x240)")
+    p.add_argument("--noise", help="depth noise preset: ideal, kinect_v1 (default), kinect_v2")
+    p.add_argument("--noise-scale", type=float, help="multiply the depth noise's random parts")
+    p.add_argument("--skeleton-noise", type=float, help="skeleton noise level (0 = clean, "
+                   "1 = Kinect v1 default)")
+    p.add_argument("--no-variation", action="store_true", help="perform every sign nominally")
+
+
+def _cmd_generate(args: argparse.Namespace) -> None:
+    from sim.dataset import generate
+    config = _dataset_config(args)
+    print(f"generating {config.n_sequences()} sequences into {args.out}", file=sys.stderr)
+    generate(args.out, config, workers=args.workers)
+    print(f"wrote {Path(args.out) / 'manifest.json'}")
+
+
+def _cmd_preview(args: argparse.Namespace) -> None:
+    from sim.body import get_subject
+    from sim.camera import sensor_preset
+    from sim.dataset import sequence_seed
+    from sim.noise import noise_preset
+    from sim.perform import Variation
+    from sim.preview import export_point_cloud, write_animation, write_contact_sheet
+    from sim.sequence import SequenceSpec, simulate
+    from sim.signs import get_sign
+    from sim.skeleton_noise import SkeletonNoise
+
+    get_sign(args.sign)
+    subject = get_subject(args.subject)
+    out = Path(args.out)
+    if out.suffix.lower() not in (".gif", ".mp4"):
+        raise CLIError(f"{out}: --out must end in .gif or .mp4")
+    spec = SequenceSpec(
+        sign=args.sign, subject=subject, distance_mm=args.distance, repetition=args.rep,
+        seed=sequence_seed(args.seed, args.sign, subject.name, args.distance, args.rep),
+        sensor=sensor_preset("kinect_v1", args.resolution), noise=noise_preset(args.noise),
+        skeleton_noise=SkeletonNoise(level=args.skeleton_noise),
+        variation=Variation(enabled=not args.no_variation))
+    rec = simulate(spec).recording
+    write_animation(rec, out)
+    sheet = write_contact_sheet(rec, out.with_suffix(".png"))
+    print(f"wrote {out} and {sheet}")
+    if args.ply:
+        frame = rec.n_frames // 2 if args.frame is None else args.frame
+        print(f"wrote {export_point_cloud(rec, frame, args.ply)} (frame {frame})")
+
+
+# ---------------------------------------------------------------------------- recognizer
+
+def _cmd_train(args: argparse.Namespace) -> None:
+    from recognizer.experiment import train_model
+    path = train_model(args.dataset, args.out, method=args.method, features=args.features,
+                       distance_mm=args.distance, seed=args.seed)
+    print(f"wrote {path}")
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> None:
+    from recognizer.experiment import evaluate, format_table
+    results = evaluate(args.dataset, methods=args.method, features=args.features,
+                       protocol=args.protocol, train_distance_mm=args.distance, seed=args.seed,
+                       plots_dir=args.plots, workers=args.workers)
+    print(format_table(results))
+    if args.json:
+        from recognizer.dataset import write_json_atomic
+        write_json_atomic(args.json, results)
+        print(f"wrote {args.json}")
+
+
+def _cmd_recognize(args: argparse.Namespace) -> None:
+    from recognizer.model_io import load_model
+    from recognizer.recording import load_recording
+    model = load_model(args.model)
+    rec = load_recording(args.sequence)
+    scores = model.decision_function([rec])[0]
+    order = sorted(zip(model.classes_, scores), key=lambda kv: -kv[1])
+    print(order[0][0])
+    for name, score in order:
+        print(f"  {name:<10} {score:12.2f}")
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> None:
+    from recognizer.experiment import evaluate, format_table
+    from sim.dataset import generate, preset_config
+
+    out = Path(args.out)
+    config = preset_config("quick" if args.quick else "paper", seed=args.seed)
+    data = out / ("data-quick" if args.quick else "data-paper")
+    print(f"[1/2] generating {config.n_sequences()} sequences into {data}", file=sys.stderr)
+    generate(data, config, workers=args.workers)
+    print("[2/2] training and evaluating (both methods, Case 1 and Case 2)", file=sys.stderr)
+    results = evaluate(data, methods=("proposed", "conventional"),
+                       features=("both", "arm", "hand"), protocol="loso",
+                       train_distance_mm=2000.0, seed=args.seed, plots_dir=out / "plots",
+                       workers=args.workers)
+    from recognizer.dataset import write_json_atomic
+    write_json_atomic(out / "results.json", results)
+    print(format_table(results))
+    print(f"wrote {out / 'results.json'} and plots in {out / 'plots'}")
+
+
+# ---------------------------------------------------------------------------- parser
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="jsl", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("signs", help="list the 14 signs")
+    p.set_defaults(func=_cmd_signs)
+
+    p = sub.add_parser("generate", help="render a simulated dataset")
+    p.add_argument("--out", required=True, help="dataset directory (new, empty, or a "
+                   "dataset to complete)")
+    _add_generation_options(p)
+    p.add_argument("--workers", type=_workers, default=1, help="processes; 0 = all cores")
+    p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("preview", help="GIF/MP4 + PNG contact sheet of one simulated sign")
+    p.add_argument("sign")
+    p.add_argument("--subject", default="ken")
+    p.add_argument("--distance", type=float, default=2000.0, help="mm (default %(default)s)")
+    p.add_argument("--out", required=True, help="animation file, .gif or .mp4")
+    p.add_argument("--ply", help="also export one frame as a coloured point cloud")
+    p.add_argument("--frame", type=_non_negative_int, help="frame for --ply (default: middle)")
+    p.add_argument("--rep", type=_non_negative_int, default=0)
+    p.add_argument("--seed", type=_non_negative_int, default=0)
+    p.add_argument("--resolution", default="320x240", choices=("320x240", "640x480"))
+    p.add_argument("--noise", default="kinect_v1")
+    p.add_argument("--skeleton-noise", type=float, default=1.0)
+    p.add_argument("--no-variation", action="store_true")
+    p.set_defaults(func=_cmd_preview)
+
+    methods = ("proposed", "conventional")
+    feats = ("both", "arm", "hand")
+    p = sub.add_parser("train", help="train one recognizer on a dataset")
+    p.add_argument("dataset")
+    p.add_argument("--out", required=True, help="model file (.npz)")
+    p.add_argument("--method", choices=methods, default="proposed")
+    p.add_argument("--features", choices=feats, default="both")
+    p.add_argument("--distance", type=float, default=None,
+                   help="train only on this distance in mm (default: every sequence)")
+    p.add_argument("--seed", type=_non_negative_int, default=0)
+    p.set_defaults(func=_cmd_train)
+
+    p = sub.add_parser("evaluate", help="Case 1 (cross-validation) and Case 2 (distance)")
+    p.add_argument("dataset")
+    p.add_argument("--json", help="write the results here")
+    p.add_argument("--method", choices=methods, action="append",
+                   help="repeatable (default: both)")
+    p.add_argument("--features", choices=feats, action="append",
+                   help="repeatable (default: both, and arm/hand ablations)")
+    p.add_argument("--protocol", choices=("loso", "kfold"), default="loso",
+                   help="Case 1 cross-validation: leave one subject out, or k-fold over "
+                   "repetitions (the paper's reading)")
+    p.add_argument("--distance", type=float, default=2000.0, help="training distance in mm")
+    p.add_argument("--plots", help="directory for confusion-matrix PNGs")
+    p.add_argument("--seed", type=_non_negative_int, default=0)
+    p.add_argument("--workers", type=_workers, default=1)
+    p.set_defaults(func=_cmd_evaluate)
+
+    p = sub.add_parser("recognize", help="print the sign a model sees in a sequence file")
+    p.add_argument("model")
+    p.add_argument("sequence")
+    p.set_defaults(func=_cmd_recognize)
+
+    p = sub.add_parser("reproduce", help="generate -> train -> evaluate: the paper's Table IV")
+    p.add_argument("--quick", action="store_true", help="a small version (for CI)")
+    p.add_argument("--out", default="results", help="output directory (default %(default)s)")
+    p.add_argument("--workers", type=_workers, default=0, help="processes (0 = all cores)")
+    p.add_argument("--seed", type=_non_negative_int, default=0)
+    p.set_defaults(func=_cmd_reproduce)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except KeyboardInterrupt:
+        print("jsl: interrupted", file=sys.stderr)
+        return 130
+    except (CLIError, ValueError, OSError, KeyError) as exc:
+        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
+        print(f"jsl: error: {' '.join(str(message).split())}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

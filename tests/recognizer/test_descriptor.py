@@ -1,0 +1,153 @@
+"""Stage 4: the SURF-like depth-gradient descriptor (recognizer.descriptor)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from jsl_synth import blob_crop, shaped_hand_crop
+from recognizer import hand_descriptor, hand_orientation_rad
+from recognizer.descriptor import UP_RAD, gradient_blocks, n_descriptor_features, normalize_hand
+
+
+def render_hand(side: int, beta: float, base_mm: float = 1800.0) -> np.ndarray:
+    """A 250 mm crop of a hand-like depth shape whose forearm axis points along ``beta``
+    (image angle): a tilted palm plus one finger, sampled at ``side`` pixels."""
+    c = (side - 1) / 2
+    mm = 250.0 / side
+    v, u = np.mgrid[0:side, 0:side].astype(float)
+    x, y = (u - c) * mm, (v - c) * mm
+    a = x * np.cos(beta) + y * np.sin(beta)
+    b = -x * np.sin(beta) + y * np.cos(beta)
+    palm = (a / 70) ** 2 + (b / 50) ** 2 <= 1
+    finger = (a > 40) & (a < 110) & (np.abs(b - 20) < 9)
+    d = np.zeros((side, side))
+    d[palm] = base_mm + 0.3 * a[palm] + 0.5 * b[palm]
+    d[finger] = base_mm - 20 + 0.2 * a[finger]
+    return np.round(d).astype(np.uint16)
+
+
+def rel(a, b):
+    return float(np.linalg.norm(a - b) / np.linalg.norm(b))
+
+
+def test_shape_and_empty_mask():
+    d = hand_descriptor(shaped_hand_crop(), UP_RAD)
+    assert d.shape == (256,) == (n_descriptor_features(8),) and d.dtype == np.float32
+    assert np.isfinite(d).all() and np.abs(d).sum() > 0
+    z = hand_descriptor(np.zeros((30, 30), np.uint16), 0.3)
+    np.testing.assert_array_equal(z, 0.0)
+
+
+def test_orientation_is_image_angle_of_elbow_to_hand():
+    assert hand_orientation_rad([100, 150], [100, 120]) == pytest.approx(-np.pi / 2)  # up
+    assert hand_orientation_rad([100, 150], [130, 150]) == pytest.approx(0.0)        # +u
+    np.testing.assert_allclose(hand_orientation_rad(np.array([[0, 0], [0, 0]]),
+                                                    np.array([[1, 1], [-1, 0]])),
+                               [np.pi / 4, np.pi])
+
+
+def test_invariant_to_depth_offset():
+    crop = shaped_hand_crop()
+    d0 = hand_descriptor(crop, UP_RAD + 0.4)
+    shifted = crop.astype(np.int32)
+    shifted[crop > 0] += 650
+    np.testing.assert_array_equal(hand_descriptor(shifted.astype(np.uint16), UP_RAD + 0.4), d0)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+def test_invariant_to_quarter_turns_with_consistent_angle(k):
+    crop = shaped_hand_crop()
+    ang = UP_RAD + 0.3
+    du, dv = np.cos(ang), np.sin(ang)
+    for _ in range(k):           # np.rot90 maps an image direction (du, dv) to (dv, -du)
+        du, dv = dv, -du
+    d0 = hand_descriptor(crop, ang)
+    d1 = hand_descriptor(np.ascontiguousarray(np.rot90(crop, k)), float(np.arctan2(dv, du)))
+    np.testing.assert_allclose(d1, d0, atol=1e-5 * np.abs(d0).max())
+    # and the angle matters: a wrong one gives a different descriptor
+    assert rel(hand_descriptor(np.ascontiguousarray(np.rot90(crop, k)), ang), d0) > 0.3
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.7, 2.0, -2.5])
+@pytest.mark.parametrize("side", [24, 36, 60])
+def test_invariant_to_rotation_and_scale_up_to_resampling(beta, side):
+    """The same hand at any image angle and distance (crop size) gives nearly the same
+    vector; a differently shaped hand does not."""
+    ref = hand_descriptor(render_hand(36, UP_RAD), UP_RAD)
+    d = hand_descriptor(render_hand(side, beta), beta)
+    other = hand_descriptor(np.ascontiguousarray(np.rot90(render_hand(36, UP_RAD))), UP_RAD)
+    assert np.corrcoef(d, ref)[0, 1] > 0.9
+    assert rel(d, ref) < 0.45 < rel(other, ref)
+
+
+def test_gradient_units_mm_per_patch_pixel():
+    """A ramp of 2 mm per crop pixel along +u: crop side 32 -> 32 patch px gives 2 mm per
+    patch px; a 64 px crop of the same world window gives 4 mm per patch px."""
+    for side, want in ((32, 2.0), (64, 4.0)):
+        c = np.arange(side)[None, :].repeat(side, 0)
+        crop = (1500 + 2 * c).astype(np.uint16)
+        patch, pmask = normalize_hand(crop, UP_RAD, out_size=32)
+        b = gradient_blocks(patch, pmask, n_blocks=8)
+        inner = b[2:6, 2:6]          # away from the crop border (background outside)
+        np.testing.assert_allclose(inner[..., 0], want, rtol=0.02)
+        np.testing.assert_allclose(inner[..., 1], 0.0, atol=1e-3)
+        np.testing.assert_allclose(inner[..., 2], np.abs(inner[..., 0]), rtol=1e-6)
+
+
+def test_rotation_direction_forearm_points_up_in_patch():
+    """With the forearm along +u (angle 0), +u of the crop becomes 'up' in the patch, so a
+    ramp rising along +u becomes a ramp rising towards the top: dy < 0, dx ~ 0."""
+    side = 32
+    c = np.arange(side)[None, :].repeat(side, 0)
+    crop = (1500 + 2 * c).astype(np.uint16)
+    patch, pmask = normalize_hand(crop, 0.0, out_size=32)
+    b = gradient_blocks(patch, pmask)[2:6, 2:6]
+    np.testing.assert_allclose(b[..., 1], -2.0, rtol=0.02)
+    np.testing.assert_allclose(b[..., 0], 0.0, atol=1e-3)
+
+
+def test_block_sums_divided_by_block_size():
+    """Eqs. 8-11 by hand on a patch with one step edge."""
+    patch = np.zeros((32, 32), np.float32)
+    patch[:, 16:] = 8.0
+    b = gradient_blocks(patch, None, n_blocks=8)          # blocks are 4 x 4 pixels
+    # central difference: columns 15 and 16 each have dx = 4; they fall in block column 3
+    # (cols 12-15) and 4 (cols 16-19): sum over the block 4 rows * 4 = 16, over 16 px = 1
+    np.testing.assert_allclose(b[:, 3, 0], 1.0)
+    np.testing.assert_allclose(b[:, 4, 0], 1.0)
+    np.testing.assert_allclose(np.delete(b[..., 0], [3, 4], axis=1), 0.0)
+    np.testing.assert_allclose(b[..., 1], 0.0)
+
+
+def test_background_is_far_threshold_not_body_or_zero():
+    """The body behind the hand (masked out) must not change the descriptor."""
+    hand = blob_crop(side=36, near_mm=1800, far_mm=2300, radius=9)
+    mask = hand == 1800
+    d_body = hand_descriptor(hand, UP_RAD, mask=mask)
+    no_body = np.where(mask, hand, 0).astype(np.uint16)
+    np.testing.assert_array_equal(hand_descriptor(no_body, UP_RAD), d_body)
+    # a flat disc gives gradients only at its rim, where they are 0 relative to the far
+    # hand depth: a flat hand is all zeros
+    np.testing.assert_allclose(d_body, 0.0)
+
+
+def test_l2_normalisation_option():
+    crop = shaped_hand_crop()
+    d = hand_descriptor(crop, UP_RAD, normalize="l2")
+    assert np.linalg.norm(d) == pytest.approx(1.0, rel=1e-5)
+    # contrast invariance: doubling the depth relief does not change the unit vector
+    c2 = crop.astype(np.int64)
+    ref = c2[crop > 0].max()
+    c2[crop > 0] = ref + 2 * (c2[crop > 0] - ref)
+    d2 = hand_descriptor(c2.astype(np.uint16), UP_RAD, normalize="l2")
+    np.testing.assert_allclose(d2, d, atol=0.02)
+    with pytest.raises(ValueError, match="normalize"):
+        hand_descriptor(crop, UP_RAD, normalize="l1")
+
+
+def test_bad_inputs():
+    with pytest.raises(ValueError, match="multiple"):
+        gradient_blocks(np.zeros((30, 30), np.float32), n_blocks=8)
+    with pytest.raises(ValueError, match="finite"):
+        hand_descriptor(shaped_hand_crop(), float("nan"))

@@ -1,0 +1,171 @@
+"""Per-recording extraction, missing-data handling and the hand PCA (recognizer.features)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from jsl_synth import INTR, J, make_recording
+from recognizer import FeatureConfig, HandPCA, Recording, extract_features, extract_frames
+from recognizer.features import fill_invalid, fill_joints, joint_validity
+from recognizer.recording import NOT_TRACKED
+
+
+def with_changes(rec: Recording, **kw) -> Recording:
+    return dataclasses.replace(rec, **kw)
+
+
+@pytest.fixture(scope="module")
+def rec():
+    return make_recording("circle", 16, seed=1)
+
+
+def test_shapes_and_validity(rec):
+    ff = extract_frames(rec)
+    assert ff.arm.shape == (16, 16) and ff.hand.shape == (16, 2, 256)
+    assert ff.hand_valid.shape == (16, 2) and ff.hand_valid.all()
+    assert ff.arm_valid.all() and ff.label == "circle_disc"
+    assert np.isfinite(ff.arm).all() and np.isfinite(ff.hand).all()
+    assert ff.config == FeatureConfig().to_dict()
+
+
+def test_skeleton_only_gives_arm_features_only(rec):
+    sk_only = with_changes(rec, depth_mm=None, user_mask=None)
+    ff = extract_frames(sk_only)
+    assert ff.hand is None and not ff.hand_valid.any()
+    np.testing.assert_array_equal(ff.arm, extract_frames(rec).arm)
+
+
+def test_untracked_and_zero_joints_are_interpolated(rec):
+    sk = rec.skeleton_m.copy()
+    ts = rec.tracking_state.copy()
+    ts[5:8, J["HAND_RIGHT"]] = NOT_TRACKED
+    sk[10, J["ELBOW_RIGHT"]] = 0.0                      # SDK "no data"
+    bad = with_changes(rec, skeleton_m=sk, tracking_state=ts)
+    ff = extract_frames(bad)
+    assert not ff.hand_valid[5:8, 1].any() and ff.hand_valid[5:8, 0].all()
+    assert not ff.arm_valid[5:8, 1].any() and not ff.arm_valid[10, 1]
+    assert np.isfinite(ff.arm).all()
+    # hold-last-valid fill of the descriptor
+    for t in (5, 6, 7):
+        np.testing.assert_array_equal(ff.hand[t, 1], ff.hand[4, 1])
+    # the filled joint lies on the segment between its valid neighbours
+    filled, valid = fill_joints(sk, ts)
+    np.testing.assert_allclose(filled[6, J["HAND_RIGHT"]],
+                               sk[4, J["HAND_RIGHT"]] + (sk[8, J["HAND_RIGHT"]]
+                                                         - sk[4, J["HAND_RIGHT"]]) / 2,
+                               rtol=1e-6)
+    assert not valid[10, J["ELBOW_RIGHT"]]
+
+
+def test_joint_never_valid_zeroes_its_arm(rec):
+    ts = rec.tracking_state.copy()
+    ts[:, J["ELBOW_LEFT"]] = NOT_TRACKED
+    ff = extract_frames(with_changes(rec, tracking_state=ts))
+    np.testing.assert_array_equal(ff.arm[:, :8], 0.0)
+    assert np.abs(ff.arm[:, 8:]).sum() > 0
+    assert ff.hand_valid[:, 0].all()      # the hand is still seen; orientation falls back
+
+
+def test_hand_outside_image_is_marked_and_held(rec):
+    sk = rec.skeleton_m.copy()
+    sk[3:6, J["HAND_LEFT"], 0] = -3.0                 # far outside the field of view
+    ff = extract_frames(with_changes(rec, skeleton_m=sk))
+    assert not ff.hand_valid[3:6, 0].any() and ff.hand_valid[:3, 0].all()
+    np.testing.assert_array_equal(ff.hand[4, 0], ff.hand[2, 0])
+
+
+def test_all_zero_depth_is_all_invalid(rec):
+    zero = with_changes(rec, depth_mm=np.zeros_like(rec.depth_mm))
+    ff = extract_frames(zero)
+    assert not ff.hand_valid.any()
+    np.testing.assert_array_equal(ff.hand, 0.0)
+    assert np.isfinite(ff.arm).all()
+
+
+def test_nan_joint_is_invalid_not_a_crash(rec):
+    sk = rec.skeleton_m.copy()
+    sk[2, J["HAND_RIGHT"]] = np.nan
+    ff = extract_frames(with_changes(rec, skeleton_m=sk))
+    assert not ff.hand_valid[2, 1] and np.isfinite(ff.arm).all()
+
+
+def test_fill_invalid_modes():
+    v = np.array([[0.0], [1.0], [2.0], [3.0], [4.0]])
+    valid = np.array([False, True, False, False, True])
+    np.testing.assert_array_equal(fill_invalid(v, valid, mode="hold")[:, 0], [1, 1, 1, 1, 4])
+    np.testing.assert_allclose(fill_invalid(v, valid, mode="interpolate")[:, 0],
+                               [1, 1, 2, 3, 4])
+    np.testing.assert_array_equal(fill_invalid(v, valid, mode="zero")[:, 0], [0, 1, 0, 0, 4])
+    np.testing.assert_array_equal(fill_invalid(v, np.zeros(5, bool))[:, 0], 0.0)
+    with pytest.raises(ValueError, match="mode"):
+        fill_invalid(v, valid, mode="nope")
+
+
+def test_joint_validity_rules():
+    sk = np.ones((2, 20, 3))
+    ts = np.full((2, 20), 2)
+    ts[0, 0] = 0
+    ts[0, 1] = 1
+    sk[1, 2] = 0.0
+    sk[1, 3, 0] = np.inf
+    v = joint_validity(sk, ts)
+    assert not v[0, 0] and v[0, 1] and not v[1, 2] and not v[1, 3]
+    assert not joint_validity(sk, ts, min_state=2)[0, 1]
+
+
+def test_unknown_option_is_a_type_error(rec):
+    with pytest.raises(TypeError, match="unknown feature option"):
+        extract_frames(rec, bogus=1)
+
+
+def test_extract_features_list_and_options(rec):
+    out = extract_features([rec, rec], arm_variant="unit")
+    assert len(out) == 2 and out[0].arm.shape == (16, 24)
+    assert out[0].config["arm_variant"] == "unit"
+
+
+def test_arm_features_do_not_depend_on_distance():
+    """The proposed arm features are angles: the same motion at 2 m and 3 m agrees."""
+    near = extract_frames(make_recording("circle", 12, seed=4, distance_m=2.0, with_depth=False))
+    far = extract_frames(make_recording("circle", 12, seed=4, distance_m=3.0, with_depth=False))
+    np.testing.assert_allclose(near.arm, far.arm, atol=1e-5)
+
+
+def test_hand_pca_uses_valid_training_frames_only():
+    rs = np.random.RandomState(0)   # fixed seed: random descriptor-like rows
+    X = rs.normal(size=(50, 2 * 256))
+    valid = np.ones((50, 2), bool)
+    valid[:10, 1] = False
+    pca = HandPCA(n_components=8).fit(X, valid=valid)
+    np.testing.assert_allclose(pca.pcas_[1].mean_, X[10:, 256:].mean(axis=0))
+    np.testing.assert_allclose(pca.pcas_[0].mean_, X[:, :256].mean(axis=0))
+    X2 = X.copy()
+    X2[:10, 256:] = 1e6                 # junk in the invalid frames changes nothing
+    pca2 = HandPCA(n_components=8).fit(X2, valid=valid)
+    np.testing.assert_allclose(pca2.transform(X), pca.transform(X))
+    assert pca.transform(X).shape == (50, 16)
+    shared = HandPCA(n_components=8, shared=True).fit(X, valid=valid)
+    assert len(shared.pcas_) == 1 and shared.transform(X).shape == (50, 16)
+
+
+def test_hand_pca_edge_cases():
+    X = np.arange(3 * 8, dtype=float).reshape(3, 8) ** 1.5
+    pca = HandPCA(n_components=5, n_hands=2).fit(X)      # 3 frames < 5 components
+    out = pca.transform(X)
+    assert out.shape == (3, 10)
+    np.testing.assert_array_equal(out[:, 3:5], 0.0)      # surplus components are 0
+    with pytest.raises(ValueError, match="no valid training frames"):
+        HandPCA(n_components=2).fit(X, valid=np.array([[True, False]] * 3))
+    with pytest.raises(ValueError, match="NaN"):
+        HandPCA().fit(np.full((3, 8), np.nan))
+
+
+def test_intrinsics_used_for_projection(rec):
+    """Changing the focal length changes the crops (features), not the arm angles."""
+    from recognizer import Intrinsics
+    other = Intrinsics(320, 240, INTR.fx * 1.2, INTR.fy * 1.2, INTR.cx, INTR.cy)
+    ff = extract_frames(with_changes(rec, intrinsics=other))
+    np.testing.assert_array_equal(ff.arm, extract_frames(rec).arm)

@@ -1,0 +1,108 @@
+"""Stage 2: Otsu segmentation on depth (recognizer.segment)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from jsl_synth import blob_crop
+from recognizer import otsu_threshold_mm, segment_hand
+
+
+def brute_force_otsu(values: np.ndarray) -> float:
+    """Reference: try every split between distinct values, maximise w0 w1 (mu0 - mu1)^2."""
+    v = np.sort(values.astype(np.float64))
+    best, best_t = -1.0, None
+    for t in np.unique(v)[:-1]:
+        a, b = v[v <= t], v[v > t]
+        s = a.size * b.size * (a.mean() - b.mean()) ** 2
+        if s > best + 1e-9:
+            best, best_t = s, t
+    return best_t
+
+
+def test_near_blob_on_far_background():
+    crop = blob_crop(side=36, near_mm=1800, far_mm=2300, radius=9)
+    mask = segment_hand(crop)
+    assert mask.shape == crop.shape and mask.dtype == bool
+    np.testing.assert_array_equal(mask, crop == 1800)
+
+
+def test_three_layers_keeps_only_nearest_class():
+    crop = blob_crop(side=40, near_mm=1500, far_mm=2500, radius=12)
+    crop[:5] = 3000                     # a head/wall stripe even farther away
+    crop[:, :3] = 0                     # no reading
+    mask = segment_hand(crop)
+    assert mask.any()
+    assert (crop[mask] == 1500).all()
+    assert not mask[:, :3].any()
+
+
+def test_threshold_matches_brute_force():
+    rs = np.random.RandomState(3)       # fixed seed: random depth clusters
+    for _ in range(5):
+        vals = np.concatenate([rs.normal(1700, 25, 300), rs.normal(2200, 60, 500),
+                               rs.normal(2600, 40, 100)]).round().astype(np.uint16)
+        t = otsu_threshold_mm(vals)
+        ref = brute_force_otsu(vals)
+        # same partition of the data
+        np.testing.assert_array_equal(vals <= t, vals <= ref)
+
+
+def test_full_millimetre_resolution():
+    """Two classes 3 mm apart inside a 2.5 m range are still separated (no 8-bit rescale)."""
+    crop = np.full((20, 20), 1003, np.uint16)
+    crop[5:15, 5:15] = 1000
+    crop[0, 0] = 3500                   # one far outlier stretches the range
+    mask = segment_hand(crop)
+    # Otsu puts the outlier alone only if it dominates; here the 1000/1003 split is not
+    # forced, but the near class must never contain a farther pixel than a non-mask one
+    assert crop[mask].max() < crop[~mask & (crop > 0)].min()
+    t = otsu_threshold_mm(np.array([1000] * 50 + [1003] * 50, np.uint16))
+    assert 1000 <= t < 1003
+
+
+def test_all_invalid_gives_all_false():
+    mask = segment_hand(np.zeros((30, 30), np.uint16))
+    assert mask.shape == (30, 30) and not mask.any()
+    assert otsu_threshold_mm(np.array([], np.uint16)) is None
+
+
+def test_single_depth_keeps_all_valid_pixels():
+    crop = np.full((10, 10), 1800, np.uint16)
+    crop[0] = 0
+    mask = segment_hand(crop)
+    np.testing.assert_array_equal(mask, crop > 0)
+
+
+def test_user_mask_restricts_histogram_and_mask():
+    crop = blob_crop(side=36, near_mm=1800, far_mm=2300, radius=9)
+    crop[:4, :4] = 1000                 # something near the sensor that is not the user
+    user = np.ones_like(crop, bool)
+    user[:4, :4] = False
+    np.testing.assert_array_equal(segment_hand(crop, user_mask=user), crop == 1800)
+    assert segment_hand(crop)[:4, :4].all()   # without the user mask it wins
+
+
+def test_invariant_to_depth_offset():
+    crop = blob_crop(near_mm=1800, far_mm=2300)
+    np.testing.assert_array_equal(segment_hand(crop), segment_hand(crop + 700))
+
+
+def test_max_behind_joint_drops_far_pixels():
+    crop = np.full((20, 20), 1800, np.uint16)
+    crop[:, 10:] = 1850                 # the near class by Otsu is 1800 only
+    crop[:2] = 2400
+    m = segment_hand(crop, joint_depth_mm=1800, max_behind_joint_mm=30, min_gap_mm=100)
+    # min_gap keeps 1800 and 1850 together; the margin then drops 1850 and the far row
+    np.testing.assert_array_equal(m, crop == 1800)
+    with pytest.raises(ValueError, match="joint_depth_mm"):
+        segment_hand(crop, max_behind_joint_mm=30)
+
+
+def test_min_gap_keeps_a_single_object_whole():
+    """A hand alone in the crop (a 60 mm depth ramp, no body behind it)."""
+    r, c = np.mgrid[0:30, 0:30]
+    crop = (1800 + 2 * c).astype(np.uint16)
+    assert not segment_hand(crop).all()                  # the paper's rule halves it
+    assert segment_hand(crop, min_gap_mm=80).all()        # the departure keeps it
