@@ -74,8 +74,13 @@ def hand_shape_features(mask: NDArray[np.bool_], *, axes_unit: Literal["px", "cr
     -----
     The ellipse has the mask's second central moments: with ``a = μ20/m00``,
     ``b = μ11/m00``, ``c = μ02/m00``, ``λ1,2 = (a + c)/2 ± √(((a − c)/2)² + b²)``,
-    ``φ = ½ atan2(2b, a − c)``. Departure: the paper gives no formulas for the
-    baseline; these are the standard moment ellipse (e.g. as in regionprops).
+    ``φ = ½ atan2(2b, a − c)``.
+
+    Departures from the paper: the paper (§IV) names only "the ratio and ellipse
+    approximation of extracted hand shape"; the formulas are the standard moment
+    ellipse (as in scikit-image's ``regionprops``), the ratio is taken against the
+    stage-1 window, and φ enters as (cos 2φ, sin 2φ) so that the 180° ambiguity of an
+    axis and the wrap at ±90° do not make jumps.
     """
     if axes_unit not in ("px", "crop"):
         raise ValueError(f"axes_unit must be 'px' or 'crop', got {axes_unit!r}")
@@ -136,6 +141,10 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
     Without depth, the centroid is replaced by the projected hand joint (needs
     intrinsics; else ValueError); hand-shape features are then unavailable. Invalid
     frames are filled as in :mod:`recognizer.features`; a hand never valid gets zeros.
+
+    Departures from the paper: hands are found and segmented with the proposed
+    method's stages 1-2 (Sato et al. used a time-of-flight camera and their own hand
+    extraction); the feature list is the one above (20 values, not the paper's 58).
     """
     cfg = config if config is not None else FeatureConfig(method="conventional")
     sk = np.asarray(recording.skeleton_m, dtype=np.float64)

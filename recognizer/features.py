@@ -67,7 +67,7 @@ class FeatureConfig:
         Stage 3 variant (:func:`recognizer.arm.arm_angles_rad`).
     hand_size_mm : float
         Stage 1 window side in the world (250 mm).
-    bin_mm, max_behind_joint_mm, min_gap_mm
+    bin_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm
         Stage 2 options (:func:`recognizer.segment.segment_hand`).
     use_user_mask : bool
         Restrict segmentation to the recording's user mask when it has one.
@@ -93,6 +93,7 @@ class FeatureConfig:
     arm_variant: ArmVariant = "paper"
     hand_size_mm: float = HAND_SIZE_MM
     bin_mm: float = 1.0
+    gate_behind_joint_mm: float | None = None
     max_behind_joint_mm: float | None = None
     min_gap_mm: float | None = None
     use_user_mask: bool = True
@@ -283,6 +284,7 @@ def _segmented_hands(rec: Recording, cfg: FeatureConfig, skeleton_m: NDArray[np.
                 continue
             mask = segment_hand(crop.depth_mm, user_mask=crop.user_mask, bin_mm=cfg.bin_mm,
                                 joint_depth_mm=crop.geometry.joint_depth_mm,
+                                gate_behind_joint_mm=cfg.gate_behind_joint_mm,
                                 max_behind_joint_mm=cfg.max_behind_joint_mm,
                                 min_gap_mm=cfg.min_gap_mm)
             if np.count_nonzero(mask) < cfg.min_hand_px:
@@ -364,10 +366,18 @@ def extract_frames(recording: Recording, config: FeatureConfig | None = None,
 
     Notes
     -----
-    Missing data never raises: see the module docstring for what each case gives.
-    Orientation (stage 4) uses the projected elbow, filled over time when it is
-    missing; a forearm shorter than ``min_forearm_px`` in the image keeps the hand's
-    previous orientation.
+    Per frame and hand: stage 1 :func:`~recognizer.crop.crop_hand` (§III-B, eqs. 1-2),
+    stage 2 :func:`~recognizer.segment.segment_hand` (§III-B), orientation from the
+    projected elbow and hand joints (§III-C-2, Fig. 6), stage 4
+    :func:`~recognizer.descriptor.hand_descriptor` (eqs. 8-11); per recording, stage 3
+    :func:`~recognizer.arm.arm_features` (eqs. 3-7). Missing data never raises: see the
+    module docstring for what each case gives.
+
+    Departures from the paper: (I) missing joints and hands are filled over time and
+    flagged (the paper does not discuss them); (II) the descriptor resamples the exact
+    250 mm window around the sub-pixel joint projection (the integer crop only bounds
+    it); (III) a forearm shorter than ``min_forearm_px`` in the image (pointing at the
+    camera) has no defined orientation, so the hand's previous orientation is kept.
     """
     cfg = _config(config, options)
     if cfg.method == "conventional":

@@ -121,6 +121,10 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
     weights_prior : float, default 1.01
         Dirichlet concentration of the mixture weights (> 1 keeps an empty state's
         weights defined).
+    means_weight : float, default 0.01
+        Weight (in frames) of a Gaussian prior pulling every component mean towards the
+        class's mean frame; keeps a component that loses all its frames defined (with
+        ``weights_prior > 1`` hmmlearn's own 0/0 guard does not apply).
     covars_prior, covars_weight : float, default -1.0, 0.01
         hmmlearn's diagonal inverse-gamma prior (α, β): each variance becomes
         ``(Σ post (x − μ)² + 2β) / (Σ post + 1 + 2(α + 1))``; the defaults add ``2β`` to
@@ -175,8 +179,8 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
     def __init__(self, n_states: int = 3, n_mix: int = 5, covariance_type: str = "diag",
                  n_iter: int = 100, tol: float = 1e-2, n_restarts: int = 3,
                  transmat_prior: float = 1.01, weights_prior: float = 1.01,
-                 covars_prior: float = -1.0, covars_weight: float = 0.01,
-                 min_covar: float = 1e-2, max_jump: int = 1, standardize: bool = True,
+                 means_weight: float = 0.01, covars_prior: float = -1.0,
+                 covars_weight: float = 0.01, min_covar: float = 1e-2, max_jump: int = 1, standardize: bool = True,
                  classes: Sequence[Any] | None = None, implementation: str = "log",
                  random_state: int | np.random.RandomState | None = 0):
         self.n_states = n_states
@@ -187,6 +191,7 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         self.n_restarts = n_restarts
         self.transmat_prior = transmat_prior
         self.weights_prior = weights_prior
+        self.means_weight = means_weight
         self.covars_prior = covars_prior
         self.covars_weight = covars_weight
         self.min_covar = min_covar
@@ -204,17 +209,21 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         for name in ("n_states", "n_mix", "n_iter", "n_restarts"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.means_weight < 0:
+            raise ValueError(f"means_weight must be >= 0, got {self.means_weight}")
         if self.min_covar <= 0:
             raise ValueError(f"min_covar must be positive, got {self.min_covar}")
 
-    def make_model(self, n_states: int, seed: int | None = None) -> Any:
+    def make_model(self, n_states: int, seed: int | None = None,
+                   means_prior: NDArray[np.float64] | float = 0.0) -> Any:
         """An unfitted GMMHMM with this estimator's settings and the left-right start."""
         from hmmlearn.hmm import GMMHMM
 
         model = GMMHMM(n_components=n_states, n_mix=self.n_mix,
                        covariance_type=self.covariance_type, min_covar=self.min_covar,
                        startprob_prior=1.0, transmat_prior=self.transmat_prior,
-                       weights_prior=self.weights_prior,
+                       weights_prior=self.weights_prior, means_prior=means_prior,
+                       means_weight=self.means_weight,
                        covars_prior=self.covars_prior if self.covariance_type == "diag"
                        else None,
                        covars_weight=self.covars_weight if self.covariance_type == "diag"
@@ -227,7 +236,7 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
 
     def _fit_one(self, X: NDArray[np.float64], lengths: NDArray[np.intp], n_states: int,
                  seed: int) -> tuple[Any, float]:
-        model = self.make_model(n_states, seed)
+        model = self.make_model(n_states, seed, means_prior=X.mean(axis=0))
         state = np.random.get_state()
         hmm_log = logging.getLogger("hmmlearn.base")
         quiet = _DropNotConverging()

@@ -58,8 +58,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         One PCA for both hands instead of one per hand.
     standardize, n_restarts, n_iter, tol, min_covar, covars_weight, transmat_prior
         Passed to :class:`~recognizer.hmm.HmmSignClassifier`.
-    hand_size_mm, max_behind_joint_mm, min_gap_mm, descriptor_size, n_blocks,
-    descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
+    hand_size_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm, descriptor_size,
+    n_blocks, descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
     axes_unit, centroid_velocity
         Feature options (:class:`~recognizer.features.FeatureConfig`;
         ``descriptor_size`` is ``out_size``, ``descriptor_normalize`` is ``normalize``).
@@ -74,6 +74,19 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     classifier_ : HmmSignClassifier
     n_features_ : int
         Per-frame HMM input dimension.
+
+    Notes
+    -----
+    The per-frame vector is ``[arm features, PCA(left hand), PCA(right hand)]``
+    (§III-C; 32 values with the paper's settings, not the 36 its text states).
+
+    Departures from the paper: per-feature standardisation before the HMMs, the HMM
+    priors, floor and restarts (:class:`~recognizer.hmm.HmmSignClassifier`); one PCA
+    per hand fitted on valid training frames only (:class:`~recognizer.features.HandPCA`);
+    filling of missing joints and hands (:mod:`recognizer.features`). Where the paper
+    gives a setting it is the default (3 states, 5 mixtures, 8 components per hand,
+    250 mm window, atan of ratios); the departures are parameters (e.g.
+    ``standardize=False``, ``n_restarts=1``, ``max_behind_joint_mm``, ``arm_variant``).
     """
 
     def __init__(self, method: str = "proposed", features: str = "both", n_states: int = 3,
@@ -81,7 +94,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  pca_shared: bool = False, standardize: bool = True, n_restarts: int = 3,
                  n_iter: int = 100, tol: float = 1e-2, min_covar: float = 1e-2,
                  covars_weight: float = 0.01, transmat_prior: float = 1.01,
-                 hand_size_mm: float = 250.0, max_behind_joint_mm: float | None = None,
+                 hand_size_mm: float = 250.0, gate_behind_joint_mm: float | None = None,
+                 max_behind_joint_mm: float | None = None,
                  min_gap_mm: float | None = None, descriptor_size: int = 32,
                  n_blocks: int = 8, descriptor_normalize: str | None = None,
                  gradient_on: str = "hand", hand_fill: str = "hold",
@@ -103,6 +117,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.covars_weight = covars_weight
         self.transmat_prior = transmat_prior
         self.hand_size_mm = hand_size_mm
+        self.gate_behind_joint_mm = gate_behind_joint_mm
         self.max_behind_joint_mm = max_behind_joint_mm
         self.min_gap_mm = min_gap_mm
         self.descriptor_size = descriptor_size
@@ -122,6 +137,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         """The :class:`FeatureConfig` these parameters mean (for :func:`extract_features`)."""
         return FeatureConfig(
             method=self.method, arm_variant=self.arm_variant, hand_size_mm=self.hand_size_mm,
+            gate_behind_joint_mm=self.gate_behind_joint_mm,
             max_behind_joint_mm=self.max_behind_joint_mm, min_gap_mm=self.min_gap_mm,
             out_size=self.descriptor_size, n_blocks=self.n_blocks,
             gradient_on=self.gradient_on, normalize=self.descriptor_normalize,

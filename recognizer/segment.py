@@ -70,6 +70,7 @@ def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
 def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | None = None,
                  invalid_mm: int = 0, bin_mm: float = 1.0,
                  joint_depth_mm: float | None = None,
+                 gate_behind_joint_mm: float | None = None,
                  max_behind_joint_mm: float | None = None,
                  min_gap_mm: float | None = None) -> NDArray[np.bool_]:
     """Stage 2 (§III-B, Fig. 3-4): hand mask of a depth crop by Otsu's threshold.
@@ -87,7 +88,14 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
     bin_mm : float, default 1
         Histogram bin width (see :func:`otsu_threshold_mm`).
     joint_depth_mm : float, optional
-        Depth of the hand joint; needed by ``max_behind_joint_mm``.
+        Depth of the hand joint; needed by ``gate_behind_joint_mm`` and
+        ``max_behind_joint_mm``.
+    gate_behind_joint_mm : float, optional
+        Departure (off by default): before Otsu, leave pixels farther than
+        ``joint_depth_mm + gate_behind_joint_mm`` (e.g. 400 mm) out of the histogram and
+        the mask. Otsu's criterion is dominated by a few far outliers (flying pixels at
+        the user-mask edge, a wall seen through the mask), which otherwise put the
+        hand *and* the body into the near class.
     max_behind_joint_mm : float, optional
         Departure (off by default): after Otsu, also drop pixels farther than
         ``joint_depth_mm + max_behind_joint_mm`` (e.g. 150 mm), which removes the
@@ -109,7 +117,7 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
 
     Departures from the paper: (I) the histogram uses 1 mm bins on the raw
     millimetre values (the paper does not give its binning); (II) the optional
-    ``max_behind_joint_mm`` and ``min_gap_mm`` rules above. The paper keeps the near
+    ``gate_behind_joint_mm``, ``max_behind_joint_mm`` and ``min_gap_mm`` rules above. The paper keeps the near
     class unconditionally, so when the crop contains only the hand (no body behind
     it, background removed by the user image), Otsu splits the hand itself.
     """
@@ -121,6 +129,11 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
         if user_mask.shape != crop.shape:
             raise ValueError(f"user_mask must have shape {crop.shape}, got {user_mask.shape}")
         valid &= user_mask
+    if (gate_behind_joint_mm is not None or max_behind_joint_mm is not None) \
+            and joint_depth_mm is None:
+        raise ValueError("gate_behind_joint_mm and max_behind_joint_mm need joint_depth_mm")
+    if gate_behind_joint_mm is not None:
+        valid &= crop <= joint_depth_mm + gate_behind_joint_mm
     values = crop[valid]
     if values.size == 0:
         return valid  # all False
@@ -132,7 +145,5 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
         if far.size == 0 or float(far.mean()) - float(near.mean()) < min_gap_mm:
             mask = valid.copy()
     if max_behind_joint_mm is not None:
-        if joint_depth_mm is None:
-            raise ValueError("max_behind_joint_mm needs joint_depth_mm")
         mask &= crop <= joint_depth_mm + max_behind_joint_mm
     return mask

@@ -164,7 +164,7 @@ def _add_arm(torso: mujoco.MjsBody, side: str, a: Anthropometry, shoulder_z: flo
     name = "SHOULDER_LEFT" if side == "l" else "SHOULDER_RIGHT"
     upper = torso.add_body(name=f"{side}_upper_arm", pos=[0, s * half_w, shoulder_z])
     _hinge(upper, f"{side}_shoulder_flex", [0, -1, 0], ARM_JOINTS["shoulder_flex"])
-    _hinge(upper, f"{side}_shoulder_abd", [-s, 0, 0], ARM_JOINTS["shoulder_abd"])
+    _hinge(upper, f"{side}_shoulder_abd", [s, 0, 0], ARM_JOINTS["shoulder_abd"])
     _hinge(upper, f"{side}_shoulder_rot", [0, 0, s], ARM_JOINTS["shoulder_rot"])
     _site(upper, name, [0, 0, 0])
     r_upper = 0.026 * a.stature_m

@@ -13,17 +13,25 @@ from its manifest row alone (:func:`spec_from_row`).
 Resuming: ``DIR/.jsl-dataset.json`` records the config when generation starts. A
 re-run with the same config skips the sequences whose files exist (a file exists
 only once complete); another config, or a non-empty folder that is no dataset, is
-refused with a one-line error.
+refused with a one-line error. Once every sequence is written, the temporary files that
+dead writers (a killed worker or client) left for this dataset's sequences are deleted
+and the manifest is written (by this process only).
+
+Parallel work: ``workers`` processes on this machine, or one task per sequence on a
+dask.distributed cluster (``scheduler=`` / ``cluster=``, :mod:`sim.distributed`). A task
+may run twice (retries, lost workers); that is harmless, as each file's content is
+deterministic and files are replaced atomically, so a dataset never holds a corrupt
+or duplicate sequence.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
-import multiprocessing
 import os
 import zlib
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import ExitStack, closing
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -36,6 +44,7 @@ from recognizer.recording import save_recording
 
 from .body import SUBJECTS, Anthropometry, sample_subject
 from .camera import DepthSensor, sensor_preset
+from .distributed import _fault_point, connect, imap_unordered, thread_cache
 from .noise import noise_preset
 from .perform import Variation
 from .sequence import GENERATOR_VERSION, SequenceSpec, simulate
@@ -215,12 +224,53 @@ def _row(file: str, spec: SequenceSpec, n_frames: int, ik_error_mm: float) -> di
             "ik_error_max_mm": round(float(ik_error_mm), 3)}
 
 
-def _run(root: str, file: str, spec: SequenceSpec) -> dict[str, Any]:
-    """Worker task: simulate one sequence and write it atomically; returns its row."""
-    out = simulate(spec)
-    save_recording(Path(root) / file, out.recording, skeleton_px=out.skeleton_px,
+def _run(root: str, file: str, spec: SequenceSpec, cache: Any = None) -> dict[str, Any]:
+    """Worker task: simulate one sequence and write it atomically; returns its row.
+
+    ``cache``: the model/renderer cache to use (default :data:`sim.sequence.worker_cache`).
+    Safe to run twice for one sequence: the file's content is deterministic and it is
+    replaced atomically.
+    """
+    out = simulate(spec) if cache is None else simulate(spec, cache=cache)
+    path = Path(root) / file
+    _fault_point(path)                  # test-only fault injection; a no-op otherwise
+    save_recording(path, out.recording, skeleton_px=out.skeleton_px,
                    skeleton_clean_px=out.skeleton_clean_px)
     return _row(file, spec, out.recording.n_frames, out.ik_error_max_m * 1000)
+
+
+def _run_on_worker(root: str, file: str, spec: SequenceSpec) -> dict[str, Any]:
+    """Cluster task: :func:`_run` on a dask worker, which must see ``root`` itself."""
+    if not (Path(root) / _MARKER).is_file():
+        import socket
+        raise FileNotFoundError(f"{root}: not visible on worker host {socket.gethostname()}; "
+                                "every worker must see the output directory at the same "
+                                "path (shared storage)")
+    return _run(root, file, spec, cache=thread_cache())
+
+
+def _task_key(root: Path, file: str, spec: SequenceSpec) -> str:
+    """A dask key naming the computation (equal keys on one scheduler are computed once)."""
+    digest = hashlib.sha1(f"{root.resolve()}\0{file}\0{spec!r}\0{GENERATOR_VERSION}".encode())
+    return f"jsl-sequence-{Path(file).stem}-{digest.hexdigest()[:16]}"
+
+
+def _remove_dead_temporaries(root: Path, files: Sequence[str]) -> None:
+    """Delete temporary files that dead writers left for ``files`` (all written by now).
+
+    Only temporaries named after one of ``files`` (``.STEM.XXXX.tmp.npz``, see
+    :func:`recognizer._atomic.atomic_path`) are touched; anything else is left alone.
+    """
+    stems = {"." + Path(f).stem + "." for f in files}
+    try:
+        entries = list(os.scandir(root / "sequences"))
+    except FileNotFoundError:
+        return
+    for entry in entries:
+        name = entry.name
+        if name.startswith(".") and name.endswith(".tmp.npz") and \
+                any(name.startswith(stem) for stem in stems):
+            Path(entry.path).unlink(missing_ok=True)
 
 
 def _existing_row(root: Path, file: str, spec: SequenceSpec) -> dict[str, Any] | None:
@@ -273,55 +323,67 @@ def _prepare_root(root: Path, config: DatasetConfig) -> None:
 
 
 def generate(root: str | os.PathLike[str], config: DatasetConfig, *, workers: int = 1,
-             progress: Callable[[int, int], None] | bool = True) -> Path:
+             progress: Callable[[int, int], None] | bool = True,
+             scheduler: str | Any | None = None, cluster: str | None = None) -> Path:
     """Render every missing sequence of ``config`` into ``root`` and write its manifest.
 
     ``workers`` > 1 uses a ``spawn`` process pool (a GL context must not exist before a
     fork); each worker process keeps one signer model and renderer per subject.
+    ``scheduler`` (``"tcp://HOST:8786"`` or a ``distributed.Client``) or ``cluster``
+    (``"local:N"``) runs one task per sequence on a dask cluster instead (``workers`` is
+    then ignored; see :mod:`sim.distributed`): every worker must see ``root`` at the same
+    path, and this process renders nothing. The output is the same in every case.
     ``progress``: True for a tqdm bar, False for none, or a callback ``(done, total)``.
     """
     root = Path(root)
-    if workers < 1:
+    on_cluster = scheduler is not None or cluster is not None
+    if scheduler is not None and cluster is not None:
+        raise GenerationError("give either a scheduler address or a local:N cluster, not both")
+    if workers < 1 and not on_cluster:
         raise GenerationError(f"workers must be at least 1, got {workers}")
-    _prepare_root(root, config)
-    jobs = _specs(config)
-    rows: dict[str, dict[str, Any]] = {}
-    todo = []
-    for file, spec in jobs:
-        row = _existing_row(root, file, spec)
-        if row is None:
-            todo.append((file, spec))
+    with ExitStack() as stack:
+        # Reach the cluster first: an unreachable one fails before anything is written.
+        client = stack.enter_context(connect(scheduler=scheduler, cluster=cluster)) \
+            if on_cluster else None
+        _prepare_root(root, config)
+        jobs = _specs(config)
+        rows: dict[str, dict[str, Any]] = {}
+        todo = []
+        for file, spec in jobs:
+            row = _existing_row(root, file, spec)
+            if row is None:
+                todo.append((file, spec))
+            else:
+                rows[file] = row
+
+        bar = None
+        if progress is True:
+            from tqdm.auto import tqdm
+            bar = tqdm(total=len(jobs), initial=len(rows), unit="seq", desc="generate")
+            stack.callback(bar.close)
+
+        def advance(row: dict[str, Any]) -> None:
+            rows[row["file"]] = row
+            if bar is not None:
+                bar.update(1)
+            elif callable(progress):
+                progress(len(rows), len(jobs))
+
+        args = [(str(root), file, spec) for file, spec in todo]
+        if client is not None:
+            results = imap_unordered(_run_on_worker, args, scheduler=client,
+                                     keys=[_task_key(root, file, spec) for file, spec in todo])
         else:
-            rows[file] = row
+            results = imap_unordered(_run, args, workers=min(workers, max(len(todo), 1)))
+        for _, row in stack.enter_context(closing(results)):
+            advance(row)
 
-    bar = None
-    if progress is True:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=len(jobs), initial=len(rows), unit="seq", desc="generate")
-
-    def advance(row: dict[str, Any]) -> None:
-        rows[row["file"]] = row
-        if bar is not None:
-            bar.update(1)
-        elif callable(progress):
-            progress(len(rows), len(jobs))
-
-    try:
-        if workers == 1 or len(todo) <= 1:
-            for file, spec in todo:
-                advance(_run(str(root), file, spec))
-        else:
-            ctx = multiprocessing.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx) as pool:
-                pending = {pool.submit(_run, str(root), file, spec) for file, spec in todo}
-                while pending:
-                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in done:
-                        advance(fut.result())
-    finally:
-        if bar is not None:
-            bar.close()
-
+    missing = [file for file, _ in jobs if not (root / file).is_file()]
+    if missing:
+        raise GenerationError(f"{root / missing[0]}: reported written but not found here "
+                              f"({len(missing)} such); every worker must see the output "
+                              "directory at the same path (shared storage)")
+    _remove_dead_temporaries(root, [file for file, _ in jobs])
     ordered = [rows[file] for file, _ in jobs]
     generator = {"name": "jsl-sim", "version": GENERATOR_VERSION,
                  "numpy": np.__version__, "mujoco": _mujoco_version()}

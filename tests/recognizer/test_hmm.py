@@ -9,7 +9,8 @@ from sklearn.base import clone
 from recognizer import HmmSignClassifier
 from recognizer.hmm import left_right_transmat
 
-ML_PRIORS = dict(transmat_prior=1.0, weights_prior=1.0, covars_prior=-1.5, covars_weight=0.0)
+ML_PRIORS = dict(transmat_prior=1.0, weights_prior=1.0, means_weight=0.0, covars_prior=-1.5,
+                 covars_weight=0.0)
 
 
 def toy_sequences(n_per_class=6, seed=0, dim=3):

@@ -106,3 +106,15 @@ def test_min_gap_keeps_a_single_object_whole():
     crop = (1800 + 2 * c).astype(np.uint16)
     assert not segment_hand(crop).all()                  # the paper's rule halves it
     assert segment_hand(crop, min_gap_mm=80).all()        # the departure keeps it
+
+
+def test_gate_removes_far_outliers_before_otsu():
+    """A few flying pixels far behind would make Otsu keep the hand and the body."""
+    crop = blob_crop(side=36, near_mm=1900, far_mm=2050, radius=9)
+    crop[0, :4] = 3450                  # four outliers at the wall depth
+    paper = segment_hand(crop)
+    assert (paper & (crop == 2050)).any()                 # the body is kept
+    gated = segment_hand(crop, joint_depth_mm=1900, gate_behind_joint_mm=400)
+    np.testing.assert_array_equal(gated, crop == 1900)
+    with pytest.raises(ValueError, match="joint_depth_mm"):
+        segment_hand(crop, gate_behind_joint_mm=400)

@@ -1,0 +1,369 @@
+"""The paper's experiment (Section IV, Table IV) on a dataset directory.
+
+- **Case 1**: train and test at the training distance (2000 mm) with
+  cross-validation: leave one subject out (default; no signer is ever in both
+  sets), or ``protocol="kfold"``, leave one repetition out (the paper's reading:
+  the same four signers appear in training and test).
+- **Case 2**: train on every sequence at the training distance, test on each other
+  distance (2500 mm and 3000 mm in the paper), reported per distance and together.
+
+Accuracies are pooled over all test sequences (per-fold values are kept too).
+Features are extracted once per recording and method and reused by every fold and
+feature subset. Fits run in a ``spawn`` process pool when ``workers > 1``.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import platform
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .dataset import Dataset, DatasetError
+from .features import FrameFeatures, extract_frames
+from .pipeline import SignRecognizer
+
+__all__ = ["PAPER_TABLE_IV", "evaluate", "format_table", "train_model", "extract_dataset",
+           "ExperimentError"]
+
+#: Table IV of the paper, digits repaired (see shared/paper/README.md).
+PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
+                  "conventional": {"case1": 0.776, "case2": 0.684}}
+
+METHODS = ("proposed", "conventional")
+FEATURES = ("both", "arm", "hand")
+
+
+class ExperimentError(ValueError):
+    """The dataset cannot support the requested experiment; one line, naming it."""
+
+
+# ---------------------------------------------------------------------------- features
+
+def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...], dict[str, Any]]
+                 ) -> dict[str, FrameFeatures]:
+    root, row, methods, params = args
+    ds = Dataset(Path(root), (row,), {}, {})
+    rec = ds.load(row)
+    return {m: extract_frames(rec, SignRecognizer(method=m, **params).feature_config())
+            for m in methods}
+
+
+def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress: bool) -> list:
+    """``[func(x) for x in items]``, in a spawn process pool when ``workers > 1``."""
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(items), desc=desc, unit="task")
+    out = []
+    try:
+        if workers <= 1 or len(items) <= 1:
+            for item in items:
+                out.append(func(item))
+                if bar is not None:
+                    bar.update(1)
+        else:
+            ctx = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=ctx) as ex:
+                for result in ex.map(func, items):
+                    out.append(result)
+                    if bar is not None:
+                        bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
+
+
+def extract_dataset(ds: Dataset, methods: Sequence[str], *, params: dict[str, Any] | None = None,
+                    workers: int = 1, progress: bool = True) -> dict[str, list[FrameFeatures]]:
+    """Per-frame features of every row of ``ds`` for each method (one file read per row)."""
+    items = [(str(ds.root), row, tuple(methods), params or {}) for row in ds.rows]
+    per_row = _pool_map(_extract_row, items, workers, desc="features", progress=progress)
+    return {m: [r[m] for r in per_row] for m in methods}
+
+
+# ---------------------------------------------------------------------------- fitting
+
+def _fit_predict(task: tuple) -> dict[str, Any]:
+    method, features, params, train, train_labels, tests, seed = task
+    est = SignRecognizer(method=method, features=features, random_state=seed, **params)
+    est.fit_features(train, train_labels)
+    out = {}
+    for name, frames in tests.items():
+        scores = est.decision_function_features(frames)
+        out[name] = est.classes_[np.argmax(scores, axis=1)].tolist()
+    return out
+
+
+def _strip(frames: list[FrameFeatures], features: str) -> list[FrameFeatures]:
+    """Drop arrays a feature subset never reads (smaller pickles for the workers)."""
+    if features == "arm":
+        return [replace(f, hand=None) for f in frames]
+    return frames
+
+
+def _confusion(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str]) -> list[list[int]]:
+    index = {c: i for i, c in enumerate(classes)}
+    cm = np.zeros((len(classes), len(classes)), int)
+    for t, p in zip(truth, pred):
+        cm[index[t], index[p]] += 1
+    return cm.tolist()
+
+
+def _summary(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str]) -> dict[str, Any]:
+    truth, pred = np.asarray(truth), np.asarray(pred)
+    per_class = {c: float(np.mean(pred[truth == c] == c)) for c in classes if np.any(truth == c)}
+    return {"accuracy": float(np.mean(truth == pred)), "n": int(len(truth)),
+            "per_class": per_class, "confusion": _confusion(truth, pred, classes)}
+
+
+def _case1_folds(train: Dataset, protocol: str) -> list[tuple[str, list[int], list[int]]]:
+    rows = train.rows
+    key = {"loso": "subject", "kfold": "repetition"}[protocol]
+    groups = sorted({r.get(key) for r in rows}, key=str)
+    if len(groups) < 2:
+        raise ExperimentError(f"{train.root}: Case 1 with protocol {protocol!r} needs at least "
+                              f"two distinct {key} values at the training distance, got "
+                              f"{len(groups)}")
+    folds = []
+    for g in groups:
+        test = [i for i, r in enumerate(rows) if r.get(key) == g]
+        fit = [i for i, r in enumerate(rows) if r.get(key) != g]
+        folds.append((f"{key}={g}", fit, test))
+    return folds
+
+
+def _check_classes(ds: Dataset, train_rows: Sequence[dict], test_rows: Sequence[dict]) -> None:
+    known = {r["sign"] for r in train_rows}
+    missing = sorted({r["sign"] for r in test_rows} - known)
+    if missing:
+        raise ExperimentError(f"{ds.root}: sign {missing[0]!r} is in the test data but has no "
+                              "training sequence")
+
+
+def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | None = None,
+             features: Sequence[str] | None = None, protocol: str = "loso",
+             train_distance_mm: float | None = 2000.0, seed: int = 0,
+             plots_dir: str | os.PathLike[str] | None = None, workers: int = 1,
+             params: dict[str, Any] | None = None, progress: bool = True) -> dict[str, Any]:
+    """Case 1 and Case 2 for each method and feature subset; a JSON-ready dict.
+
+    ``train_distance_mm=None`` (or a dataset without distances, such as most real
+    data) runs Case 1 on every sequence and skips Case 2.
+    """
+    methods = tuple(methods or METHODS)
+    features = tuple(features or FEATURES)
+    for m in methods:
+        if m not in METHODS:
+            raise ExperimentError(f"unknown method {m!r}; choose from {', '.join(METHODS)}")
+    for f in features:
+        if f not in FEATURES:
+            raise ExperimentError(f"unknown features {f!r}; choose from {', '.join(FEATURES)}")
+    if protocol not in ("loso", "kfold"):
+        raise ExperimentError(f"unknown protocol {protocol!r}; choose loso or kfold")
+    try:
+        ds = Dataset.open(dataset_dir)
+    except DatasetError as exc:
+        raise ExperimentError(str(exc)) from None
+    if len(ds) == 0:
+        raise ExperimentError(f"{ds.root}: dataset has no sequences")
+    params = dict(params or {})
+    distances = sorted({r["distance_mm"] for r in ds.rows if r.get("distance_mm") is not None})
+    if train_distance_mm is not None and distances:
+        if train_distance_mm not in distances:
+            raise ExperimentError(f"{ds.root}: no sequences at the training distance "
+                                  f"{train_distance_mm:g} mm (has {', '.join(f'{d:g}' for d in distances)})")
+        train_idx = [i for i, r in enumerate(ds.rows) if r.get("distance_mm") == train_distance_mm]
+    else:
+        train_idx = list(range(len(ds)))
+    test_distances = [d for d in distances if train_distance_mm is not None and d != train_distance_mm]
+    train_ds = Dataset(ds.root, tuple(ds.rows[i] for i in train_idx), ds.generator, ds.config)
+    folds = _case1_folds(train_ds, protocol)
+    case2_idx = {d: [i for i, r in enumerate(ds.rows) if r.get("distance_mm") == d]
+                 for d in test_distances}
+    _check_classes(ds, train_ds.rows, [ds.rows[i] for idx in case2_idx.values() for i in idx])
+    for name, fit, _ in folds:
+        _check_classes(ds, [train_ds.rows[i] for i in fit], train_ds.rows)
+
+    frames = extract_dataset(ds, methods, params=params, workers=workers, progress=progress)
+    labels = [r["sign"] for r in ds.rows]
+    classes = sorted(set(labels))
+
+    tasks, keys = [], []
+    for m in methods:
+        for f in features:
+            fm = _strip(frames[m], f)
+            for name, fit, test in folds:
+                fit_rows = [train_idx[i] for i in fit]
+                test_rows = [train_idx[i] for i in test]
+                tasks.append((m, f, params, [fm[i] for i in fit_rows],
+                              [labels[i] for i in fit_rows],
+                              {"test": [fm[i] for i in test_rows]}, seed))
+                keys.append((m, f, "case1", name, test_rows))
+            if case2_idx:
+                tasks.append((m, f, params, [fm[i] for i in train_idx],
+                              [labels[i] for i in train_idx],
+                              {f"{d:g}": [fm[i] for i in idx] for d, idx in case2_idx.items()},
+                              seed))
+                keys.append((m, f, "case2", None, None))
+    preds = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress)
+
+    results: dict[str, Any] = {}
+    for m in methods:
+        results[m] = {"by_features": {}}
+        for f in features:
+            c1_truth, c1_pred, per_fold = [], [], {}
+            case2 = None
+            for (km, kf, case, name, test_rows), out in zip(keys, preds):
+                if (km, kf) != (m, f):
+                    continue
+                if case == "case1":
+                    truth = [labels[i] for i in test_rows]
+                    c1_truth += truth
+                    c1_pred += out["test"]
+                    per_fold[name] = float(np.mean(np.asarray(truth) == np.asarray(out["test"])))
+                else:
+                    truth_all, pred_all, per_distance = [], [], {}
+                    for d, idx in case2_idx.items():
+                        truth = [labels[i] for i in idx]
+                        per_distance[f"{d:g}"] = _summary(truth, out[f"{d:g}"], classes)
+                        truth_all += truth
+                        pred_all += out[f"{d:g}"]
+                    case2 = {**_summary(truth_all, pred_all, classes),
+                             "per_distance": {d: s["accuracy"] for d, s in per_distance.items()},
+                             "per_distance_detail": per_distance}
+            detail = {"case1": {**_summary(c1_truth, c1_pred, classes), "per_fold": per_fold,
+                                "protocol": protocol}}
+            if case2 is not None:
+                detail["case2"] = case2
+            results[m]["by_features"][f] = detail
+        main = results[m]["by_features"].get("both") or next(iter(results[m]["by_features"].values()))
+        results[m]["case1"] = main["case1"]["accuracy"]
+        results[m]["case2"] = main["case2"]["accuracy"] if "case2" in main else None
+
+    results["paper"] = PAPER_TABLE_IV
+    results["classes"] = classes
+    results["settings"] = {"protocol": protocol, "train_distance_mm": train_distance_mm,
+                           "test_distances_mm": test_distances, "seed": seed,
+                           "methods": list(methods), "features": list(features),
+                           "params": params, "n_sequences": len(ds),
+                           "manifest_sha256": ds.manifest_hash(), "dataset": str(ds.root)}
+    results["versions"] = _versions()
+    if plots_dir is not None:
+        results["plots"] = plot_confusions(results, plots_dir)
+    return results
+
+
+def _versions() -> dict[str, str]:
+    import hmmlearn
+    import sklearn
+    return {"python": platform.python_version(), "numpy": np.__version__,
+            "scikit-learn": sklearn.__version__, "hmmlearn": hmmlearn.__version__}
+
+
+# ---------------------------------------------------------------------------- output
+
+def plot_confusions(results: dict[str, Any], plots_dir: str | os.PathLike[str]) -> list[str]:
+    """One confusion-matrix PNG per method, case and feature subset; returns the paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ._atomic import atomic_path
+
+    out_dir = Path(plots_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    classes = results["classes"]
+    written = []
+    for method in METHODS:
+        for features, detail in results.get(method, {}).get("by_features", {}).items():
+            for case in ("case1", "case2"):
+                if case not in detail:
+                    continue
+                cm = np.asarray(detail[case]["confusion"], float)
+                rates = cm / np.maximum(cm.sum(axis=1, keepdims=True), 1)
+                fig, ax = plt.subplots(figsize=(7, 6), dpi=110)
+                ax.imshow(rates, cmap="Blues", vmin=0, vmax=1)
+                ax.set_xticks(range(len(classes)), classes, rotation=60, ha="right", fontsize=8)
+                ax.set_yticks(range(len(classes)), classes, fontsize=8)
+                for i in range(len(classes)):
+                    for j in range(len(classes)):
+                        if cm[i, j]:
+                            ax.text(j, i, int(cm[i, j]), ha="center", va="center", fontsize=7,
+                                    color="white" if rates[i, j] > 0.5 else "black")
+                ax.set_xlabel("predicted")
+                ax.set_ylabel("true sign")
+                ax.set_title(f"{method}, {features} features, {case.replace('case', 'Case ')}: "
+                             f"{100 * detail[case]['accuracy']:.1f} %")
+                fig.tight_layout()
+                path = out_dir / f"confusion_{method}_{features}_{case}.png"
+                with atomic_path(path) as tmp:
+                    fig.savefig(tmp, format="png")
+                plt.close(fig)
+                written.append(str(path))
+    return written
+
+
+def _pct(x: float | None) -> str:
+    return "   -  " if x is None else f"{100 * x:5.1f}"
+
+
+def format_table(results: dict[str, Any]) -> str:
+    """Table IV as the paper prints it, ours beside the paper's, then the ablations."""
+    lines = ["Recognition accuracy (%)  [Table IV]",
+             "| method       | Case 1 | Case 2 | paper Case 1 | paper Case 2 |",
+             "|--------------|--------|--------|--------------|--------------|"]
+    for m in METHODS:
+        if m not in results:
+            continue
+        p = PAPER_TABLE_IV[m]
+        lines.append(f"| {m:<12} | {_pct(results[m]['case1'])}  | {_pct(results[m]['case2'])}  |"
+                     f"     {_pct(p['case1'])}    |     {_pct(p['case2'])}    |")
+    lines += ["", "By feature subset and distance (%):",
+              "| method       | features | Case 1 | Case 2 | per test distance |",
+              "|--------------|----------|--------|--------|-------------------|"]
+    for m in METHODS:
+        for f, d in results.get(m, {}).get("by_features", {}).items():
+            c2 = d.get("case2")
+            per = ", ".join(f"{k} mm: {100 * v:.1f}" for k, v in (c2 or {}).get(
+                "per_distance", {}).items())
+            lines.append(f"| {m:<12} | {f:<8} | {_pct(d['case1']['accuracy'])}  | "
+                         f"{_pct(c2['accuracy'] if c2 else None)}  | {per} |")
+    s = results.get("settings", {})
+    lines.append("")
+    lines.append(f"Case 1: {s.get('protocol')} cross-validation at {s.get('train_distance_mm')} mm; "
+                 f"Case 2: train at {s.get('train_distance_mm')} mm, test at "
+                 f"{', '.join(f'{d:g}' for d in s.get('test_distances_mm', []))} mm; "
+                 f"{s.get('n_sequences')} sequences.")
+    return "\n".join(lines)
+
+
+def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str], *,
+                method: str = "proposed", features: str = "both",
+                distance_mm: float | None = None, seed: int = 0,
+                params: dict[str, Any] | None = None, workers: int = 1) -> Path:
+    """Fit one recognizer on a dataset (optionally one distance) and save it."""
+    from .model_io import save_model
+
+    try:
+        ds = Dataset.open(dataset_dir)
+    except DatasetError as exc:
+        raise ExperimentError(str(exc)) from None
+    if distance_mm is not None:
+        ds = ds.select(distance_mm=float(distance_mm))
+    if len(ds) == 0:
+        raise ExperimentError(f"{dataset_dir}: no sequences to train on"
+                              + (f" at {distance_mm:g} mm" if distance_mm is not None else ""))
+    frames = extract_dataset(ds, (method,), params=params, workers=workers, progress=True)[method]
+    est = SignRecognizer(method=method, features=features, random_state=seed, **(params or {}))
+    est.fit_features(frames, [r["sign"] for r in ds.rows])
+    return Path(save_model(out, est, manifest_hash=ds.manifest_hash(),
+                           extra={"dataset": str(ds.root), "distance_mm": distance_mm,
+                                  "n_sequences": len(ds)}))

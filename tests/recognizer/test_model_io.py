@@ -1,0 +1,140 @@
+"""Pickle-free model files (recognizer.model_io)."""
+
+from __future__ import annotations
+
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+from jsl_synth import make_recording
+from recognizer import HmmSignClassifier, SignRecognizer, load_model, save_model
+from recognizer.model_io import ModelFileError, read_model_header
+
+FAST = dict(n_mix=2, n_restarts=1, n_iter=20)
+
+
+@pytest.fixture(scope="module")
+def recordings():
+    train = [make_recording(k, 12, seed=s, hand_shape=h)
+             for k, h in (("circle", "disc"), ("updown", "bar")) for s in range(3)]
+    test = [make_recording("circle", 12, seed=90), make_recording("updown", 12, seed=91,
+                                                                  hand_shape="bar")]
+    return train, test
+
+
+@pytest.mark.parametrize("method", ["proposed", "conventional"])
+def test_round_trip_identical_decisions(tmp_path, recordings, method):
+    train, test = recordings
+    rec = SignRecognizer(method=method, **FAST).fit(train)
+    path = save_model(tmp_path / "model.npz", rec, manifest_hash="abc123",
+                      extra={"fold": 2, "seed": np.int64(5)})
+    loaded = load_model(path)
+    assert isinstance(loaded, SignRecognizer)
+    assert loaded.get_params() == rec.get_params()
+    np.testing.assert_array_equal(loaded.classes_, rec.classes_)
+    np.testing.assert_array_equal(loaded.decision_function(test), rec.decision_function(test))
+    np.testing.assert_array_equal(loaded.predict(train), rec.predict(train))
+    h = loaded.model_header_
+    assert h["manifest_hash"] == "abc123" and h["extra"] == {"fold": 2, "seed": 5}
+    assert set(h["versions"]) >= {"numpy", "scikit-learn", "hmmlearn"}
+    assert h["params"]["method"] == method and h["classes"] == list(rec.classes_)
+
+
+def test_file_needs_no_pickle(tmp_path, recordings):
+    train, _ = recordings
+    path = save_model(tmp_path / "m.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    with np.load(path, allow_pickle=False) as npz:
+        assert "header" in npz.files and "hmm.0.transmat" in npz.files
+        header = json.loads(str(npz["header"][()]))
+    assert header["format"] == "jsl-sign-recognizer" and header["format_version"] == 1
+    assert read_model_header(path)["estimator"] == "SignRecognizer"
+
+
+def test_bare_classifier_round_trip(tmp_path):
+    rs = np.random.RandomState(0)     # fixed seed: toy sequences
+    seqs = [rs.normal(i % 2, 0.3, (10, 2)) for i in range(8)]
+    y = np.array([i % 2 for i in range(8)])             # integer labels
+    clf = HmmSignClassifier(n_mix=1, n_restarts=1).fit(seqs, y)
+    loaded = load_model(save_model(tmp_path / "clf.npz", clf))
+    assert isinstance(loaded, HmmSignClassifier)
+    np.testing.assert_array_equal(loaded.classes_, clf.classes_)
+    assert loaded.classes_.dtype.kind == "i"
+    np.testing.assert_array_equal(loaded.decision_function(seqs), clf.decision_function(seqs))
+
+
+def test_truncated_file_raises_naming_the_file(tmp_path, recordings):
+    train, _ = recordings
+    path = save_model(tmp_path / "good.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    data = path.read_bytes()
+    for cut in (10, len(data) // 2, len(data) - 30):
+        bad = tmp_path / f"cut{cut}.npz"
+        bad.write_bytes(data[:cut])
+        with pytest.raises(ModelFileError) as info:
+            load_model(bad)
+        msg = str(info.value)
+        assert str(bad) in msg and "\n" not in msg
+        assert isinstance(info.value, ValueError)
+
+
+def test_foreign_files_raise(tmp_path):
+    other = tmp_path / "other.npz"
+    np.savez(other, x=np.arange(3))
+    with pytest.raises(ModelFileError, match="no header"):
+        load_model(other)
+    wrong = tmp_path / "wrong.npz"
+    np.savez(wrong, header=np.asarray(json.dumps({"format": "something-else"})))
+    with pytest.raises(ModelFileError, match="not a jsl-sign-recognizer"):
+        load_model(wrong)
+    text = tmp_path / "text.npz"
+    text.write_text("hello")
+    with pytest.raises(ModelFileError, match="text.npz"):
+        load_model(text)
+    with pytest.raises(ModelFileError, match="no such model file"):
+        load_model(tmp_path / "missing.npz")
+
+
+def test_newer_format_and_inconsistent_arrays_raise(tmp_path, recordings):
+    train, _ = recordings
+    path = save_model(tmp_path / "m.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    with np.load(path, allow_pickle=False) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    header = json.loads(str(arrays["header"][()]))
+    newer = dict(arrays, header=np.asarray(json.dumps({**header, "format_version": 99})))
+    np.savez(tmp_path / "newer.npz", **newer)
+    with pytest.raises(ModelFileError, match="newer"):
+        load_model(tmp_path / "newer.npz")
+    broken = dict(arrays)
+    broken["hmm.0.means"] = broken["hmm.0.means"][:, :, :3]
+    np.savez(tmp_path / "broken.npz", **broken)
+    with pytest.raises(ModelFileError, match="broken.npz"):
+        load_model(tmp_path / "broken.npz")
+    missing = {k: v for k, v in arrays.items() if k != "hmm.1.covars"}
+    np.savez(tmp_path / "missing.npz", **missing)
+    with pytest.raises(ModelFileError, match="missing.npz"):
+        load_model(tmp_path / "missing.npz")
+
+
+def test_unfitted_or_wrong_object(tmp_path):
+    with pytest.raises(ValueError, match="not fitted"):
+        save_model(tmp_path / "x.npz", SignRecognizer())
+    with pytest.raises(TypeError):
+        save_model(tmp_path / "x.npz", object())
+    assert not list(tmp_path.iterdir())          # nothing half-written left behind
+
+
+def test_zip_member_corruption(tmp_path, recordings):
+    train, _ = recordings
+    path = save_model(tmp_path / "m.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    data = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as zf:
+        info = zf.getinfo("hmm.0.means.npy")
+    start = info.header_offset + 30 + len(info.filename) + 80
+    data[start:start + 16] = b"\xff" * 16            # garbage inside one array
+    bad = tmp_path / "flipped.npz"
+    bad.write_bytes(bytes(data))
+    try:
+        load_model(bad)           # uncompressed .npz: flipped bytes may still parse
+    except ModelFileError as exc:
+        assert "flipped.npz" in str(exc)

@@ -1,0 +1,118 @@
+"""The whole recognizer (recognizer.pipeline)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from sklearn.base import clone
+
+from jsl_synth import make_recording
+from recognizer import SignRecognizer, extract_features
+
+KINDS = [("circle", "disc"), ("circle", "bar"), ("updown", "disc"), ("updown", "bar")]
+FAST = dict(n_mix=2, n_restarts=1, n_iter=30)
+
+
+@pytest.fixture(scope="module")
+def data():
+    """Four toy signs: two arm motions x two hand shapes (same motion, different shape is
+    the paper's meet/marry situation). 3 training and 2 test recordings each."""
+    train = [make_recording(k, 16, seed=s, hand_shape=h) for k, h in KINDS for s in range(3)]
+    test = [make_recording(k, 16, seed=50 + s, hand_shape=h) for k, h in KINDS
+            for s in range(2)]
+    return train, test
+
+
+@pytest.fixture(scope="module")
+def proposed(data):
+    train, _ = data
+    return SignRecognizer(**FAST).fit(train)
+
+
+def test_proposed_recognises_shape_and_motion(data, proposed):
+    _, test = data
+    assert proposed.n_features_ == 32
+    assert proposed.score(test) == 1.0
+    assert set(proposed.classes_) == {f"{k}_{h}" for k, h in KINDS}
+
+
+@pytest.mark.parametrize("method, features, dim", [
+    ("proposed", "arm", 16), ("proposed", "hand", 16),
+    ("conventional", "both", 20), ("conventional", "arm", 8), ("conventional", "hand", 12)])
+def test_feature_dimensions(data, method, features, dim):
+    train, test = data
+    r = SignRecognizer(method=method, features=features, **FAST).fit(train)
+    assert r.n_features_ == dim
+    assert r.decision_function(test).shape == (len(test), 4)
+    if features != "arm":      # arm motion alone cannot tell disc from bar
+        assert r.score(test) >= 0.75
+
+
+def test_arm_variants_dimensions(data):
+    train, _ = data
+    assert SignRecognizer(features="arm", arm_variant="unit", **FAST).fit(train).n_features_ == 24
+    assert SignRecognizer(features="arm", arm_variant="atan2", **FAST).fit(train).n_features_ \
+        == 16
+
+
+def test_pre_extracted_features_give_the_same_model(data, proposed):
+    train, test = data
+    r = clone(proposed)
+    f_train = extract_features(train, r.feature_config())
+    f_test = r.extract(test)
+    r.fit_features(f_train)
+    np.testing.assert_array_equal(r.decision_function_features(f_test),
+                                  proposed.decision_function(test))
+    np.testing.assert_array_equal(r.predict(f_test), proposed.predict(test))
+    # mixed lists work too
+    assert len(r.predict([f_test[0], test[1]])) == 2
+
+
+def test_mismatched_pre_extracted_features_are_rejected(data, proposed):
+    _, test = data
+    other = extract_features(test[:1], method="proposed", arm_variant="atan2")
+    with pytest.raises(ValueError, match="arm_variant"):
+        proposed.predict(other)
+
+
+def test_pca_fitted_on_training_frames_only(data, proposed):
+    train, test = data
+    frames = proposed.extract(train)
+    hand = np.concatenate([f.hand for f in frames])          # (n_frames, 2, 256)
+    valid = np.concatenate([f.hand_valid for f in frames])
+    np.testing.assert_allclose(proposed.pca_.pcas_[1].mean_, hand[valid[:, 1], 1].mean(axis=0),
+                               rtol=1e-5, atol=1e-6)
+    before = proposed.pca_.pcas_[0].components_.copy()
+    proposed.predict(test)                                   # prediction does not refit
+    np.testing.assert_array_equal(proposed.pca_.pcas_[0].components_, before)
+
+
+def test_labels_default_to_meta_and_can_be_given(data):
+    train, _ = data
+    labels = [f"L{i // 3}" for i in range(len(train))]
+    r = SignRecognizer(features="arm", **FAST).fit(train, labels)
+    assert set(r.classes_) == {"L0", "L1", "L2", "L3"}
+    unlabeled = [dataclasses.replace(train[0], meta={})] + train[1:]
+    with pytest.raises(ValueError, match="no label"):
+        SignRecognizer(features="arm", **FAST).fit(unlabeled)
+
+
+def test_skeleton_only_recordings(data):
+    train, test = data
+    sk_train = [dataclasses.replace(r, depth_mm=None, user_mask=None) for r in train]
+    with pytest.raises(ValueError, match="no depth"):
+        SignRecognizer(**FAST).fit(sk_train)
+    r = SignRecognizer(features="arm", **FAST).fit(sk_train)
+    assert r.predict([dataclasses.replace(test[0], depth_mm=None, user_mask=None)]).shape == (1,)
+
+
+def test_sklearn_conventions(proposed):
+    c = clone(proposed)
+    assert c.get_params() == proposed.get_params()
+    assert not hasattr(c, "classifier_")
+    with pytest.raises(ValueError, match="features must be"):
+        SignRecognizer(features="legs").fit([make_recording("circle", 4)])
+    with pytest.raises(ValueError, match="single one"):
+        proposed.predict(make_recording("circle", 4))
