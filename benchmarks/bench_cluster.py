@@ -84,30 +84,29 @@ def child(p: dict[str, Any]) -> dict[str, Any]:
     try:
         busy0, cpu0 = _machine_busy_s(), _process_tree_cpu_s()
         t0 = time.perf_counter()
+        t_start = t0                      # when the workers are up, for the started runs
         if kind == "pool":
             generate(root, config, workers=int(n), progress=False)
-            t_start = t0
         elif p["prestarted"]:
             with connect(cluster=p["mode"]) as client:
+                client.wait_for_workers(int(n))
                 t_start = time.perf_counter()
                 generate(root, config, scheduler=client, progress=False)
                 t_end = time.perf_counter()
         else:
             generate(root, config, cluster=p["mode"], progress=False)
-            t_start = t0
-        if not (kind == "local" and p["prestarted"]):
+        if not p["prestarted"]:
             t_end = time.perf_counter()
+        wall = time.perf_counter() - t0
         busy = _machine_busy_s() - busy0
+        ours = _process_tree_cpu_s() - cpu0    # workers reaped by now (pool/cluster closed)
         rows = read_manifest(root)["sequences"]
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     frames = sum(int(r["n_frames"]) for r in rows)
-    wall = t_end - t0
-    ours = _process_tree_cpu_s() - cpu0    # children alive at the end are not counted
     out.update({"frames": frames, "sequences": len(rows), "wall_s": wall,
                 "start_s": t_start - t0, "gen_s": t_end - t_start,
-                "machine_cores": busy / wall})
-    out["ours_cpu_s"] = ours
+                "machine_cores": busy / wall, "ours_cores": ours / wall})
     return out
 
 
@@ -177,8 +176,7 @@ def main(argv: list[str] | None = None) -> int:
         cold = [r for r in runs if r["mode"] == mode and not r["prestarted"]]
         warm = [r for r in runs if r["mode"] == mode and r["prestarted"]]
         wall = statistics.median(r["wall_s"] for r in cold)
-        other = statistics.median(max(0.0, r["machine_cores"] - r["ours_cpu_s"] / r["wall_s"])
-                                  for r in cold)
+        other = statistics.median(max(0.0, r["machine_cores"] - r["ours_cores"]) for r in cold)
         start = f"{statistics.median(r['start_s'] for r in warm):.2f}" if warm else "-"
         started = (f"{statistics.median(r['frames'] / r['gen_s'] for r in warm):.1f}"
                    if warm else "-")

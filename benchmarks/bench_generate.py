@@ -38,7 +38,8 @@ What is measured
    machine to go quiet.
 
 2. **Stage breakdown** of one process's per-frame cost, on one sequence (after an
-   untimed warm-up run of the same sequence): the steps of
+   untimed warm-up run of the same sequence, ``--stage-repeats`` timed passes, each
+   stage's minimum over the passes, so the total is a best case): the steps of
    :func:`sim.sequence.simulate` replicated here with timers (nothing in ``sim/``
    is modified), then :func:`recognizer.recording.save_recording`. The replicated
    run is checked to produce exactly the arrays ``simulate()`` produces, so the
@@ -224,10 +225,10 @@ def _stage_order(names: list[str]) -> list[str]:
 
 def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     """Per-frame stage costs of one sequence, replicating sim.sequence.simulate with timers."""
+    import sim  # noqa: F401  (first: it picks MUJOCO_GL, which mujoco reads at import)
+
     import mujoco
     import numpy as np
-
-    import sim  # noqa: F401
     from recognizer.recording import Recording, save_recording
     from sim.build import build_model
     from sim.dataset import spec_from_row
@@ -356,13 +357,20 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     t = pc()
     staged(warm)
     one_time["warmup_sequence_s"] = pc() - t
-    T: dict[str, float] = defaultdict(float)
-    cpu0, busy0 = time.process_time(), _machine_busy_s()
-    t = pc()
-    res = staged(T)
-    timed_total = pc() - t
+    # Timed passes: each stage's minimum over the passes (robust to interference from
+    # other processes; every pass does identical work).
+    passes = []
+    cpu0, busy0, t_all = time.process_time(), _machine_busy_s(), pc()
+    for _ in range(max(1, p.get("stage_repeats", 3))):
+        T_pass: dict[str, float] = defaultdict(float)
+        t = pc()
+        res = staged(T_pass)
+        passes.append((pc() - t, T_pass))
+    wall_all = pc() - t_all
     own_cpu = time.process_time() - cpu0
-    other_cores = max(0.0, _machine_busy_s() - busy0 - own_cpu) / timed_total
+    other_cores = max(0.0, _machine_busy_s() - busy0 - own_cpu) / wall_all
+    T = {k: min(tp[k] for _, tp in passes) for k in passes[0][1]}
+    timed_total = min(w for w, _ in passes)
     n = res["n"]
     file_bytes = (Path(p["save_dir"]) / "stage.npz").stat().st_size
 
@@ -373,36 +381,45 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     cam_id = getattr(renderer, "_cam_id", None)
     if inner is not None and cam_id is not None:
         data = mujoco.MjData(sm.model)
-        acc = defaultdict(float)
-        for q in res["qpos"]:
-            data.qpos[:] = q
-            mujoco.mj_kinematics(sm.model, data)
-            mujoco.mj_camlight(sm.model, data)
-            t0 = pc()
-            inner.update_scene(data, camera=cam_id)
-            t1 = pc()
-            z = inner.render()
-            t2 = pc()
-            z = z[:, ::-1]
-            np.where(z < renderer._far_m, z, np.float32(np.inf)).astype(np.float32, copy=False)
-            t3 = pc()
-            acc["update_scene"] += t1 - t0
-            acc["Renderer.render (GL draw, readback, linearise)"] += t2 - t1
-            acc["mirror + inf (numpy)"] += t3 - t2
+        acc: dict[str, float] = {}
+        for _ in range(max(1, p.get("stage_repeats", 3))):
+            a = defaultdict(float)
+            for q in res["qpos"]:
+                data.qpos[:] = q
+                mujoco.mj_kinematics(sm.model, data)
+                mujoco.mj_camlight(sm.model, data)
+                t0 = pc()
+                inner.update_scene(data, camera=cam_id)
+                t1 = pc()
+                z = inner.render()
+                t2 = pc()
+                z = z[:, ::-1]
+                np.where(z < renderer._far_m, z, np.float32(np.inf)).astype(np.float32,
+                                                                            copy=False)
+                t3 = pc()
+                a["update_scene"] += t1 - t0
+                a["Renderer.render (GL draw, readback, linearise)"] += t2 - t1
+                a["mirror + inf (numpy)"] += t3 - t2
+            acc = {k: min(v, acc.get(k, math.inf)) for k, v in a.items()}
         buf = np.random.default_rng(0).random((spec.sensor.height, spec.sensor.width),
                                               dtype=np.float32)
-        t0 = pc()
-        for _ in range(n):         # what Renderer.render does after glReadPixels
-            b64 = buf.astype(np.float64)
-            buf2 = np.empty_like(buf)
-            buf2[:] = (np.float32(0.5) / (b64 + np.float32(0.25))).astype(np.float32)
-        acc["of which: linearise in float64 (numpy, estimate)"] = pc() - t0
+        lin = math.inf
+        for _ in range(max(1, p.get("stage_repeats", 3))):
+            t0 = pc()
+            for _ in range(n):         # what Renderer.render does after glReadPixels
+                b64 = buf.astype(np.float64)
+                buf2 = np.empty_like(buf)
+                buf2[:] = (np.float32(0.5) / (b64 + np.float32(0.25))).astype(np.float32)
+            lin = min(lin, pc() - t0)
+        acc["of which: linearise in float64 (numpy, estimate)"] = lin
         detail = {k: 1000 * v / n for k, v in acc.items()}
 
     # The replicated run must be the real one: same arrays as simulate().
-    t = pc()
-    ref = simulate(spec, cache=_OneModelCache(sm, renderer))
-    simulate_s = pc() - t
+    simulate_s = math.inf
+    for _ in range(max(1, p.get("stage_repeats", 3))):
+        t = pc()
+        ref = simulate(spec, cache=_OneModelCache(sm, renderer))
+        simulate_s = min(simulate_s, pc() - t)
     rec = res["rec"]
     same = (np.array_equal(rec.depth_mm, ref.recording.depth_mm)
             and np.array_equal(rec.user_mask, ref.recording.user_mask)
@@ -414,7 +431,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
             "resolution": p["resolution"], "n_frames": n,
             "stages_ms_per_frame": {k: 1000 * T[k] / n for k in _stage_order(list(T))},
             "render_detail_ms_per_frame": detail, "timed_total_s": timed_total,
-            "cpu_cores": own_cpu / timed_total, "other_cores": other_cores,
+            "cpu_cores": own_cpu / wall_all, "other_cores": other_cores,
             "simulate_ms_per_frame": 1000 * simulate_s / n, "matches_simulate": bool(same),
             "file_mb": file_bytes / 1e6, "one_time": one_time, "gl": gl}
 
@@ -507,7 +524,8 @@ def render_markdown(res: dict[str, Any]) -> str:
         lines.append(f"- {t['name']}: {_f(t['value'], 2)} vs {t['target']:g} -> "
                      f"{'PASS' if t['ok'] else 'FAIL'}")
     if res["stages"]:
-        lines += ["", "## Per-frame cost by stage (1 process, one sequence after a warm-up)", ""]
+        lines += ["", "## Per-frame cost by stage (1 process, one sequence after a warm-up; "
+                  "each stage's minimum over the timed passes)", ""]
         st = res["stages"]
         totals = [sum(s["stages_ms_per_frame"].values()) for s in st]
         head = " | ".join(f"{s['resolution']} ms/frame | %" for s in st)
@@ -543,7 +561,8 @@ def render_markdown(res: dict[str, Any]) -> str:
                 f"{_f(1000 * s['one_time']['build_model_s'], 0)} ms, renderer/GL init "
                 f"{_f(1000 * s['one_time']['renderer_init_s'], 0)} ms; first (warm-up) run of "
                 f"the sequence {_f(s['one_time']['warmup_sequence_s'], 2)} s vs "
-                f"{_f(s['timed_total_s'], 2)} s timed; CPU cores during the timed run: ours "
+                f"{_f(s['timed_total_s'], 2)} s timed (best pass); CPU cores during the timed "
+                f"passes: ours "
                 f"{_f(s['cpu_cores'], 2)}, other processes {_f(s['other_cores'], 2)}")
         if any(s["render_detail_ms_per_frame"] for s in st):
             lines += ["", "Render detail (second pass over the same poses, ms/frame):", "",
@@ -579,6 +598,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=1, help="runs per configuration (median)")
     ap.add_argument("--no-stages", action="store_true", help="skip the stage breakdown")
     ap.add_argument("--stage-sign", default="size", help="sign of the stage breakdown")
+    ap.add_argument("--stage-repeats", type=int, default=3,
+                    help="timed passes over the stage sequence; each stage's minimum is "
+                         "reported (default 3)")
     ap.add_argument("--tmpdir", default=None, help="where the temporary datasets go")
     ap.add_argument("--lp-threads", default=None,
                     help="set LP_NUM_THREADS (llvmpipe rasteriser threads) for the runs")
@@ -657,7 +679,8 @@ def main(argv: list[str] | None = None) -> int:
             with tempfile.TemporaryDirectory(prefix="jsl-bench-stage-", dir=args.tmpdir) as d:
                 print(f"[stages] {res} ...", file=sys.stderr, flush=True)
                 st = quiet(lambda: _run_child("stages", {
-                    **base, "signs": [args.stage_sign], "resolution": res, "save_dir": d}, env))
+                    **base, "signs": [args.stage_sign], "resolution": res, "save_dir": d,
+                    "stage_repeats": args.stage_repeats}, env))
             result["stages"].append(st)
             result["environment"]["gl_renderer"] = st["gl"]["renderer"]
 

@@ -36,7 +36,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from .features import (HANDS, FeatureConfig, FrameFeatures, _arm_block, _HAND_IDX,
+from .features import (HANDS, FeatureConfig, FrameFeatures, _HAND_IDX, arm_validity,
                        _segmented_hands, fill_invalid, fill_joints)
 from .recording import Recording
 
@@ -150,7 +150,7 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
     sk = np.asarray(recording.skeleton_m, dtype=np.float64)
     skf, valid = fill_joints(sk, recording.tracking_state, min_state=cfg.min_state,
                              mode=cfg.joint_fill)
-    _, arm_valid = _arm_block(skf, valid, "paper")
+    arm_valid = arm_validity(valid)
     n = recording.n_frames
     nh = len(HANDS)
     centroid = np.full((n, nh, 2), np.nan)

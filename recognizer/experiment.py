@@ -36,8 +36,30 @@ __all__ = ["PAPER_TABLE_IV", "evaluate", "format_table", "train_model", "extract
 PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
                   "conventional": {"case1": 0.776, "case2": 0.684}}
 
-METHODS = ("proposed", "conventional")
+#: The proposed method with this project's departures from the paper, each documented
+#: where it is implemented (recognizer.features.FeatureConfig): atan2 arm angles,
+#: hand positions relative to the shoulders, a 5-frame skeleton smoothing, and a hand
+#: keypoint and orientation measured on the depth image instead of taken from the noisy
+#: skeleton. HMM topology, states and mixtures stay the paper's.
+IMPROVED: dict[str, Any] = {"arm_variant": "atan2", "hand_position": True, "smooth_frames": 5,
+                            "keypoint": "tip", "orientation": "blob"}
+
+#: HMM training in the experiment: one EM start per sign model. Three starts (the
+#: classifier's default) cost 3x the time and changed no Case 1 fold's accuracy in our runs.
+EXPERIMENT_HMM: dict[str, Any] = {"n_restarts": 1}
+
+#: Systems evaluated: name -> (method, recognizer parameters).
+SYSTEMS: dict[str, tuple[str, dict[str, Any]]] = {
+    "proposed": ("proposed", {**EXPERIMENT_HMM, **IMPROVED}),
+    "proposed_paper": ("proposed", dict(EXPERIMENT_HMM)),
+    "conventional": ("conventional", dict(EXPERIMENT_HMM)),
+}
+METHODS = tuple(SYSTEMS)
 FEATURES = ("both", "arm", "hand")
+#: What `jsl evaluate` and `jsl reproduce` run by default: Table IV's rows, and the
+#: arm-only and hand-only ablations of the proposed method.
+DEFAULT_FEATURES: dict[str, tuple[str, ...]] = {"proposed": FEATURES, "proposed_paper": ("both",),
+                                                "conventional": ("both",)}
 
 
 class ExperimentError(ValueError):
@@ -46,17 +68,37 @@ class ExperimentError(ValueError):
 
 # ---------------------------------------------------------------------------- features
 
+def _system(name: str, params: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:
+    """(method, parameters) of a system name, with ``params`` overriding its defaults."""
+    if name not in SYSTEMS:
+        raise ExperimentError(f"unknown method {name!r}; choose from {', '.join(SYSTEMS)}")
+    method, defaults = SYSTEMS[name]
+    return method, {**defaults, **(params or {})}
+
+
 def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...], dict[str, Any]]
                  ) -> dict[str, FrameFeatures]:
-    root, row, methods, params = args
+    root, row, systems, params = args
     ds = Dataset(Path(root), (row,), {}, {})
     rec = ds.load(row)
-    return {m: extract_frames(rec, SignRecognizer(method=m, **params).feature_config())
-            for m in methods}
+    out = {}
+    for name in systems:
+        method, p = _system(name, params)
+        out[name] = extract_frames(rec, SignRecognizer(method=method, **p).feature_config())
+    return out
 
 
-def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress: bool) -> list:
-    """``[func(x) for x in items]``, in a spawn process pool when ``workers > 1``."""
+#: ``mapper(func, items) -> list`` in order: how evaluation can run its tasks elsewhere,
+#: e.g. ``functools.partial(sim.distributed.map_on_cluster, scheduler=client)``.
+Mapper = Callable[[Callable, list], list]
+
+
+def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress: bool,
+              mapper: Mapper | None = None) -> list:
+    """``[func(x) for x in items]``: through ``mapper`` when given, else in a spawn
+    process pool when ``workers > 1``, else here."""
+    if mapper is not None:
+        return list(mapper(func, items))
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -82,18 +124,22 @@ def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress:
 
 
 def extract_dataset(ds: Dataset, methods: Sequence[str], *, params: dict[str, Any] | None = None,
-                    workers: int = 1, progress: bool = True) -> dict[str, list[FrameFeatures]]:
-    """Per-frame features of every row of ``ds`` for each method (one file read per row)."""
+                    workers: int = 1, progress: bool = True,
+                    mapper: Mapper | None = None) -> dict[str, list[FrameFeatures]]:
+    """Per-frame features of every row of ``ds`` for each system of :data:`SYSTEMS`
+    (one file read per row)."""
     items = [(str(ds.root), row, tuple(methods), params or {}) for row in ds.rows]
-    per_row = _pool_map(_extract_row, items, workers, desc="features", progress=progress)
+    per_row = _pool_map(_extract_row, items, workers, desc="features", progress=progress,
+                        mapper=mapper)
     return {m: [r[m] for r in per_row] for m in methods}
 
 
 # ---------------------------------------------------------------------------- fitting
 
 def _fit_predict(task: tuple) -> dict[str, Any]:
-    method, features, params, train, train_labels, tests, seed = task
-    est = SignRecognizer(method=method, features=features, random_state=seed, **params)
+    name, features, params, train, train_labels, tests, seed = task
+    method, p = _system(name, params)
+    est = SignRecognizer(method=method, features=features, random_state=seed, **p)
     est.fit_features(train, train_labels)
     out = {}
     for name, frames in tests.items():
@@ -149,23 +195,30 @@ def _check_classes(ds: Dataset, train_rows: Sequence[dict], test_rows: Sequence[
 
 
 def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | None = None,
-             features: Sequence[str] | None = None, protocol: str = "loso",
+             features: Sequence[str] | dict[str, Sequence[str]] | None = None,
+             protocol: str = "loso",
              train_distance_mm: float | None = 2000.0, seed: int = 0,
              plots_dir: str | os.PathLike[str] | None = None, workers: int = 1,
-             params: dict[str, Any] | None = None, progress: bool = True) -> dict[str, Any]:
+             params: dict[str, Any] | None = None, progress: bool = True,
+             mapper: Mapper | None = None) -> dict[str, Any]:
     """Case 1 and Case 2 for each method and feature subset; a JSON-ready dict.
 
+    ``features`` is one list for every system, or a dict system -> list. ``mapper``
+    runs the per-recording and per-fold tasks somewhere else (a Dask cluster).
     ``train_distance_mm=None`` (or a dataset without distances, such as most real
     data) runs Case 1 on every sequence and skips Case 2.
     """
     methods = tuple(methods or METHODS)
-    features = tuple(features or FEATURES)
+    if features is None:
+        features = {m: DEFAULT_FEATURES[m] for m in methods if m in DEFAULT_FEATURES}
+    elif not isinstance(features, dict):
+        features = {m: tuple(features) for m in methods}
     for m in methods:
-        if m not in METHODS:
-            raise ExperimentError(f"unknown method {m!r}; choose from {', '.join(METHODS)}")
-    for f in features:
-        if f not in FEATURES:
-            raise ExperimentError(f"unknown features {f!r}; choose from {', '.join(FEATURES)}")
+        _system(m, None)
+        for f in features.get(m, ()):
+            if f not in FEATURES:
+                raise ExperimentError(f"unknown features {f!r}; choose from "
+                                      f"{', '.join(FEATURES)}")
     if protocol not in ("loso", "kfold"):
         raise ExperimentError(f"unknown protocol {protocol!r}; choose loso or kfold")
     try:
@@ -192,13 +245,14 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     for name, fit, _ in folds:
         _check_classes(ds, [train_ds.rows[i] for i in fit], train_ds.rows)
 
-    frames = extract_dataset(ds, methods, params=params, workers=workers, progress=progress)
+    frames = extract_dataset(ds, methods, params=params, workers=workers, progress=progress,
+                             mapper=mapper)
     labels = [r["sign"] for r in ds.rows]
     classes = sorted(set(labels))
 
     tasks, keys = [], []
     for m in methods:
-        for f in features:
+        for f in features[m]:
             fm = _strip(frames[m], f)
             for name, fit, test in folds:
                 fit_rows = [train_idx[i] for i in fit]
@@ -213,12 +267,13 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                               {f"{d:g}": [fm[i] for i in idx] for d, idx in case2_idx.items()},
                               seed))
                 keys.append((m, f, "case2", None, None))
-    preds = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress)
+    preds = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress,
+                      mapper=mapper)
 
     results: dict[str, Any] = {}
     for m in methods:
         results[m] = {"by_features": {}}
-        for f in features:
+        for f in features[m]:
             c1_truth, c1_pred, per_fold = [], [], {}
             case2 = None
             for (km, kf, case, name, test_rows), out in zip(keys, preds):
@@ -252,8 +307,10 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     results["classes"] = classes
     results["settings"] = {"protocol": protocol, "train_distance_mm": train_distance_mm,
                            "test_distances_mm": test_distances, "seed": seed,
-                           "methods": list(methods), "features": list(features),
-                           "params": params, "n_sequences": len(ds),
+                           "methods": list(methods),
+                           "features": {m: list(features[m]) for m in methods},
+                           "params": {m: _system(m, params)[1] for m in methods},
+                           "n_sequences": len(ds),
                            "manifest_sha256": ds.manifest_hash(), "dataset": str(ds.root)}
     results["versions"] = _versions()
     if plots_dir is not None:
@@ -318,23 +375,23 @@ def _pct(x: float | None) -> str:
 def format_table(results: dict[str, Any]) -> str:
     """Table IV as the paper prints it, ours beside the paper's, then the ablations."""
     lines = ["Recognition accuracy (%)  [Table IV]",
-             "| method       | Case 1 | Case 2 | paper Case 1 | paper Case 2 |",
-             "|--------------|--------|--------|--------------|--------------|"]
+             "| method         | Case 1 | Case 2 | paper Case 1 | paper Case 2 |",
+             "|----------------|--------|--------|--------------|--------------|"]
     for m in METHODS:
         if m not in results:
             continue
-        p = PAPER_TABLE_IV[m]
-        lines.append(f"| {m:<12} | {_pct(results[m]['case1'])}  | {_pct(results[m]['case2'])}  |"
+        p = PAPER_TABLE_IV.get(SYSTEMS[m][0] if m != "proposed_paper" else "proposed")
+        lines.append(f"| {m:<14} | {_pct(results[m]['case1'])}  | {_pct(results[m]['case2'])}  |"
                      f"     {_pct(p['case1'])}    |     {_pct(p['case2'])}    |")
     lines += ["", "By feature subset and distance (%):",
-              "| method       | features | Case 1 | Case 2 | per test distance |",
-              "|--------------|----------|--------|--------|-------------------|"]
+              "| method         | features | Case 1 | Case 2 | per test distance |",
+              "|----------------|----------|--------|--------|-------------------|"]
     for m in METHODS:
         for f, d in results.get(m, {}).get("by_features", {}).items():
             c2 = d.get("case2")
             per = ", ".join(f"{k} mm: {100 * v:.1f}" for k, v in (c2 or {}).get(
                 "per_distance", {}).items())
-            lines.append(f"| {m:<12} | {f:<8} | {_pct(d['case1']['accuracy'])}  | "
+            lines.append(f"| {m:<14} | {f:<8} | {_pct(d['case1']['accuracy'])}  | "
                          f"{_pct(c2['accuracy'] if c2 else None)}  | {per} |")
     s = results.get("settings", {})
     lines.append("")
@@ -362,7 +419,8 @@ def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str]
         raise ExperimentError(f"{dataset_dir}: no sequences to train on"
                               + (f" at {distance_mm:g} mm" if distance_mm is not None else ""))
     frames = extract_dataset(ds, (method,), params=params, workers=workers, progress=True)[method]
-    est = SignRecognizer(method=method, features=features, random_state=seed, **(params or {}))
+    base, p = _system(method, params)
+    est = SignRecognizer(method=base, features=features, random_state=seed, **p)
     est.fit_features(frames, [r["sign"] for r in ds.rows])
     return Path(save_model(out, est, manifest_hash=ds.manifest_hash(),
                            extra={"dataset": str(ds.root), "distance_mm": distance_mm,

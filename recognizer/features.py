@@ -39,7 +39,7 @@ from sklearn.utils.validation import check_is_fitted
 from .arm import ARM_JOINTS, ARMS, ArmVariant, arm_features, n_arm_features
 from .crop import HAND_SIZE_MM, HandCrop, crop_hand
 from .descriptor import UP_RAD, hand_descriptor, n_descriptor_features
-from .recording import INFERRED, JOINT_INDEX, Recording
+from .recording import INFERRED, JOINT_INDEX, Intrinsics, Recording
 from .segment import segment_hand
 
 __all__ = ["FeatureConfig", "FrameFeatures", "HandPCA", "joint_validity", "fill_invalid",
@@ -82,6 +82,31 @@ class FeatureConfig:
         Lowest tracking state treated as valid (1 = inferred, 2 = tracked only).
     joint_fill, hand_fill : {"hold", "interpolate", "zero"}
         How invalid joints and invalid hand features are filled.
+    hand_position : bool
+        Proposed method, departure: append each hand's position relative to
+        SHOULDER_CENTER in units of the recording's median shoulder width, and its frame
+        difference (12 values). Where a sign is made (face, chest, belly) is part of it,
+        and the paper's angles only see it through the arm's shape; these values are
+        invariant to the sensor distance and the signer's size, like the angles.
+    keypoint : {"joint", "tip"}
+        Where stage 1 centres the crop: the hand joint (the paper) or, departure, a
+        keypoint measured on the segmented hand itself ``tip_offset_mm`` back from
+        its far end (:func:`_tip_keypoint_m`), which the skeleton's noise does not move.
+    tip_offset_mm : float
+        See ``keypoint``: about half a hand length.
+    hand_smooth_frames : int
+        Departure: centred moving average of each hand's descriptor over this many
+        frames (1 = off, the paper): a handshape is held for many frames while the
+        per-frame descriptor carries sensor noise.
+    orientation : {"elbow", "blob"}
+        Stage 4's orientation: the elbow→hand angle in the image (the paper) or,
+        departure, the segmented blob's principal axis pointed away from the elbow
+        (:func:`blob_axis`), which skeleton noise does not turn.
+    smooth_frames : int
+        Proposed method, departure: centred moving average of the (filled) skeleton over
+        this many frames before the arm features (1 = off, the paper). Kinect skeletons
+        are noisy frame to frame, and the angular velocities of eq. 7 amplify it; the
+        SDK's own output is usually smoothed too (kinect_models.md §4.3).
     axes_unit : {"px", "crop"}
         Conventional method: ellipse axes in image pixels (2-D, as the baseline) or as a
         fraction of the crop side.
@@ -106,6 +131,12 @@ class FeatureConfig:
     min_state: int = INFERRED
     joint_fill: Fill = "interpolate"
     hand_fill: Fill = "hold"
+    hand_position: bool = False
+    smooth_frames: int = 1
+    keypoint: Literal["joint", "tip"] = "joint"
+    hand_smooth_frames: int = 1
+    orientation: Literal["elbow", "blob"] = "elbow"
+    tip_offset_mm: float = 90.0
     axes_unit: Literal["px", "crop"] = "px"
     centroid_velocity: bool = True
 
@@ -116,6 +147,10 @@ class FeatureConfig:
             if getattr(self, name) not in ("hold", "interpolate", "zero"):
                 raise ValueError(f"{name} must be 'hold', 'interpolate' or 'zero', "
                                  f"got {getattr(self, name)!r}")
+        for name in ("smooth_frames", "hand_smooth_frames"):
+            value = getattr(self, name)
+            if value < 1 or value % 2 == 0:
+                raise ValueError(f"{name} must be a positive odd number, got {value}")
         if self.out_size % self.n_blocks:
             raise ValueError(f"out_size ({self.out_size}) must be a multiple of n_blocks "
                              f"({self.n_blocks})")
@@ -278,30 +313,125 @@ def _segmented_hands(rec: Recording, cfg: FeatureConfig, skeleton_m: NDArray[np.
         for h, j in enumerate(_HAND_IDX):
             if not valid[t, j]:
                 continue
-            crop = crop_hand(depth_t, skeleton_m[t, j], intr, user_mask=user_t,
-                             hand_size_mm=cfg.hand_size_mm)
-            if crop is None:
+            found = _crop_and_segment(depth_t, skeleton_m[t, j], intr, user_t, cfg)
+            if found is None:
                 continue
-            mask = segment_hand(crop.depth_mm, user_mask=crop.user_mask, bin_mm=cfg.bin_mm,
-                                joint_depth_mm=crop.geometry.joint_depth_mm,
-                                gate_behind_joint_mm=cfg.gate_behind_joint_mm,
-                                max_behind_joint_mm=cfg.max_behind_joint_mm,
-                                min_gap_mm=cfg.min_gap_mm)
-            if np.count_nonzero(mask) < cfg.min_hand_px:
-                continue
+            crop, mask = found
+            if cfg.keypoint == "tip":
+                refined = _tip_keypoint_m(crop, mask, skeleton_m[t, _ELBOW_IDX[h]], intr, cfg)
+                if refined is not None:
+                    found = _crop_and_segment(depth_t, refined, intr, user_t, cfg)
+                    if found is None:
+                        continue
+                    crop, mask = found
             yield t, h, crop, mask
 
 
+def _crop_and_segment(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.float64],
+                      intr: Intrinsics, user: NDArray[np.bool_] | None, cfg: FeatureConfig,
+                      ) -> tuple[HandCrop, NDArray[np.bool_]] | None:
+    """Stages 1-2 for one hand: the crop and its segmentation, or None if unusable."""
+    crop = crop_hand(depth_mm, joint_m, intr, user_mask=user, hand_size_mm=cfg.hand_size_mm)
+    if crop is None:
+        return None
+    mask = segment_hand(crop.depth_mm, user_mask=crop.user_mask, bin_mm=cfg.bin_mm,
+                        joint_depth_mm=crop.geometry.joint_depth_mm,
+                        gate_behind_joint_mm=cfg.gate_behind_joint_mm,
+                        max_behind_joint_mm=cfg.max_behind_joint_mm,
+                        min_gap_mm=cfg.min_gap_mm)
+    if np.count_nonzero(mask) < cfg.min_hand_px:
+        return None
+    return crop, mask
+
+
+def blob_axis(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np.float64]
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None:
+    """Principal axis of a segmented hand blob, pointing away from the elbow.
+
+    Returns the blob's pixels ``(u, v)`` in image coordinates (N, 2), their centroid
+    (2,) and the unit axis (2,), or None for a degenerate blob.
+    """
+    rows, cols = np.nonzero(mask)
+    if rows.size < 3:
+        return None
+    g = crop.geometry
+    pts = np.column_stack([cols + g.col0, rows + g.row0]).astype(np.float64)
+    centre = pts.mean(axis=0)
+    cov = np.cov((pts - centre).T)
+    if not np.all(np.isfinite(cov)):
+        return None
+    axis = np.linalg.eigh(cov)[1][:, -1]
+    if np.all(np.isfinite(elbow_px)) and np.dot(axis, centre - elbow_px) < 0:
+        axis = -axis
+    return pts, centre, axis
+
+
+def _tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.float64],
+                    intr: Intrinsics, cfg: FeatureConfig) -> NDArray[np.float64] | None:
+    """Departure (``keypoint="tip"``): a hand keypoint measured on the depth image.
+
+    Kinect hand joints carry centimetres of bias and jitter, which shift the crop and
+    (through the elbow) turn it. Here the segmented blob's principal axis (image
+    moments), pointed away from the elbow, runs to the blob's far end (the 98th
+    percentile along the axis, the fingertips); the keypoint is ``tip_offset_mm``
+    back from there along the axis, at the blob's median depth. Back-projected to
+    skeleton space so stage 1 can crop again around it.
+    """
+    found = blob_axis(crop, mask, intr.project(elbow_m))
+    if found is None:
+        return None
+    pts, centre, axis = found
+    reach = np.percentile((pts - centre) @ axis, 98)
+    z_mm = float(np.median(crop.depth_mm[mask]))
+    key = centre + axis * (reach - cfg.tip_offset_mm * intr.fx / z_mm)
+    z_m = z_mm / 1000.0
+    return np.array([(key[0] - intr.cx) * z_m / intr.fx, (intr.cy - key[1]) * z_m / intr.fy, z_m])
+
+
+def arm_validity(valid: NDArray[np.bool_]) -> NDArray[np.bool_]:
+    """(T, 2): frames where shoulder, elbow and hand of each arm are all valid."""
+    return np.stack([valid[:, list(ARM_JOINTS[side])].all(axis=1) for side in ARMS], axis=1)
+
+
+def moving_average(values: NDArray[np.floating], frames: int) -> NDArray[np.float64]:
+    """Centred moving average over ``frames`` (odd) frames along axis 0, edges padded by
+    repetition; ``frames=1`` returns the input."""
+    if frames <= 1:
+        return values
+    half = frames // 2
+    padded = np.concatenate([np.repeat(values[:1], half, axis=0), values,
+                             np.repeat(values[-1:], half, axis=0)])
+    csum = np.cumsum(padded, axis=0, dtype=np.float64)
+    csum = np.concatenate([np.zeros_like(csum[:1]), csum])
+    return (csum[frames:] - csum[:-frames]) / frames
+
+
+def hand_positions(skeleton_m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Both hands relative to SHOULDER_CENTER in shoulder widths, and their differences.
+
+    Returns (T, 12): left (x, y, z), right (x, y, z), then their frame differences
+    (0 at the first frame). A departure from the paper (see :class:`FeatureConfig`).
+    """
+    sc = skeleton_m[:, JOINT_INDEX["SHOULDER_CENTER"]]
+    width = np.median(np.linalg.norm(skeleton_m[:, JOINT_INDEX["SHOULDER_LEFT"]]
+                                     - skeleton_m[:, JOINT_INDEX["SHOULDER_RIGHT"]], axis=1))
+    width = width if np.isfinite(width) and width > 1e-3 else 1.0
+    rel = np.concatenate([skeleton_m[:, JOINT_INDEX["HAND_LEFT"]] - sc,
+                          skeleton_m[:, JOINT_INDEX["HAND_RIGHT"]] - sc], axis=1) / width
+    return np.concatenate([rel, np.diff(rel, axis=0, prepend=rel[:1])], axis=1)
+
+
 def _arm_block(skeleton_f: NDArray[np.float64], valid: NDArray[np.bool_],
-               variant: ArmVariant) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    arm = arm_features(skeleton_f, variant=variant)
+               cfg: FeatureConfig) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    smoothed = moving_average(skeleton_f, cfg.smooth_frames)
+    arm = arm_features(smoothed, variant=cfg.arm_variant)
     per = arm.shape[1] // len(ARMS)
-    arm_valid = np.zeros((skeleton_f.shape[0], len(ARMS)), bool)
     for a, side in enumerate(ARMS):
-        joints = list(ARM_JOINTS[side])
-        arm_valid[:, a] = valid[:, joints].all(axis=1)
-        if not valid[:, joints].any(axis=0).all():     # some joint never valid
+        if not valid[:, list(ARM_JOINTS[side])].any(axis=0).all():   # a joint never valid
             arm[:, a * per:(a + 1) * per] = 0.0
+    arm_valid = arm_validity(valid)
+    if cfg.hand_position:
+        arm = np.concatenate([arm, hand_positions(smoothed)], axis=1)
     return arm, arm_valid
 
 
@@ -309,7 +439,7 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
     sk = np.asarray(rec.skeleton_m, dtype=np.float64)
     skf, valid = fill_joints(sk, rec.tracking_state, min_state=cfg.min_state,
                              mode=cfg.joint_fill)
-    arm, arm_valid = _arm_block(skf, valid, cfg.arm_variant)
+    arm, arm_valid = _arm_block(skf, valid, cfg)
     n = rec.n_frames
     hand_valid = np.zeros((n, len(HANDS)), bool)
     hand = None
@@ -324,7 +454,10 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
         for t, h, crop, mask in _segmented_hands(rec, cfg, sk, valid):
             g = crop.geometry
             angle = last_angle[h]
-            if elbow_known[h]:
+            blob = blob_axis(crop, mask, elbow_px[t, h]) if cfg.orientation == "blob" else None
+            if blob is not None:
+                angle = float(np.arctan2(blob[2][1], blob[2][0]))
+            elif elbow_known[h]:
                 du = g.center_px[0] - elbow_px[t, h, 0]
                 dv = g.center_px[1] - elbow_px[t, h, 1]
                 if np.isfinite(du) and np.isfinite(dv) and du * du + dv * dv >= \
@@ -339,7 +472,9 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
                                          normalize=cfg.normalize)
             hand_valid[t, h] = True
         for h in range(len(HANDS)):
-            hand[:, h] = fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill)
+            hand[:, h] = moving_average(
+                fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill),
+                cfg.hand_smooth_frames)
     return FrameFeatures(arm, hand, hand_valid, arm_valid, rec.label, rec.source,
                          cfg.to_dict())
 
@@ -482,8 +617,8 @@ class HandPCA(TransformerMixin, BaseEstimator):
 
 
 def n_proposed_features(features: str = "both", *, arm_variant: ArmVariant = "paper",
-                        n_pca: int = 8) -> int:
+                        n_pca: int = 8, hand_position: bool = False) -> int:
     """Dimension of the proposed method's HMM input (32 for the paper's settings)."""
-    arm = n_arm_features(arm_variant)
+    arm = n_arm_features(arm_variant) + (12 if hand_position else 0)
     hand = len(HANDS) * n_pca
     return {"both": arm + hand, "arm": arm, "hand": hand}[features]

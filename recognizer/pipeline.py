@@ -60,7 +60,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         Passed to :class:`~recognizer.hmm.HmmSignClassifier`.
     hand_size_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm, descriptor_size,
     n_blocks, descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
-    axes_unit, centroid_velocity
+    axes_unit, centroid_velocity, hand_position, smooth_frames, keypoint, orientation,
+    tip_offset_mm, hand_smooth_frames
         Feature options (:class:`~recognizer.features.FeatureConfig`;
         ``descriptor_size`` is ``out_size``, ``descriptor_normalize`` is ``normalize``).
     random_state : int or None, default 0
@@ -101,6 +102,9 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  gradient_on: str = "hand", hand_fill: str = "hold",
                  joint_fill: str = "interpolate", min_state: int = 1, min_hand_px: int = 10,
                  axes_unit: str = "px", centroid_velocity: bool = True,
+                 hand_position: bool = False, smooth_frames: int = 1,
+                 keypoint: str = "joint", orientation: str = "elbow",
+                 tip_offset_mm: float = 90.0, hand_smooth_frames: int = 1,
                  random_state: int | None = 0):
         self.method = method
         self.features = features
@@ -130,6 +134,12 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.min_hand_px = min_hand_px
         self.axes_unit = axes_unit
         self.centroid_velocity = centroid_velocity
+        self.hand_position = hand_position
+        self.smooth_frames = smooth_frames
+        self.keypoint = keypoint
+        self.orientation = orientation
+        self.tip_offset_mm = tip_offset_mm
+        self.hand_smooth_frames = hand_smooth_frames
         self.random_state = random_state
 
     # ------------------------------------------------------------------ features
@@ -143,7 +153,11 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             gradient_on=self.gradient_on, normalize=self.descriptor_normalize,
             min_hand_px=self.min_hand_px, min_state=self.min_state,
             joint_fill=self.joint_fill, hand_fill=self.hand_fill, axes_unit=self.axes_unit,
-            centroid_velocity=self.centroid_velocity)
+            centroid_velocity=self.centroid_velocity,
+            hand_position=self.hand_position and self.method == "proposed",
+            smooth_frames=self.smooth_frames if self.method == "proposed" else 1,
+            keypoint=self.keypoint, orientation=self.orientation,
+            tip_offset_mm=self.tip_offset_mm, hand_smooth_frames=self.hand_smooth_frames)
 
     def extract(self, recordings: Sequence[Recording]) -> list[FrameFeatures]:
         """``extract_features(recordings, self.feature_config())``."""

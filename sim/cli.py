@@ -96,11 +96,19 @@ def _add_generation_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-variation", action="store_true", help="perform every sign nominally")
 
 
+def _add_cluster_options(p: argparse.ArgumentParser) -> None:
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--scheduler", help="address of a running dask.distributed scheduler, "
+                       "e.g. tcp://HOST:8786 (every worker must see --out at the same path)")
+    group.add_argument("--cluster", help="local:N starts a dask LocalCluster of N workers")
+
+
 def _cmd_generate(args: argparse.Namespace) -> None:
     from sim.dataset import generate
     config = _dataset_config(args)
     print(f"generating {config.n_sequences()} sequences into {args.out}", file=sys.stderr)
-    generate(args.out, config, workers=args.workers)
+    generate(args.out, config, workers=args.workers, scheduler=args.scheduler,
+             cluster=args.cluster)
     print(f"wrote {Path(args.out) / 'manifest.json'}")
 
 
@@ -133,6 +141,29 @@ def _cmd_preview(args: argparse.Namespace) -> None:
     if args.ply:
         frame = rec.n_frames // 2 if args.frame is None else args.frame
         print(f"wrote {export_point_cloud(rec, frame, args.ply)} (frame {frame})")
+
+
+# ---------------------------------------------------------------------------- real data
+
+def _cmd_import(args: argparse.Namespace) -> None:
+    from recognizer.importers import import_dataset
+    options = {}
+    if args.format == "text":
+        if not args.joints:
+            raise CLIError("--format text needs --joints NAME,NAME,... (the column order)")
+        options = {"joints": _csv(args.joints), "units": args.units,
+                   "timestamp_column": args.timestamp_column, "pattern": args.pattern,
+                   "fps": args.fps, "flip_x": args.flip_x}
+    elif any([args.joints, args.pattern, args.timestamp_column, args.flip_x]):
+        raise CLIError("--joints, --pattern, --timestamp-column and --flip-x are for --format text")
+    if args.format == "ntu" and args.body:
+        options["body"] = args.body
+    if args.format == "msrc12" and args.missing_tags:
+        options["missing_tags"] = args.missing_tags
+    out = import_dataset(args.source, args.out, format=args.format,
+                         on_error="skip" if args.skip_bad else "raise",
+                         overwrite=args.overwrite, **options)
+    print(f"wrote {Path(out) / 'manifest.json'}")
 
 
 # ---------------------------------------------------------------------------- recognizer
@@ -169,20 +200,30 @@ def _cmd_recognize(args: argparse.Namespace) -> None:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
+    from contextlib import nullcontext
+    from functools import partial
+
+    from recognizer.dataset import write_json_atomic
     from recognizer.experiment import evaluate, format_table
     from sim.dataset import generate, preset_config
 
     out = Path(args.out)
     config = preset_config("quick" if args.quick else "paper", seed=args.seed)
     data = out / ("data-quick" if args.quick else "data-paper")
-    print(f"[1/2] generating {config.n_sequences()} sequences into {data}", file=sys.stderr)
-    generate(data, config, workers=args.workers)
-    print("[2/2] training and evaluating (both methods, Case 1 and Case 2)", file=sys.stderr)
-    results = evaluate(data, methods=("proposed", "conventional"),
-                       features=("both", "arm", "hand"), protocol="loso",
-                       train_distance_mm=2000.0, seed=args.seed, plots_dir=out / "plots",
-                       workers=args.workers)
-    from recognizer.dataset import write_json_atomic
+    on_cluster = bool(args.scheduler or args.cluster)
+    if on_cluster:
+        from sim.distributed import connect, map_on_cluster
+        session = connect(scheduler=args.scheduler, cluster=args.cluster)
+    else:
+        session = nullcontext()
+    with session as client:
+        mapper = partial(map_on_cluster, scheduler=client) if on_cluster else None
+        print(f"[1/2] generating {config.n_sequences()} sequences into {data}", file=sys.stderr)
+        generate(data, config, workers=args.workers, scheduler=client)
+        print("[2/2] training and evaluating (Case 1 and Case 2)", file=sys.stderr)
+        results = evaluate(data, methods=("proposed", "proposed_paper", "conventional"),
+                           protocol="loso", train_distance_mm=2000.0, seed=args.seed,
+                           plots_dir=out / "plots", workers=args.workers, mapper=mapper)
     write_json_atomic(out / "results.json", results)
     print(format_table(results))
     print(f"wrote {out / 'results.json'} and plots in {out / 'plots'}")
@@ -202,6 +243,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "dataset to complete)")
     _add_generation_options(p)
     p.add_argument("--workers", type=_workers, default=1, help="processes; 0 = all cores")
+    _add_cluster_options(p)
     p.set_defaults(func=_cmd_generate)
 
     p = sub.add_parser("preview", help="GIF/MP4 + PNG contact sheet of one simulated sign")
@@ -219,7 +261,28 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-variation", action="store_true")
     p.set_defaults(func=_cmd_preview)
 
-    methods = ("proposed", "conventional")
+    p = sub.add_parser("import", help="convert real Kinect recordings into a dataset")
+    p.add_argument("source", help="a file or a folder of recordings")
+    p.add_argument("--format", required=True, choices=("capture", "msrc12", "ntu", "text"))
+    p.add_argument("--out", required=True, help="dataset directory to create")
+    p.add_argument("--joints", help="text: joint names in column order (Kinect v1 or v2 names)")
+    p.add_argument("--units", default="m", choices=("m", "mm", "cm"), help="text: coordinates")
+    p.add_argument("--timestamp-column", action="store_true",
+                   help="text: the first column is a timestamp or frame number")
+    p.add_argument("--pattern", help="text: file-name regex with named groups sign, subject, "
+                   "repetition")
+    p.add_argument("--fps", type=float, default=30.0, help="text: frame rate (default 30)")
+    p.add_argument("--flip-x", action="store_true", help="text: the skeleton is mirrored")
+    p.add_argument("--body", choices=("most_tracked", "most_motion", "all"),
+                   help="ntu: which body to keep (default most_tracked)")
+    p.add_argument("--missing-tags", choices=("error", "whole"),
+                   help="msrc12: a csv without .tagstream is an error, or one whole instance")
+    p.add_argument("--skip-bad", action="store_true", help="leave out unreadable inputs "
+                   "(listed in the manifest) instead of stopping")
+    p.add_argument("--overwrite", action="store_true", help="replace an earlier import in --out")
+    p.set_defaults(func=_cmd_import)
+
+    methods = ("proposed", "proposed_paper", "conventional")
     feats = ("both", "arm", "hand")
     p = sub.add_parser("train", help="train one recognizer on a dataset")
     p.add_argument("dataset")
@@ -235,9 +298,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("dataset")
     p.add_argument("--json", help="write the results here")
     p.add_argument("--method", choices=methods, action="append",
-                   help="repeatable (default: both)")
+                   help="repeatable (default: all three; proposed_paper is the paper's exact "
+                   "pipeline, proposed adds this project's documented improvements)")
     p.add_argument("--features", choices=feats, action="append",
-                   help="repeatable (default: both, and arm/hand ablations)")
+                   help="repeatable (default: both; for proposed also the arm and hand "
+                   "ablations)")
     p.add_argument("--protocol", choices=("loso", "kfold"), default="loso",
                    help="Case 1 cross-validation: leave one subject out, or k-fold over "
                    "repetitions (the paper's reading)")
@@ -257,6 +322,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results", help="output directory (default %(default)s)")
     p.add_argument("--workers", type=_workers, default=0, help="processes (0 = all cores)")
     p.add_argument("--seed", type=_non_negative_int, default=0)
+    _add_cluster_options(p)
     p.set_defaults(func=_cmd_reproduce)
     return parser
 

@@ -50,7 +50,7 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
-from contextlib import contextmanager
+from contextlib import closing, contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -104,8 +104,8 @@ def connect(*, scheduler: str | Client | None = None,
     opens, and a local cluster this starts, are closed on exit.
     """
     if (scheduler is None) == (cluster is None):
-        raise ClusterError("give either a scheduler address or a local:N cluster, not "
-                           + ("both" if scheduler is not None else "neither"))
+        raise ClusterError("give a scheduler address or a local:N cluster"
+                           + (", not both" if scheduler is not None else ""))
     distributed = _distributed()
     import dask
 
@@ -121,7 +121,6 @@ def connect(*, scheduler: str | Client | None = None,
             raise ClusterError(f"cannot reach the dask scheduler at {address}: "
                                f"{' '.join(str(exc).split())}") from None
         try:
-            _wait_for_workers(client, address)
             yield client
         finally:
             client.close()
@@ -129,23 +128,38 @@ def connect(*, scheduler: str | Client | None = None,
 
     n = parse_cluster(cluster)           # type: ignore[arg-type]
     method = dask.config.get("distributed.worker.multiprocessing-method", "spawn")
+    # Nannies export their pre-spawn environment into this process: undo that on exit.
+    keys = set(dask.config.get("distributed.nanny.pre-spawn-environ", {})) | {"PYTHONHASHSEED"}
+    saved = {k: os.environ.get(k) for k in keys}
     # Held for the cluster's whole life: nannies read it at every (re)start of a worker.
-    with dask.config.set({"distributed.worker.multiprocessing-method":
-                          method if method in ("spawn", "forkserver") else "spawn"}):
-        local = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                         dashboard_address=":0",
-                                         silence_logs=logging.ERROR)
+    with dask.config.set({
+            "distributed.worker.multiprocessing-method":
+                method if method in ("spawn", "forkserver") else "spawn",
+            # An explicit trim threshold turns glibc's dynamic mmap threshold off, and
+            # each frame's arrays are then mmapped and faulted in afresh: twice the CPU.
+            "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
         try:
-            client = distributed.Client(local, set_as_default=False)
+            local = distributed.LocalCluster(n_workers=n, threads_per_worker=1,
+                                             processes=True, dashboard_address=":0",
+                                             silence_logs=logging.ERROR)
             try:
-                yield client
+                client = distributed.Client(local, set_as_default=False)
+                try:
+                    yield client
+                finally:
+                    client.close()
             finally:
-                client.close()
+                local.close()
         finally:
-            local.close()
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
 
 
-def _wait_for_workers(client: Client, address: str) -> None:
+def _wait_for_workers(client: Client) -> None:
+    address = client.scheduler.address
     try:
         client.wait_for_workers(1, timeout=WORKER_WAIT_S)
     except TimeoutError:
@@ -155,6 +169,8 @@ def _wait_for_workers(client: Client, address: str) -> None:
 
 
 def _call(func: Callable[..., R], args: tuple) -> R:
+    """Every cluster task: prepare the worker process once, then ``func(*args)``."""
+    _prepare_worker_process()
     return func(*args)
 
 
@@ -205,6 +221,7 @@ def _imap_cluster(func, args, *, scheduler, cluster, retries, keys):
     if not args:
         return
     with connect(scheduler=scheduler, cluster=cluster) as client:
+        _wait_for_workers(client)
         futures = {}
         for i, a in enumerate(args):
             options = {"key": keys[i]} if keys is not None else {"pure": False}
@@ -231,29 +248,32 @@ def _imap_cluster(func, args, *, scheduler, cluster, retries, keys):
 def map_on_cluster(func: Callable[[T], R], items: Iterable[T], *,
                    scheduler: str | Client | None = None, cluster: str | None = None,
                    workers: int = 1, retries: int = 2,
-                   progress: Callable[[int, int], None] | bool = False) -> list[R]:
+                   progress: Callable[[int, int], None] | bool = False,
+                   desc: str | None = None) -> list[R]:
     """``[func(item) for item in items]``, spread like :func:`imap_unordered`; in order.
 
     For evaluation folds and ablation sweeps: ``func`` must be a module-level function
     and must not need the caller's state beyond its item. It may run twice for one
     item (retries, lost workers), so it should write files only atomically, if at all.
-    ``progress``: True for a tqdm bar, or a callback ``(done, total)``.
+    Every item travels with its task: keep items small (paths, indices, settings) and
+    let the workers read bulky inputs from shared storage.
+    ``progress``: True for a tqdm bar (labelled ``desc``), or a callback ``(done, total)``.
     """
     args = [(item,) for item in items]
     results: list[Any] = [None] * len(args)
     bar = None
     if progress is True:
         from tqdm.auto import tqdm
-        bar = tqdm(total=len(args), unit="task", desc=getattr(func, "__name__", "map"))
+        bar = tqdm(total=len(args), unit="task", desc=desc or getattr(func, "__name__", "map"))
     try:
-        for done, (i, result) in enumerate(imap_unordered(
-                func, args, scheduler=scheduler, cluster=cluster, workers=workers,
-                retries=retries), start=1):
-            results[i] = result
-            if bar is not None:
-                bar.update(1)
-            elif callable(progress):
-                progress(done, len(args))
+        with closing(imap_unordered(func, args, scheduler=scheduler, cluster=cluster,
+                                    workers=workers, retries=retries)) as it:
+            for done, (i, result) in enumerate(it, start=1):
+                results[i] = result
+                if bar is not None:
+                    bar.update(1)
+                elif callable(progress):
+                    progress(done, len(args))
     finally:
         if bar is not None:
             bar.close()
@@ -280,6 +300,35 @@ def worker_info(_item: Any = None) -> dict[str, Any]:
             "spawned": b"multiprocessing.spawn" in cmdline or b"multiprocessing.forkserver"
             in cmdline, "mujoco_gl": os.environ.get("MUJOCO_GL"),
             "cached_models": len(worker_cache._entries)}
+
+
+_prepared = False
+
+
+def _prepare_worker_process() -> None:
+    """Once per worker process: undo dask's malloc trimming where the nanny set it.
+
+    Nannies start workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (dask's default
+    ``distributed.nanny.pre-spawn-environ``). Setting it disables glibc's dynamic mmap
+    threshold, so every array over 128 KiB (a 320x240 depth frame) is mmapped and
+    faulted in afresh, which doubles the CPU time of a sequence. Raising the mmap and
+    trim thresholds again (``mallopt``) restores the usual speed; memory is still
+    returned to the system beyond 64 MiB of free heap.
+    """
+    global _prepared
+    if _prepared:
+        return
+    _prepared = True
+    if "MALLOC_TRIM_THRESHOLD_" not in os.environ:
+        return
+    try:
+        import ctypes
+        libc = ctypes.CDLL("libc.so.6")
+        m_trim_threshold, m_mmap_threshold = -1, -3
+        libc.mallopt(m_mmap_threshold, 32 * 1024 * 1024)
+        libc.mallopt(m_trim_threshold, 64 * 1024 * 1024)
+    except (OSError, AttributeError):      # not glibc: nothing to undo
+        pass
 
 
 def _in_dask_worker() -> bool:

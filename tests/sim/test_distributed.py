@@ -132,7 +132,9 @@ def test_cluster_equals_local(config, reference, scheduler, tmp_path, monkeypatc
 def test_worker_killed_mid_task_is_retried(config, reference, tmp_path, monkeypatch):
     token = tmp_path / "kill-token"
     monkeypatch.setenv(simdist.KILL_ONCE_ENV, str(token))   # inherited by the new workers
+    before = dict(os.environ)
     out = generate(tmp_path / "data", config, cluster="local:2", progress=False)
+    assert dict(os.environ) == before            # the nannies' exports into this process undone
     killed_pid, victim = token.read_text().split()
     assert int(killed_pid) != os.getpid()
     assert victim.endswith(".npz")
@@ -164,3 +166,23 @@ def test_client_killed_then_rerun_completes_only_what_is_missing(config, referen
     for name, mtime in present.items():
         assert (out / "sequences" / name).stat().st_mtime_ns == mtime
     assert_same_dataset(reference, out)        # and no temporary file of the dead run left
+
+
+def test_scheduler_without_workers_is_a_one_line_error(monkeypatch):
+    from distributed import Scheduler
+    import asyncio
+
+    monkeypatch.setattr(simdist, "WORKER_WAIT_S", 0.5)
+
+    async def main():
+        async with Scheduler(port=0, dashboard_address=":0") as s:
+            return await asyncio.to_thread(_map_expecting_error, s.address)
+
+    message = asyncio.run(main())
+    assert "no dask worker joined the scheduler" in message and "--nthreads 1" in message
+
+
+def _map_expecting_error(address):
+    with pytest.raises(ClusterError) as exc:
+        map_on_cluster(operator.neg, [1], scheduler=address)
+    return str(exc.value)
