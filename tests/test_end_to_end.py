@@ -45,6 +45,7 @@ def test_train_then_recognize_a_sequence(tiny, tmp_path, capsys):
     assert main(["train", str(tiny), "--out", str(model), "--features", "arm",
                  "--distance", "2000"]) == 0
     row = Dataset.open(tiny).rows[0]
+    capsys.readouterr()
     assert main(["recognize", str(model), str(tiny / row["file"])]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0] in ("meet", "come", "heavy") and len(lines) == 4
@@ -56,6 +57,7 @@ def test_train_then_recognize_a_sequence(tiny, tmp_path, capsys):
 def test_recognize_rejects_truncated_model_and_sequence(tiny, tmp_path, capsys):
     model = tmp_path / "model.npz"
     assert main(["train", str(tiny), "--out", str(model), "--features", "arm"]) == 0
+    capsys.readouterr()
     broken = tmp_path / "broken.npz"
     broken.write_bytes(model.read_bytes()[:200])
     row = Dataset.open(tiny).rows[0]
