@@ -154,3 +154,26 @@ def test_unwritable_output_directory(tmp_path, capsys):
     assert main(["generate", "--out", target, "--signs", "meet", "--subjects", "1",
                  "--distances", "2000", "--reps", "1"]) == 2
     assert "cannot write" in capsys.readouterr().err
+
+
+def test_preview_writes_gif_sheet_and_point_cloud(tmp_path):
+    import imageio.v3 as iio
+    import trimesh
+    out = tmp_path / "meet.gif"
+    assert main(["preview", "meet", "--subject", "aiko", "--distance", "2000", "--out", str(out),
+                 "--ply", str(tmp_path / "meet.ply")]) == 0
+    frames = iio.imread(out)
+    assert frames.ndim == 4 and frames.shape[1:3] == (480, 640) and len(frames) > 30
+    assert iio.imread(tmp_path / "meet.png").shape[1] == 4 * 320
+    cloud = trimesh.load(tmp_path / "meet.ply")
+    assert len(cloud.vertices) > 1000
+    assert 1.5 < float(cloud.vertices[:, 2].min()) < 2.2    # the nearest points: the hands
+
+
+def test_gl_backend_error_is_clear(monkeypatch):
+    from sim import _gl
+    monkeypatch.delenv("MUJOCO_GL", raising=False)
+    with pytest.raises(_gl.GLBackendError, match="no offscreen OpenGL backend works"):
+        _gl.ensure_gl_backend(candidates=("no-such-backend",))
+    monkeypatch.setenv("MUJOCO_GL", "egl")
+    assert _gl.ensure_gl_backend(candidates=("no-such-backend",)) == "egl"
