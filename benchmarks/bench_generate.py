@@ -499,15 +499,21 @@ def render_markdown(res: dict[str, Any]) -> str:
              f"subject(s) ({', '.join(cfg['subjects'])}) x {len(cfg['distances_mm'])} distance(s) "
              f"({', '.join(f'{d:g}' for d in cfg['distances_mm'])} mm) x {cfg['repetitions']} "
              f"repetition(s), seed {cfg['seed']}; {'quick' if res['quick'] else 'full'} run, "
-             f"{cfg['repeat']} run(s) per configuration (median shown)", ""]
+             f"{cfg['repeat']} round(s) of runs (median shown; with several rounds, fps total also "
+             f"shows min-max, and the ratios are medians of per-round ratios)", ""]
     lines += ["| resolution | procs | sequences | frames | wall s | fps total | fps steady "
               "| fps/proc (steady) | start-up s | CPU cores (ours) | CPU cores (others) "
               "| x vs 1 proc (total) | x vs 1 proc (steady) |",
               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    def spread(row: dict[str, Any]) -> str:
+        lo, hi = row.get("fps_total_range", (None, None))
+        return "" if len(row.get("runs", ())) < 2 else f" ({_f(lo)}-{_f(hi)})"
+
     for row in res["throughput"]:
         lines.append(
             f"| {row['resolution']} | {row['workers']} | {row['n_sequences']} | {row['frames']} "
-            f"| {_f(row['wall_s'])} | {_f(row['fps_total'])} | {_f(row['fps_steady'])} "
+            f"| {_f(row['wall_s'])} | {_f(row['fps_total'])}{spread(row)} "
+            f"| {_f(row['fps_steady'])} "
             f"| {_f(row['fps_steady'] / row['workers'])} | {_f(row['startup_s'])} "
             f"| {_f(row['cpu_cores'], 2)} | {_f(row['other_cores'], 2)} "
             f"| {_f(row.get('scaling_total'), 2)} "
@@ -595,7 +601,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="repetitions are chosen so each configuration renders at least about "
                          "this many frames (default 2000; quick 300)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--repeat", type=int, default=1, help="runs per configuration (median)")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="rounds of runs (each round runs every worker count once); medians "
+                         "are reported, ratios are medians of per-round ratios (default 1)")
     ap.add_argument("--no-stages", action="store_true", help="skip the stage breakdown")
     ap.add_argument("--stage-sign", default="size", help="sign of the stage breakdown")
     ap.add_argument("--stage-repeats", type=int, default=3,
@@ -685,26 +693,31 @@ def main(argv: list[str] | None = None) -> int:
             result["environment"]["gl_renderer"] = st["gl"]["renderer"]
 
     for res in resolutions:
-        one = None
-        for w in workers:
-            runs = []
-            for i in range(args.repeat):
-                print(f"[generate] {res} workers={w} run {i + 1}/{args.repeat} ...",
+        # Rounds: every worker count once per round, so 1-proc and N-proc runs are close
+        # in time and drift on a shared machine affects both; ratios are per round.
+        runs: dict[int, list[dict[str, Any]]] = {w: [] for w in workers}
+        for i in range(args.repeat):
+            for w in workers:
+                print(f"[generate] {res} workers={w} round {i + 1}/{args.repeat} ...",
                       file=sys.stderr, flush=True)
-                runs.append(quiet(lambda: summarize_generate(
+                runs[w].append(quiet(lambda: summarize_generate(
                     _run_child("generate", {**base, "resolution": res, "workers": w}, env), w)))
-                print(f"    {runs[-1]['frames']} frames in {runs[-1]['wall_s']:.1f} s: "
-                      f"{runs[-1]['fps_total']:.1f} fps total, {runs[-1]['fps_steady']:.1f} "
-                      f"steady; other processes used {runs[-1]['other_cores']:.2f} cores",
-                      file=sys.stderr, flush=True)
-            row = {k: (statistics.median(r[k] for r in runs) if isinstance(runs[0][k], float)
-                       else runs[0][k]) for k in runs[0]}
-            row.update(resolution=res, workers=w, runs=runs)
-            if w == 1:
-                one = row
-            if one is not None:
-                row["scaling_total"] = row["fps_total"] / one["fps_total"]
-                row["scaling_steady"] = row["fps_steady"] / one["fps_steady"]
+                r = runs[w][-1]
+                print(f"    {r['frames']} frames in {r['wall_s']:.1f} s: {r['fps_total']:.1f} fps "
+                      f"total, {r['fps_steady']:.1f} steady; other processes used "
+                      f"{r['other_cores']:.2f} cores", file=sys.stderr, flush=True)
+        for w in workers:
+            rs = runs[w]
+            row = {k: (statistics.median(r[k] for r in rs) if isinstance(rs[0][k], float)
+                       else rs[0][k]) for k in rs[0]}
+            row.update(resolution=res, workers=w, runs=rs,
+                       fps_total_range=[min(r["fps_total"] for r in rs),
+                                        max(r["fps_total"] for r in rs)])
+            if 1 in runs:
+                for key in ("total", "steady"):
+                    ratios = [r[f"fps_{key}"] / o[f"fps_{key}"] for r, o in zip(rs, runs[1])]
+                    row[f"scaling_{key}"] = statistics.median(ratios)
+                    row[f"scaling_{key}_runs"] = ratios
             result["throughput"].append(row)
             if row["frames"] < min_frames:
                 print(f"warning: {res} workers={w} rendered {row['frames']} frames, fewer than "

@@ -122,20 +122,17 @@ def _add_hand(forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
 
     radius = 0.105 * breadth
     for finger in FINGERS:
-        length = finger_len * _FINGER_SCALE[finger]
-        spread_axis = n * (1.0 if finger in ("index", "middle") else 1.0)
-        parent = hand.add_body(name=f"{side}_{finger}_1",
-                               pos=[_FINGER_X[finger] * breadth, 0, -palm_len])
-        _hinge(parent, f"{side}_{finger}_mcp", flex_axis, (-20, 95))
-        _hinge(parent, f"{side}_{finger}_abd", spread_axis, (-25, 25))
-        for k, (frac, joint) in enumerate(zip(_PHALANGES, ("mcp", "pip", "dip"))):
-            seg = frac * length
-            if k > 0:
-                parent = parent.add_body(name=f"{side}_{finger}_{k + 1}", pos=[0, 0, -prev])
-                _hinge(parent, f"{side}_{finger}_{joint}", flex_axis, (0, 110))
-            _capsule(parent, f"{side}_{finger}_{k + 1}", [0, 0, 0], [0, 0, -seg],
+        segments = [frac * finger_len * _FINGER_SCALE[finger] for frac in _PHALANGES]
+        body = hand.add_body(name=f"{side}_{finger}_1",
+                             pos=[_FINGER_X[finger] * breadth, 0, -palm_len])
+        _hinge(body, f"{side}_{finger}_mcp", flex_axis, (-20, 95))
+        _hinge(body, f"{side}_{finger}_abd", n, (-25, 25))
+        for k, seg in enumerate(segments):
+            if k > 0:      # PIP, then DIP, at the end of the previous phalanx
+                body = body.add_body(name=f"{side}_{finger}_{k + 1}", pos=[0, 0, -segments[k - 1]])
+                _hinge(body, f"{side}_{finger}_{('pip', 'dip')[k - 1]}", flex_axis, (0, 110))
+            _capsule(body, f"{side}_{finger}_{k + 1}", [0, 0, 0], [0, 0, -seg],
                      radius * (1.0 - 0.08 * k))
-            prev = seg
 
     # Thumb: from the base of the palm on the thumb side (+x), alongside the index.
     tilt = THUMB_TILT_RAD

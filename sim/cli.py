@@ -8,7 +8,6 @@ to end). Errors are one line on stderr and exit status 2; nothing is written hal
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path

@@ -27,7 +27,7 @@ camera_tilt_deg     U(-2, 2)                              sensor pitch offset
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 
 import mujoco
 import numpy as np

@@ -24,7 +24,7 @@ from recognizer.recording import Recording
 from .body import Anthropometry
 from .build import SignerModel, build_model
 from .camera import DepthSensor
-from .noise import DepthNoise, noise_preset, to_depth_mm
+from .noise import DepthNoise, to_depth_mm
 from .perform import Performance, Variation, neutral_point_world, perform
 from .render import DepthRenderer
 from .signs import get_sign

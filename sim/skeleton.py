@@ -14,7 +14,6 @@ from numpy.typing import NDArray
 
 from recognizer.recording import Intrinsics
 
-from .build import SignerModel
 from .camera import DepthSensor
 from .render import CAMERA_NAME
 

@@ -1,6 +1,5 @@
 """Dataset generation: deterministic across worker counts, atomic, resumable, strict input."""
 
-import json
 
 import numpy as np
 import pytest
