@@ -30,6 +30,7 @@ from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, Literal
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 from sklearn.base import BaseEstimator, TransformerMixin
@@ -345,25 +346,22 @@ def _crop_and_segment(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.float64]
 
 
 def blob_axis(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np.float64]
-              ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None:
-    """Principal axis of a segmented hand blob, pointing away from the elbow.
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """Principal axis of a segmented hand blob (image moments), pointing away from the elbow.
 
-    Returns the blob's pixels ``(u, v)`` in image coordinates (N, 2), their centroid
-    (2,) and the unit axis (2,), or None for a degenerate blob.
+    Returns the blob's centroid ``(u, v)`` in image coordinates and the unit axis, or
+    None for a degenerate blob.
     """
-    rows, cols = np.nonzero(mask)
-    if rows.size < 3:
+    m = cv2.moments(mask.view(np.uint8), binaryImage=True)
+    if m["m00"] < 3:
         return None
     g = crop.geometry
-    pts = np.column_stack([cols + g.col0, rows + g.row0]).astype(np.float64)
-    centre = pts.mean(axis=0)
-    cov = np.cov((pts - centre).T)
-    if not np.all(np.isfinite(cov)):
-        return None
-    axis = np.linalg.eigh(cov)[1][:, -1]
+    centre = np.array([m["m10"] / m["m00"] + g.col0, m["m01"] / m["m00"] + g.row0])
+    theta = 0.5 * np.arctan2(2 * m["mu11"], m["mu20"] - m["mu02"])
+    axis = np.array([np.cos(theta), np.sin(theta)])
     if np.all(np.isfinite(elbow_px)) and np.dot(axis, centre - elbow_px) < 0:
         axis = -axis
-    return pts, centre, axis
+    return centre, axis
 
 
 def _tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.float64],
@@ -380,8 +378,11 @@ def _tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np
     found = blob_axis(crop, mask, intr.project(elbow_m))
     if found is None:
         return None
-    pts, centre, axis = found
-    reach = np.percentile((pts - centre) @ axis, 98)
+    centre, axis = found
+    rows, cols = np.nonzero(mask)
+    g = crop.geometry
+    along = (cols + g.col0 - centre[0]) * axis[0] + (rows + g.row0 - centre[1]) * axis[1]
+    reach = np.percentile(along, 98)
     z_mm = float(np.median(crop.depth_mm[mask]))
     key = centre + axis * (reach - cfg.tip_offset_mm * intr.fx / z_mm)
     z_m = z_mm / 1000.0
@@ -456,7 +457,7 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
             angle = last_angle[h]
             blob = blob_axis(crop, mask, elbow_px[t, h]) if cfg.orientation == "blob" else None
             if blob is not None:
-                angle = float(np.arctan2(blob[2][1], blob[2][0]))
+                angle = float(np.arctan2(blob[1][1], blob[1][0]))
             elif elbow_known[h]:
                 du = g.center_px[0] - elbow_px[t, h, 0]
                 dv = g.center_px[1] - elbow_px[t, h, 1]
