@@ -88,3 +88,19 @@ def test_evaluate_rejects_missing_and_corrupt_datasets(tmp_path, capsys):
     (tmp_path / "manifest.json").write_text("[]")
     assert main(["evaluate", str(tmp_path)]) == 2
     assert "not a jsl-dataset manifest" in capsys.readouterr().err
+
+
+def test_evaluation_on_a_dask_cluster_matches_local(tiny):
+    """Issue 6: evaluation tasks spread over a LocalCluster give the local results."""
+    from functools import partial
+
+    from recognizer.experiment import evaluate
+    from sim.distributed import connect, map_on_cluster
+
+    kwargs = dict(methods=("proposed",), features=("arm",), params=FAST, progress=False)
+    local = evaluate(tiny, **kwargs)
+    with connect(cluster="local:2") as client:
+        remote = evaluate(tiny, mapper=partial(map_on_cluster, scheduler=client), **kwargs)
+    for case in ("case1", "case2"):
+        assert remote["proposed"]["by_features"]["arm"][case]["confusion"] == \
+            local["proposed"]["by_features"]["arm"][case]["confusion"]
