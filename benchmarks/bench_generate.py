@@ -491,7 +491,7 @@ def _f(x: float, nd: int = 1) -> str:
 def render_markdown(res: dict[str, Any]) -> str:
     env, cfg = res["environment"], res["config"]
     lines = [f"## Generation throughput ({res['date']})", "",
-             f"- Machine: {env['cores']} cores ({env['cpu']}), no GPU, MUJOCO_GL={env['mujoco_gl']}"
+             f"- Machine: {env['cores']} cores ({env['cpu']}), MUJOCO_GL={env['mujoco_gl']}"
              f", GL renderer: {env['gl_renderer']}; LP_NUM_THREADS="
              f"{env['lp_num_threads'] or 'unset'}",
              f"- Python {env['python']}, numpy {env['numpy']}, MuJoCo {env['mujoco']}",

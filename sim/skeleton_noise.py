@@ -52,7 +52,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import lfilter
 
 from recognizer.recording import INFERRED, JOINTS, NOT_TRACKED, TRACKED
 
@@ -291,6 +290,7 @@ class SkeletonNoise:
         c = np.sqrt(1.0 - a * a)
         # y_t = a·y_{t−1} + c·w_t with y_0 = w_0 (stationary start): zi = (1 − c)·w_0.
         zi = ((1.0 - c) * innovations[0])[None]
+        from scipy.signal import lfilter   # here: importing scipy.signal costs ~0.7 s per worker
         out, _ = lfilter([c], [1.0, -a], innovations, axis=0, zi=zi)
         return out
 
