@@ -168,6 +168,11 @@ def _check_non_negative(name: str, value: float) -> None:
         raise ValueError(f"{name} must be >= 0, got {value}")
 
 
+def _check_window(name: str, value: int) -> None:
+    if value < 3 or value % 2 == 0:
+        raise ValueError(f"{name} must be odd and >= 3, got {value}")
+
+
 def _check_factor(factor: float) -> float:
     factor = float(factor)
     if not factor >= 0.0:
@@ -381,8 +386,7 @@ class EdgeDropout:
     def __post_init__(self) -> None:
         _check_non_negative("min_jump_disparity_px", self.min_jump_disparity_px)
         _check_probability("probability", self.probability)
-        if self.window_px < 3 or self.window_px % 2 == 0:
-            raise ValueError(f"window_px must be odd and >= 3, got {self.window_px}")
+        _check_window("window_px", self.window_px)
 
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
@@ -553,8 +557,7 @@ class FlyingPixels:
     def __post_init__(self) -> None:
         _check_non_negative("min_jump_m", self.min_jump_m)
         _check_probability("probability", self.probability)
-        if self.window_px < 3 or self.window_px % 2 == 0:
-            raise ValueError(f"window_px must be odd and >= 3, got {self.window_px}")
+        _check_window("window_px", self.window_px)
 
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
