@@ -67,7 +67,7 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
                    mask: NDArray[np.bool_] | None = None, out_size: int = 32,
                    center_px: tuple[float, float] | None = None,
                    side_px: float | None = None, target_rad: float = UP_RAD,
-                   background_mm: float | None = None,
+                   background_mm: float | None = None, edge_step_mm: float = 0.0,
                    interpolation: int = cv2.INTER_LINEAR,
                    ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
     """Stage 4 normalisation (§III-C-2, Fig. 7a): rotate and resample the hand region.
@@ -94,6 +94,10 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
         Depth given to non-hand pixels and to samples outside the crop. Default: the
         far-most hand pixel, so the silhouette edge contributes a gradient equal to the
         hand's own depth relief, not the jump to the body or to "no reading".
+    edge_step_mm : float, default 0
+        With the default background rule, put the background this much farther than
+        the far-most hand pixel (departure, see
+        :class:`recognizer.features.FeatureConfig`); ignored with ``background_mm``.
     interpolation : int, default cv2.INTER_LINEAR
 
     Returns
@@ -132,7 +136,8 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
         return (np.zeros((out_size, out_size), np.float32),
                 np.zeros((out_size, out_size), bool))
     crop_f = crop.astype(np.float32)
-    ref = float(crop_f[mask].max()) if background_mm is None else float(background_mm)
+    ref = (float(crop_f[mask].max()) + edge_step_mm if background_mm is None
+           else float(background_mm))
     img = np.where(mask, crop_f - np.float32(ref), np.float32(0.0))
     m = _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad)
     flags = interpolation | cv2.WARP_INVERSE_MAP
@@ -195,7 +200,7 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
                     mask: NDArray[np.bool_] | None = None, out_size: int = 32,
                     n_blocks: int = 8, center_px: tuple[float, float] | None = None,
                     side_px: float | None = None, target_rad: float = UP_RAD,
-                    background_mm: float | None = None,
+                    background_mm: float | None = None, edge_step_mm: float = 0.0,
                     gradient_on: Literal["hand", "all"] = "hand",
                     normalize: Literal["l2"] | None = None) -> NDArray[np.float32]:
     """Stage 4 (§III-C-2, eqs. 8-11): the 256-value depth-gradient descriptor of one hand.
@@ -212,7 +217,7 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
         Side of the normalised patch (a multiple of ``n_blocks``).
     n_blocks : int, default 8
         The paper's 8x8 blocks.
-    center_px, side_px, target_rad, background_mm
+    center_px, side_px, target_rad, background_mm, edge_step_mm
         See :func:`normalize_hand`.
     gradient_on : {"hand", "all"}, default "hand"
         Sum gradients over hand pixels only, or over the whole patch (background is
@@ -241,7 +246,8 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
     """
     patch, pmask = normalize_hand(crop_mm, angle_rad, mask=mask, out_size=out_size,
                                   center_px=center_px, side_px=side_px,
-                                  target_rad=target_rad, background_mm=background_mm)
+                                  target_rad=target_rad, background_mm=background_mm,
+                                  edge_step_mm=edge_step_mm)
     if gradient_on not in ("hand", "all"):
         raise ValueError(f"gradient_on must be 'hand' or 'all', got {gradient_on!r}")
     blocks = gradient_blocks(patch, pmask if gradient_on == "hand" else None,

@@ -37,16 +37,20 @@ PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
                   "conventional": {"case1": 0.776, "case2": 0.684}}
 
 #: The proposed method with this project's departures from the paper, each documented
-#: where it is implemented (recognizer.features.FeatureConfig, recognizer.segment):
-#: atan2 arm angles, hand positions relative to the shoulders, a 5-frame skeleton
-#: smoothing, a hand keypoint and orientation measured on the depth image instead of
-#: taken from the noisy skeleton, Otsu restricted to 400 mm around the hand joint's depth
-#: and to 150 mm behind the hand, and 16 PCA components per hand instead of 8.
-#: HMM topology, states and mixtures stay the paper's.
+#: where it is implemented (recognizer.features.FeatureConfig, recognizer.segment,
+#: recognizer.pipeline.SignRecognizer): atan2 arm angles, hand positions relative to the
+#: shoulders, a 5-frame skeleton smoothing, a hand keypoint and orientation measured on
+#: the depth image instead of taken from the noisy skeleton, Otsu restricted to 400 mm
+#: around the hand joint's depth and to 150 mm behind the hand, only the connected part
+#: of the hand mask at the keypoint (not the other hand), a 30 mm silhouette step in the
+#: descriptor, 16 PCA components per hand instead of 8, and separate arm and hand HMM
+#: streams whose log-likelihoods are summed with the arm weighted 0.35 (chosen on the
+#: paper preset, seed 0; see the README). HMM topology, states and mixtures stay the paper's.
 IMPROVED: dict[str, Any] = {"arm_variant": "atan2", "hand_position": True, "smooth_frames": 5,
                             "keypoint": "tip", "orientation": "blob",
                             "gate_behind_joint_mm": 400.0, "max_behind_joint_mm": 150.0,
-                            "n_pca": 16}
+                            "component": "nearest", "edge_step_mm": 30.0, "n_pca": 16,
+                            "arm_weight": 0.35}
 
 #: HMM training in the experiment: one EM start per sign model. Three starts (the
 #: classifier's default) cost 3x the time and changed no Case 1 fold's accuracy in our runs.

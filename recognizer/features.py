@@ -41,7 +41,7 @@ from .arm import ARM_JOINTS, ARMS, ArmVariant, arm_features, n_arm_features
 from .crop import HAND_SIZE_MM, HandCrop, crop_hand
 from .descriptor import UP_RAD, hand_descriptor, n_descriptor_features
 from .recording import INFERRED, JOINT_INDEX, Intrinsics, Recording
-from .segment import segment_hand
+from .segment import nearest_component, segment_hand
 
 __all__ = ["FeatureConfig", "FrameFeatures", "HandPCA", "joint_validity", "fill_invalid",
            "fill_joints", "extract_frames", "extract_features", "HANDS"]
@@ -108,6 +108,17 @@ class FeatureConfig:
         this many frames before the arm features (1 = off, the paper). Kinect skeletons
         are noisy frame to frame, and the angular velocities of eq. 7 amplify it; the
         SDK's own output is usually smoothed too (kinect_models.md §4.3).
+    edge_step_mm : float
+        Departure (0 = off, the paper's rule): the background of the normalised patch is
+        put this far behind the hand's far-most pixel
+        (:func:`~recognizer.descriptor.normalize_hand`), so the silhouette, which the
+        segmentation measures more reliably than the hand's depth relief (a few
+        disparity steps at 3 m), gives the descriptor's edge gradients a fixed weight.
+    component : {"all", "nearest"}
+        Stage 2: keep Otsu's whole near class (the paper) or, departure, only its
+        connected part nearest to the keypoint
+        (:func:`~recognizer.segment.nearest_component`), which drops the other hand when
+        the hands are side by side or one above the other.
     axes_unit : {"px", "crop"}
         Conventional method: ellipse axes in image pixels (2-D, as the baseline) or as a
         fraction of the crop side.
@@ -138,6 +149,8 @@ class FeatureConfig:
     hand_smooth_frames: int = 1
     orientation: Literal["elbow", "blob"] = "elbow"
     tip_offset_mm: float = 90.0
+    edge_step_mm: float = 0.0
+    component: Literal["all", "nearest"] = "all"
     axes_unit: Literal["px", "crop"] = "px"
     centroid_velocity: bool = True
 
@@ -340,6 +353,8 @@ def _crop_and_segment(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.float64]
                         gate_behind_joint_mm=cfg.gate_behind_joint_mm,
                         max_behind_joint_mm=cfg.max_behind_joint_mm,
                         min_gap_mm=cfg.min_gap_mm)
+    if cfg.component == "nearest":
+        mask = nearest_component(mask, crop.geometry.center_in_crop_px)
     if np.count_nonzero(mask) < cfg.min_hand_px:
         return None
     return crop, mask
@@ -470,7 +485,8 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
                                          center_px=g.center_in_crop_px,
                                          side_px=g.side_exact_px,
                                          gradient_on=cfg.gradient_on,
-                                         normalize=cfg.normalize)
+                                         normalize=cfg.normalize,
+                                         edge_step_mm=cfg.edge_step_mm)
             hand_valid[t, h] = True
         for h in range(len(HANDS)):
             hand[:, h] = moving_average(

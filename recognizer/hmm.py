@@ -39,9 +39,18 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
-__all__ = ["HmmSignClassifier", "left_right_transmat", "check_sequences"]
+__all__ = ["HmmSignClassifier", "left_right_transmat", "check_sequences", "log_posterior"]
 
 _COVARIANCE_TYPES = ("diag", "spherical")
+
+
+def log_posterior(scores: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per-class log-likelihoods (n, n_classes) to log posteriors with equal priors: each row
+    minus its logsumexp; a row without any finite score gets the uniform posterior."""
+    with np.errstate(invalid="ignore"):
+        out = scores - logsumexp(scores, axis=1, keepdims=True)
+    return np.where(np.isfinite(scores).any(axis=1, keepdims=True), out,
+                    -np.log(scores.shape[1]))
 
 
 class _DropNotConverging(logging.Filter):
@@ -362,12 +371,8 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
 
     def predict_log_proba(self, sequences: Sequence[NDArray[np.floating]]
                           ) -> NDArray[np.float64]:
-        """Log posterior over classes with equal priors: log-likelihoods minus their logsumexp."""
-        d = self.decision_function(sequences)
-        with np.errstate(invalid="ignore"):
-            out = d - logsumexp(d, axis=1, keepdims=True)
-        return np.where(np.isfinite(d).any(axis=1, keepdims=True), out,
-                        -np.log(d.shape[1]))
+        """Log posterior over classes with equal priors (:func:`log_posterior`)."""
+        return log_posterior(self.decision_function(sequences))
 
     def predict_proba(self, sequences: Sequence[NDArray[np.floating]]) -> NDArray[np.float64]:
         """``exp(predict_log_proba)``; rows sum to 1."""

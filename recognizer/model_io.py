@@ -15,13 +15,18 @@ key                         content
 ``hmm.<c>.weights``         (S, M)
 ``hmm.<c>.means``           (S, M, D)
 ``hmm.<c>.covars``          (S, M, D) diag, (S, M) spherical
+``hand.scaler.*``,          the hand stream's scaler and HMMs, as above, when
+``hand.hmm.<c>.*``          the recognizer has two streams (``arm_weight``)
 ==========================  ====================================================
 
 The JSON header holds ``format`` (``"jsl-sign-recognizer"``), ``format_version``,
 ``estimator`` (``"SignRecognizer"`` or ``"HmmSignClassifier"``), the library versions
 (numpy, scikit-learn, hmmlearn, python), every constructor parameter
 (``get_params``), the class names, per-class state counts, the feature dimension,
-the dataset manifest hash and a free ``extra`` object.
+the dataset manifest hash and a free ``extra`` object; ``hand_classifier`` holds the
+hand stream's parameters, state counts and dimension (null with one stream), and
+``n_arm_features`` where the per-frame vector splits. Version 2 added the hand stream;
+version 1 files still load.
 
 A truncated, foreign or inconsistent file raises :class:`ModelFileError` (a
 ``ValueError``) whose one-line message names the file.
@@ -48,7 +53,7 @@ __all__ = ["ModelFileError", "save_model", "load_model", "read_model_header",
            "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
 
 MODEL_FORMAT = "jsl-sign-recognizer"
-MODEL_FORMAT_VERSION = 1
+MODEL_FORMAT_VERSION = 2
 
 
 class ModelFileError(ValueError):
@@ -74,14 +79,20 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def _classifier_arrays(clf: HmmSignClassifier, arrays: dict[str, NDArray[Any]]) -> None:
+def _classifier_arrays(clf: HmmSignClassifier, arrays: dict[str, NDArray[Any]],
+                       prefix: str = "") -> dict[str, Any]:
+    """Put one classifier's arrays under ``prefix``; return its header entries."""
     if clf.scaler_ is not None:
-        arrays["scaler.mean"] = clf.scaler_.mean_
-        arrays["scaler.scale"] = clf.scaler_.scale_
-        arrays["scaler.var"] = clf.scaler_.var_
+        arrays[f"{prefix}scaler.mean"] = clf.scaler_.mean_
+        arrays[f"{prefix}scaler.scale"] = clf.scaler_.scale_
+        arrays[f"{prefix}scaler.var"] = clf.scaler_.var_
     for c, m in enumerate(clf.models_):
         for name in ("startprob", "transmat", "weights", "means", "covars"):
-            arrays[f"hmm.{c}.{name}"] = np.asarray(getattr(m, f"{name}_"), dtype=np.float64)
+            arrays[f"{prefix}hmm.{c}.{name}"] = np.asarray(getattr(m, f"{name}_"),
+                                                           dtype=np.float64)
+    return {"classifier_params": _jsonable(clf.get_params()),
+            "n_states": _jsonable(clf.n_states_), "n_features": int(clf.n_features_in_),
+            "standardized": clf.scaler_ is not None}
 
 
 def save_model(path: str | os.PathLike[str], recognizer: SignRecognizer | HmmSignClassifier, *,
@@ -119,7 +130,9 @@ def save_model(path: str | os.PathLike[str], recognizer: SignRecognizer | HmmSig
         raise ValueError(f"save_model: class labels must be strings or integers, got dtype "
                          f"{classes.dtype}")
     arrays: dict[str, NDArray[Any]] = {}
-    _classifier_arrays(clf, arrays)
+    main = _classifier_arrays(clf, arrays)
+    hand_clf = getattr(recognizer, "hand_classifier_", None)
+    hand_info = None if hand_clf is None else _classifier_arrays(hand_clf, arrays, "hand.")
     pca_info = None
     if isinstance(recognizer, SignRecognizer) and recognizer.pca_ is not None:
         pca = recognizer.pca_
@@ -134,12 +147,11 @@ def save_model(path: str | os.PathLike[str], recognizer: SignRecognizer | HmmSig
         "estimator": type(recognizer).__name__,
         "versions": _versions(),
         "params": _jsonable(recognizer.get_params()),
-        "classifier_params": _jsonable(clf.get_params()),
+        **main,
+        "hand_classifier": hand_info,
+        "n_arm_features": int(getattr(recognizer, "n_arm_features_", 0)),
         "classes": _jsonable(classes),
         "classes_kind": classes.dtype.kind,
-        "n_states": _jsonable(clf.n_states_),
-        "n_features": int(clf.n_features_in_),
-        "standardized": clf.scaler_ is not None,
         "pca": pca_info,
         "manifest_hash": manifest_hash,
         "extra": _jsonable(extra) if extra is not None else None,
@@ -190,24 +202,29 @@ def read_model_header(path: str | os.PathLike[str]) -> dict[str, Any]:
     return header
 
 
-def _build_classifier(npz: Any, header: dict[str, Any]) -> HmmSignClassifier:
-    from sklearn.preprocessing import StandardScaler
-
-    params = dict(header["classifier_params"])
-    clf = HmmSignClassifier(**params)
+def _classes(header: dict[str, Any]) -> NDArray[Any]:
     kind = header["classes_kind"]
     classes = np.asarray(header["classes"])
     if kind in "iu":
-        classes = classes.astype(np.int64)
-    elif kind == "b":
-        classes = classes.astype(bool)
-    d = int(header["n_features"])
+        return classes.astype(np.int64)
+    if kind == "b":
+        return classes.astype(bool)
+    return classes
+
+
+def _build_classifier(npz: Any, info: dict[str, Any], classes: NDArray[Any],
+                      prefix: str = "") -> HmmSignClassifier:
+    """One classifier from its header entries (``info``) and its arrays under ``prefix``."""
+    from sklearn.preprocessing import StandardScaler
+
+    clf = HmmSignClassifier(**dict(info["classifier_params"]))
+    d = int(info["n_features"])
     clf.n_features_in_ = d
-    if header["standardized"]:
+    if info["standardized"]:
         sc = StandardScaler()
-        sc.mean_ = np.asarray(npz["scaler.mean"], np.float64)
-        sc.scale_ = np.asarray(npz["scaler.scale"], np.float64)
-        sc.var_ = np.asarray(npz["scaler.var"], np.float64)
+        sc.mean_ = np.asarray(npz[f"{prefix}scaler.mean"], np.float64)
+        sc.scale_ = np.asarray(npz[f"{prefix}scaler.scale"], np.float64)
+        sc.var_ = np.asarray(npz[f"{prefix}scaler.var"], np.float64)
         sc.n_features_in_ = d
         sc.n_samples_seen_ = 0
         if sc.mean_.shape != (d,) or sc.scale_.shape != (d,):
@@ -215,17 +232,14 @@ def _build_classifier(npz: Any, header: dict[str, Any]) -> HmmSignClassifier:
         clf.scaler_ = sc
     else:
         clf.scaler_ = None
-    n_states = [int(s) for s in header["n_states"]]
+    n_states = [int(s) for s in info["n_states"]]
     if len(n_states) != len(classes):
         raise ValueError("n_states and classes differ in length")
     models = []
     for c, k in enumerate(n_states):
         m = clf.make_model(k)
-        m.startprob_ = np.asarray(npz[f"hmm.{c}.startprob"], np.float64)
-        m.transmat_ = np.asarray(npz[f"hmm.{c}.transmat"], np.float64)
-        m.weights_ = np.asarray(npz[f"hmm.{c}.weights"], np.float64)
-        m.means_ = np.asarray(npz[f"hmm.{c}.means"], np.float64)
-        m.covars_ = np.asarray(npz[f"hmm.{c}.covars"], np.float64)
+        for name in ("startprob", "transmat", "weights", "means", "covars"):
+            setattr(m, f"{name}_", np.asarray(npz[f"{prefix}hmm.{c}.{name}"], np.float64))
         m.n_features = d
         m._check()     # shapes and sums; raises ValueError on inconsistency
         models.append(m)
@@ -252,7 +266,8 @@ def load_model(path: str | os.PathLike[str]) -> SignRecognizer | HmmSignClassifi
     npz, header = _open(path)
     try:
         with npz:
-            clf = _build_classifier(npz, header)
+            classes = _classes(header)
+            clf = _build_classifier(npz, header, classes)
             if header["estimator"] == "HmmSignClassifier":
                 clf.model_header_ = header
                 return clf
@@ -260,8 +275,12 @@ def load_model(path: str | os.PathLike[str]) -> SignRecognizer | HmmSignClassifi
                 raise ValueError(f"unknown estimator {header['estimator']!r}")
             rec = SignRecognizer(**header["params"])
             rec.classifier_ = clf
+            hand = header.get("hand_classifier")
+            rec.hand_classifier_ = (None if hand is None
+                                    else _build_classifier(npz, hand, classes, "hand."))
             rec.classes_ = clf.classes_
-            rec.n_features_ = clf.n_features_in_
+            rec.n_features_ = clf.n_features_in_ + (0 if hand is None else int(hand["n_features"]))
+            rec.n_arm_features_ = int(header.get("n_arm_features", 0))
             rec.pca_ = None
             info = header.get("pca")
             if info is not None:

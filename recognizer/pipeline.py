@@ -29,7 +29,7 @@ from sklearn.metrics import accuracy_score
 from sklearn.utils.validation import check_is_fitted
 
 from .features import FeatureConfig, FrameFeatures, HandPCA, extract_features
-from .hmm import HmmSignClassifier
+from .hmm import HmmSignClassifier, log_posterior
 from .recording import Recording
 
 __all__ = ["SignRecognizer"]
@@ -61,9 +61,17 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     hand_size_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm, descriptor_size,
     n_blocks, descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
     axes_unit, centroid_velocity, hand_position, smooth_frames, keypoint, orientation,
-    tip_offset_mm, hand_smooth_frames
+    tip_offset_mm, hand_smooth_frames, edge_step_mm, component
         Feature options (:class:`~recognizer.features.FeatureConfig`;
         ``descriptor_size`` is ``out_size``, ``descriptor_normalize`` is ``normalize``).
+    arm_weight : float or None, default None
+        None: one HMM per sign on the concatenated per-frame vector (the paper). A
+        number ``w`` (departure; ignored unless ``features="both"``): two HMM streams per sign,
+        one on the arm features and one on the hand features, each with the same
+        topology, scored ``w · log p(arm) + log p(hand)``: a multi-stream HMM with fixed
+        stream weights, as in audio-visual speech recognition. Each stream then
+        decides where the other cannot: the arm paths of the handshape pairs are the
+        same, and the hand shapes of compare and heavy are.
     random_state : int or None, default 0
         Seeds the HMM training.
 
@@ -73,8 +81,13 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     pca_ : HandPCA or None
         Fitted on the valid hand frames of the training recordings only.
     classifier_ : HmmSignClassifier
+        The HMMs on the whole per-frame vector, or (``arm_weight`` set) on the arm part.
+    hand_classifier_ : HmmSignClassifier or None
+        The hand-stream HMMs (``arm_weight`` set), else None.
     n_features_ : int
-        Per-frame HMM input dimension.
+        Per-frame HMM input dimension (both streams together).
+    n_arm_features_ : int
+        How many leading columns of the per-frame vector are arm features.
 
     Notes
     -----
@@ -105,7 +118,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  hand_position: bool = False, smooth_frames: int = 1,
                  keypoint: str = "joint", orientation: str = "elbow",
                  tip_offset_mm: float = 90.0, hand_smooth_frames: int = 1,
-                 random_state: int | None = 0):
+                 edge_step_mm: float = 0.0, component: str = "all",
+                 arm_weight: float | None = None, random_state: int | None = 0):
         self.method = method
         self.features = features
         self.n_states = n_states
@@ -140,6 +154,9 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.orientation = orientation
         self.tip_offset_mm = tip_offset_mm
         self.hand_smooth_frames = hand_smooth_frames
+        self.edge_step_mm = edge_step_mm
+        self.component = component
+        self.arm_weight = arm_weight
         self.random_state = random_state
 
     # ------------------------------------------------------------------ features
@@ -157,7 +174,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             hand_position=self.hand_position and self.method == "proposed",
             smooth_frames=self.smooth_frames if self.method == "proposed" else 1,
             keypoint=self.keypoint, orientation=self.orientation,
-            tip_offset_mm=self.tip_offset_mm, hand_smooth_frames=self.hand_smooth_frames)
+            tip_offset_mm=self.tip_offset_mm, hand_smooth_frames=self.hand_smooth_frames,
+            edge_step_mm=self.edge_step_mm, component=self.component)
 
     def extract(self, recordings: Sequence[Recording]) -> list[FrameFeatures]:
         """``extract_features(recordings, self.feature_config())``."""
@@ -233,14 +251,43 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             self.pca_ = HandPCA(n_components=self.n_pca, n_hands=frames[0].hand.shape[1],
                                 shared=self.pca_shared).fit(hand, valid=valid)
         seqs = self._sequences(frames)
-        self.classifier_ = HmmSignClassifier(
+        self.n_features_ = int(seqs[0].shape[1])
+        self.n_arm_features_ = int(frames[0].arm.shape[1]) if self.features != "hand" else 0
+        streams = self._split_streams(seqs)
+        self.classifier_ = self._new_classifier().fit(streams[0], y)
+        self.hand_classifier_ = (self._new_classifier().fit(streams[1], y)
+                                 if len(streams) == 2 else None)
+        self.classes_ = self.classifier_.classes_
+        return self
+
+    def _two_streams(self) -> bool:
+        return self.arm_weight is not None and self.features == "both"
+
+    def _new_classifier(self) -> HmmSignClassifier:
+        return HmmSignClassifier(
             n_states=self.n_states, n_mix=self.n_mix, n_iter=self.n_iter, tol=self.tol,
             n_restarts=self.n_restarts, transmat_prior=self.transmat_prior,
             covars_weight=self.covars_weight, min_covar=self.min_covar,
-            standardize=self.standardize, random_state=self.random_state).fit(seqs, y)
-        self.classes_ = self.classifier_.classes_
-        self.n_features_ = int(seqs[0].shape[1])
-        return self
+            standardize=self.standardize, random_state=self.random_state)
+
+    def _split_streams(self, seqs: list[NDArray[np.float64]]
+                       ) -> list[list[NDArray[np.float64]]]:
+        """[whole vectors], or [arm parts, hand parts] with ``arm_weight``."""
+        if not self._two_streams():
+            return [seqs]
+        k = self.n_arm_features_
+        return [[s[:, :k] for s in seqs], [s[:, k:] for s in seqs]]
+
+    def score_sequences(self, sequences: Sequence[NDArray[np.floating]]) -> NDArray[np.float64]:
+        """Per-sign scores of per-frame HMM inputs (:meth:`transform_sequences`), shape
+        (n_sequences, n_classes): the log-likelihoods, or with ``arm_weight`` their
+        weighted sum over the two streams."""
+        check_is_fitted(self, "classifier_")
+        streams = self._split_streams([np.asarray(s, dtype=np.float64) for s in sequences])
+        scores = self.classifier_.decision_function(streams[0])
+        if self.hand_classifier_ is not None:
+            scores = self.arm_weight * scores + self.hand_classifier_.decision_function(streams[1])
+        return scores
 
     @staticmethod
     def _labels(frames: list[FrameFeatures], labels: Sequence[Any] | None) -> NDArray[Any]:
@@ -262,16 +309,16 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         return self._sequences(self._frames(X))
 
     def decision_function(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[np.float64]:
-        """Per-sign log-likelihoods, shape (n_recordings, n_classes)."""
-        return self.classifier_.decision_function(self.transform_sequences(X))
+        """Per-sign log-likelihoods (:meth:`score_sequences`), shape (n_recordings, n_classes)."""
+        return self.score_sequences(self.transform_sequences(X))
 
     def predict(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[Any]:
         """The sign with the highest HMM likelihood for each recording."""
         return self.classes_[np.argmax(self.decision_function(X), axis=1)]
 
     def predict_log_proba(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[np.float64]:
-        """Log posterior over signs with equal priors (see HmmSignClassifier)."""
-        return self.classifier_.predict_log_proba(self.transform_sequences(X))
+        """Log posterior over signs with equal priors: the scores normalised per recording."""
+        return log_posterior(self.decision_function(X))
 
     def score(self, X: Sequence[Recording | FrameFeatures], labels: Sequence[Any] | None = None,
               sample_weight: Any = None) -> float:

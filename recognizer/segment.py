@@ -7,10 +7,11 @@ nearer to the sensor is the hand, the rest (body, head) is dropped.
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["otsu_threshold_mm", "segment_hand"]
+__all__ = ["otsu_threshold_mm", "segment_hand", "nearest_component"]
 
 
 def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
@@ -147,3 +148,38 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
     if max_behind_joint_mm is not None:
         mask &= crop <= joint_depth_mm + max_behind_joint_mm
     return mask
+
+
+def nearest_component(mask: NDArray[np.bool_], point_px: tuple[float, float], *,
+                      min_fraction: float = 0.1) -> NDArray[np.bool_]:
+    """Departure: the 8-connected part of a hand mask nearest to the keypoint.
+
+    Otsu's near class also holds whatever else is as near as the hand: the other hand
+    when the two are side by side or one above the other (tanabata, shougatsu), and
+    specks of mixed pixels along the silhouette. This keeps the connected component
+    with the pixel nearest to ``point_px``, among the components of at least
+    ``min_fraction`` of the largest one's area (so a speck beside the keypoint does not
+    win over the hand).
+
+    Parameters
+    ----------
+    mask : ndarray of shape (H, W), bool
+    point_px : (float, float)
+        ``(u, v)`` in the mask's pixel coordinates (column, row), e.g. the hand joint.
+    min_fraction : float, default 0.1
+
+    Returns
+    -------
+    ndarray of shape (H, W), bool
+        A subset of ``mask``; ``mask`` itself when it has at most one component.
+    """
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity=8)
+    if n <= 2:
+        return mask
+    area = stats[:, cv2.CC_STAT_AREA]
+    area[0] = 0
+    candidate = area >= min_fraction * area.max()
+    rows, cols = np.nonzero(candidate[labels])
+    d2 = (cols - point_px[0]) ** 2 + (rows - point_px[1]) ** 2
+    i = int(np.argmin(d2))
+    return labels == labels[rows[i], cols[i]]

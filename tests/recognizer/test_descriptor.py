@@ -132,6 +132,22 @@ def test_background_is_far_threshold_not_body_or_zero():
     np.testing.assert_allclose(d_body, 0.0)
 
 
+def test_edge_step_puts_the_silhouette_into_the_descriptor():
+    """edge_step_mm: a flat hand, all zeros with the paper's rule, gets rim gradients of
+    the step's size; hand pixels sit the step below the background."""
+    hand = blob_crop(side=36, near_mm=1800, far_mm=2300, radius=9)
+    mask = hand == 1800
+    patch, pmask = normalize_hand(hand, UP_RAD, mask=mask, edge_step_mm=30.0)
+    inner = pmask & (np.abs(patch + 30.0) < 1e-3)
+    assert inner.sum() > 0.5 * pmask.sum() and patch[0, 0] == 0
+    assert np.all((patch[~pmask] >= -30.0) & (patch[~pmask] <= 0))
+    d = hand_descriptor(hand, UP_RAD, mask=mask, edge_step_mm=30.0).reshape(8, 8, 4)
+    rim = d[..., 2] + d[..., 3]
+    assert rim.max() > 3.0 and rim[0, 0] == 0 and rim[3:5, 3:5].max() < rim.max() / 3
+    np.testing.assert_allclose(hand_descriptor(hand, UP_RAD, mask=mask, edge_step_mm=0.0),
+                               hand_descriptor(hand, UP_RAD, mask=mask))
+
+
 def test_l2_normalisation_option():
     crop = shaped_hand_crop()
     d = hand_descriptor(crop, UP_RAD, normalize="l2")

@@ -24,10 +24,12 @@ def recordings():
     return train, test
 
 
-@pytest.mark.parametrize("method", ["proposed", "conventional"])
-def test_round_trip_identical_decisions(tmp_path, recordings, method):
+@pytest.mark.parametrize("method, arm_weight", [("proposed", None), ("conventional", None),
+                                                ("proposed", 0.5)])
+def test_round_trip_identical_decisions(tmp_path, recordings, method, arm_weight):
     train, test = recordings
-    rec = SignRecognizer(method=method, **FAST).fit(train)
+    rec = SignRecognizer(method=method, arm_weight=arm_weight, **FAST).fit(train)
+    assert (rec.hand_classifier_ is None) == (arm_weight is None)
     path = save_model(tmp_path / "model.npz", rec, manifest_hash="abc123",
                       extra={"fold": 2, "seed": np.int64(5)})
     loaded = load_model(path)
@@ -48,7 +50,8 @@ def test_file_needs_no_pickle(tmp_path, recordings):
     with np.load(path, allow_pickle=False) as npz:
         assert "header" in npz.files and "hmm.0.transmat" in npz.files
         header = json.loads(str(npz["header"][()]))
-    assert header["format"] == "jsl-sign-recognizer" and header["format_version"] == 1
+    assert header["format"] == "jsl-sign-recognizer" and header["format_version"] == 2
+    assert header["hand_classifier"] is None and not any(k.startswith("hand.") for k in npz.files)
     assert read_model_header(path)["estimator"] == "SignRecognizer"
 
 

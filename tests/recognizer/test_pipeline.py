@@ -116,3 +116,21 @@ def test_sklearn_conventions(proposed):
         SignRecognizer(features="legs").fit([make_recording("circle", 4)])
     with pytest.raises(ValueError, match="single one"):
         proposed.predict(make_recording("circle", 4))
+
+
+def test_two_streams_are_the_weighted_sum_of_the_arm_and_hand_recognizers(data):
+    """arm_weight: the score is w log p(arm) + log p(hand) of two separately fitted
+    streams, exactly what the arm-only and hand-only recognizers give."""
+    train, test = data
+    fused = SignRecognizer(arm_weight=0.5, **FAST).fit(train)
+    arm = SignRecognizer(features="arm", **FAST).fit(train)
+    hand = SignRecognizer(features="hand", **FAST).fit(train)
+    assert fused.n_features_ == 32 and fused.n_arm_features_ == 16
+    np.testing.assert_allclose(fused.decision_function(test),
+                               0.5 * arm.decision_function(test) + hand.decision_function(test))
+    assert fused.score(test) == 1.0
+    proba = np.exp(fused.predict_log_proba(test))
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0)
+    alone = SignRecognizer(features="arm", arm_weight=0.5, **FAST).fit(train)   # ignored
+    assert alone.hand_classifier_ is None
+    np.testing.assert_array_equal(alone.decision_function(test), arm.decision_function(test))

@@ -7,6 +7,7 @@ import pytest
 
 from jsl_synth import blob_crop
 from recognizer import otsu_threshold_mm, segment_hand
+from recognizer.segment import nearest_component
 
 
 def brute_force_otsu(values: np.ndarray) -> float:
@@ -118,3 +119,20 @@ def test_gate_removes_far_outliers_before_otsu():
     np.testing.assert_array_equal(gated, crop == 1900)
     with pytest.raises(ValueError, match="joint_depth_mm"):
         segment_hand(crop, gate_behind_joint_mm=400)
+
+
+def test_nearest_component_keeps_the_hand_at_the_keypoint():
+    """Two hands one above the other (tanabata) and a speck: only the hand under the
+    keypoint stays; a speck next to the keypoint does not win over a hand."""
+    mask = np.zeros((40, 40), bool)
+    mask[2:14, 10:30] = True            # the other hand, above
+    mask[20:36, 12:28] = True           # this hand
+    mask[17, 20] = True                 # a speck between them, nearest to the keypoint
+    kept = nearest_component(mask, (20.0, 18.0))
+    np.testing.assert_array_equal(kept[20:36, 12:28], True)
+    assert kept.sum() == 16 * 16
+    upper = nearest_component(mask, (20.0, 5.0))
+    assert upper.sum() == 12 * 20 and upper[2, 10]
+    single = np.zeros((8, 8), bool)
+    single[2:5, 2:5] = True
+    assert nearest_component(single, (7.0, 7.0)) is single
