@@ -102,9 +102,41 @@ def _add_cluster_options(p: argparse.ArgumentParser) -> None:
     group.add_argument("--cluster", help="local:N starts a dask LocalCluster of N workers")
 
 
+def _add_sentence_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("sentences (continuous signing, sim.sentence)")
+    g.add_argument("--sentences", type=_non_negative_int, help="render N sentences per subject "
+                   "(each at every distance) instead of single signs")
+    g.add_argument("--sentence-length", default="2-4", help="words per sentence, MIN-MAX "
+                   "(default %(default)s)")
+    g.add_argument("--p-direct", type=float, default=0.35, help="probability of a direct "
+                   "sign-to-sign transition without rest (default %(default)s)")
+    g.add_argument("--p-idle", type=float, default=0.3, help="probability of an idle fidget "
+                   "in a rest (default %(default)s)")
+    g.add_argument("--p-oov", type=float, default=0.3, help="probability of one "
+                   "out-of-vocabulary movement per sentence (default %(default)s)")
+
+
+def _sentence_settings(args: argparse.Namespace):
+    from sim.sentence import SentenceSettings
+    lo, sep, hi = args.sentence_length.partition("-")
+    try:
+        length = (int(lo), int(hi or lo))
+    except ValueError:
+        raise CLIError(f"--sentence-length must be MIN-MAX or N, got {args.sentence_length!r}") \
+            from None
+    if args.sentences == 0:
+        raise CLIError("--sentences must be at least 1")
+    return SentenceSettings(count=args.sentences, length=length, p_direct=args.p_direct,
+                            p_idle=args.p_idle, p_oov=args.p_oov)
+
+
 def _cmd_generate(args: argparse.Namespace) -> None:
+    from dataclasses import replace
+
     from sim.dataset import generate
     config = _dataset_config(args)
+    if args.sentences is not None:
+        config = replace(config, sentences=_sentence_settings(args))
     print(f"generating {config.n_sequences()} sequences into {args.out}", file=sys.stderr)
     generate(args.out, config, workers=args.workers, scheduler=args.scheduler,
              cluster=args.cluster)
@@ -241,6 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="dataset directory (new, empty, or a "
                    "dataset to complete)")
     _add_generation_options(p)
+    _add_sentence_options(p)
     p.add_argument("--workers", type=_workers, default=1, help="processes; 0 = all cores")
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_generate)

@@ -47,6 +47,7 @@ from .camera import DepthSensor, sensor_preset
 from .distributed import _fault_point, connect, imap_unordered, thread_cache
 from .noise import noise_preset
 from .perform import Variation
+from .sentence import SentenceSettings, SentenceSpec, sentence_spec, simulate_sentence
 from .sequence import GENERATOR_VERSION, SequenceSpec, simulate
 from .signs import SIGN_NAMES
 from .skeleton_noise import SkeletonNoise
@@ -78,6 +79,9 @@ class DatasetConfig:
     noise_scale: float = 1.0
     skeleton_noise: float = 1.0
     variation: bool = True
+    #: Sentences instead of single signs (:mod:`sim.sentence`): ``count`` per subject,
+    #: each rendered at every distance; ``repetitions`` is then unused.
+    sentences: SentenceSettings | None = None
 
     def __post_init__(self) -> None:
         if not self.signs:
@@ -116,6 +120,10 @@ class DatasetConfig:
         d["subjects"] = [s.to_dict() for s in self.subjects]
         d["signs"] = list(self.signs)
         d["distances_mm"] = [float(x) for x in self.distances_mm]
+        if self.sentences is None:
+            del d["sentences"]                 # single-sign configs read as before
+        else:
+            d["sentences"] = self.sentences.to_dict()
         return d
 
     @classmethod
@@ -124,9 +132,13 @@ class DatasetConfig:
         d["subjects"] = tuple(Anthropometry(**s) for s in d["subjects"])
         d["signs"] = tuple(d["signs"])
         d["distances_mm"] = tuple(float(x) for x in d["distances_mm"])
+        if d.get("sentences") is not None:
+            d["sentences"] = SentenceSettings.from_dict(d["sentences"])
         return cls(**d)
 
     def n_sequences(self) -> int:
+        if self.sentences is not None:
+            return self.sentences.count * len(self.subjects) * len(self.distances_mm)
         return len(self.signs) * len(self.subjects) * len(self.distances_mm) * self.repetitions
 
 
@@ -196,14 +208,31 @@ def _file_name(sign: str, subject: str, distance_mm: float, repetition: int) -> 
     return f"sequences/{sign}_{subject}_{int(round(distance_mm)):04d}mm_r{repetition}.npz"
 
 
-def _specs(config: DatasetConfig) -> list[tuple[str, SequenceSpec]]:
+def _sentence_file_name(subject: str, distance_mm: float, index: int) -> str:
+    return f"sequences/sentence_{subject}_{int(round(distance_mm)):04d}mm_s{index:03d}.npz"
+
+
+Spec = SequenceSpec | SentenceSpec
+
+
+def _specs(config: DatasetConfig) -> list[tuple[str, Spec]]:
     sensor = config.sensor_model()
     noise = noise_preset(config.noise)
     if config.noise_scale != 1.0:
         noise = noise.scaled(config.noise_scale)
     skel = SkeletonNoise(level=config.skeleton_noise)
     variation = Variation(enabled=config.variation)
-    jobs = []
+    jobs: list[tuple[str, Spec]] = []
+    if config.sentences is not None:
+        for subject in config.subjects:
+            for distance in config.distances_mm:
+                for index in range(config.sentences.count):
+                    spec = sentence_spec(config.signs, config.sentences, seed=config.seed,
+                                         subject=subject, distance_mm=distance, index=index,
+                                         sensor=sensor, noise=noise, skeleton_noise=skel,
+                                         variation=variation)
+                    jobs.append((_sentence_file_name(subject.name, distance, index), spec))
+        return jobs
     for subject in config.subjects:
         for distance in config.distances_mm:
             for sign in config.signs:
@@ -217,29 +246,38 @@ def _specs(config: DatasetConfig) -> list[tuple[str, SequenceSpec]]:
     return jobs
 
 
-def _row(file: str, spec: SequenceSpec, n_frames: int, ik_error_mm: float) -> dict[str, Any]:
+def _row(file: str, spec: Spec, n_frames: int, ik_error_mm: float,
+         meta: dict[str, Any]) -> dict[str, Any]:
+    if isinstance(spec, SentenceSpec):
+        return {"file": file, "sign": meta["sign"], "kind": "sentence",
+                "subject": spec.subject.name, "distance_mm": float(spec.distance_mm),
+                "repetition": spec.index, "sentence": spec.index, "seed": spec.seed,
+                "n_frames": int(n_frames), "ik_error_max_mm": round(float(ik_error_mm), 3),
+                "words": meta["words"], "segments": meta["segments"]}
     return {"file": file, "sign": spec.sign, "subject": spec.subject.name,
             "distance_mm": float(spec.distance_mm), "repetition": spec.repetition,
             "seed": spec.seed, "n_frames": int(n_frames),
             "ik_error_max_mm": round(float(ik_error_mm), 3)}
 
 
-def _run(root: str, file: str, spec: SequenceSpec, cache: Any = None) -> dict[str, Any]:
+def _run(root: str, file: str, spec: Spec, cache: Any = None) -> dict[str, Any]:
     """Worker task: simulate one sequence and write it atomically; returns its row.
 
     ``cache``: the model/renderer cache to use (default :data:`sim.sequence.worker_cache`).
     Safe to run twice for one sequence: the file's content is deterministic and it is
     replaced atomically.
     """
-    out = simulate(spec) if cache is None else simulate(spec, cache=cache)
+    render = simulate_sentence if isinstance(spec, SentenceSpec) else simulate
+    out = render(spec) if cache is None else render(spec, cache=cache)
     path = Path(root) / file
     _fault_point(path)                  # test-only fault injection; a no-op otherwise
     save_recording(path, out.recording, skeleton_px=out.skeleton_px,
                    skeleton_clean_px=out.skeleton_clean_px)
-    return _row(file, spec, out.recording.n_frames, out.ik_error_max_m * 1000)
+    return _row(file, spec, out.recording.n_frames, out.ik_error_max_m * 1000,
+                out.recording.meta)
 
 
-def _run_on_worker(root: str, file: str, spec: SequenceSpec) -> dict[str, Any]:
+def _run_on_worker(root: str, file: str, spec: Spec) -> dict[str, Any]:
     """Cluster task: :func:`_run` on a dask worker, which must see ``root`` itself."""
     if not (Path(root) / _MARKER).is_file():
         import socket
@@ -249,7 +287,7 @@ def _run_on_worker(root: str, file: str, spec: SequenceSpec) -> dict[str, Any]:
     return _run(root, file, spec, cache=thread_cache())
 
 
-def _task_key(root: Path, file: str, spec: SequenceSpec) -> str:
+def _task_key(root: Path, file: str, spec: Spec) -> str:
     """A dask key naming the computation (equal keys on one scheduler are computed once)."""
     digest = hashlib.sha1(f"{root.resolve()}\0{file}\0{spec!r}\0{GENERATOR_VERSION}".encode())
     return f"jsl-sequence-{Path(file).stem}-{digest.hexdigest()[:16]}"
@@ -273,7 +311,7 @@ def _remove_dead_temporaries(root: Path, files: Sequence[str]) -> None:
             Path(entry.path).unlink(missing_ok=True)
 
 
-def _existing_row(root: Path, file: str, spec: SequenceSpec) -> dict[str, Any] | None:
+def _existing_row(root: Path, file: str, spec: Spec) -> dict[str, Any] | None:
     """The row of an already written sequence, or None if it must be (re)made."""
     path = root / file
     if not path.exists():
@@ -286,7 +324,7 @@ def _existing_row(root: Path, file: str, spec: SequenceSpec) -> dict[str, Any] |
         return None
     if meta.get("seed") != spec.seed:
         return None
-    return _row(file, spec, n_frames, meta.get("ik_error_max_mm", float("nan")))
+    return _row(file, spec, n_frames, meta.get("ik_error_max_mm", float("nan")), meta)
 
 
 def _prepare_root(root: Path, config: DatasetConfig) -> None:
@@ -396,8 +434,13 @@ def _mujoco_version() -> str:
     return mujoco.__version__
 
 
-def spec_from_row(config: DatasetConfig, row: dict[str, Any]) -> SequenceSpec:
+def spec_from_row(config: DatasetConfig, row: dict[str, Any]) -> Spec:
     """The spec that regenerates one manifest row (with its dataset's config)."""
+    if config.sentences is not None:
+        for file, spec in _specs(config):
+            if file == row.get("file"):
+                return spec
+        raise GenerationError(f"row {row.get('file')} does not belong to this config")
     for file, spec in _specs(replace(config, signs=(row["sign"],), distances_mm=(row["distance_mm"],),
                                      subjects=tuple(s for s in config.subjects
                                                     if s.name == row["subject"]))):

@@ -14,6 +14,7 @@ movement, and any sequence can be regenerated alone from its manifest row.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -27,11 +28,18 @@ from .camera import DepthSensor
 from .noise import DepthNoise, to_depth_mm
 from .perform import Performance, Variation, neutral_point_world, perform
 from .render import DepthRenderer
-from .signs import get_sign
+from .signs import Sign, get_sign
 from .skeleton import camera_pose, joint_visibility, set_camera, world_to_sdk
 from .skeleton_noise import SkeletonNoise
 
-__all__ = ["SequenceSpec", "SimulatedSequence", "simulate", "GENERATOR_VERSION", "worker_cache"]
+__all__ = [
+    "GENERATOR_VERSION",
+    "SequenceSpec",
+    "SimulatedSequence",
+    "render_performance",
+    "simulate",
+    "worker_cache",
+]
 
 #: Bumped whenever the output for the same spec changes (see the README's changelog).
 GENERATOR_VERSION = "1.0.0"
@@ -90,16 +98,38 @@ worker_cache = _WorkerCache()
 
 def simulate(spec: SequenceSpec, *, cache: _WorkerCache = worker_cache) -> SimulatedSequence:
     """Render ``spec`` into a recording (see the module docstring)."""
+    rng_perf, rng_depth, rng_skel = (np.random.default_rng(s)
+                                     for s in np.random.SeedSequence(spec.seed).spawn(3))
+    perf = spec.variation.sample(rng=rng_perf)
+    meta = {
+        "sign": spec.sign,
+        "subject": spec.subject.name,
+        "distance_mm": float(spec.distance_mm),
+        "repetition": int(spec.repetition),
+        "seed": int(spec.seed),
+    }
+    return render_performance(spec, get_sign(spec.sign), perf, meta=meta, rng_depth=rng_depth,
+                              rng_skel=rng_skel, cache=cache, source=f"<simulated {spec.sign}>")
+
+
+def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[str, Any],
+                       rng_depth: np.random.Generator, rng_skel: np.random.Generator,
+                       t_norm: NDArray[np.float64] | None = None,
+                       cache: _WorkerCache = worker_cache, source: str = "<simulated>",
+                       ) -> SimulatedSequence:
+    """Perform ``sign`` with ``perf``, render it and add the sensor's noise.
+
+    ``spec`` supplies ``subject``, ``distance_mm``, ``sensor``, ``noise``,
+    ``skeleton_noise`` and ``variation`` (a :class:`SequenceSpec` or a
+    :class:`sim.sentence.SentenceSpec`); ``t_norm`` the frames' normalised times
+    (default: the performance's duration at the sensor's frame rate). ``meta`` gives the
+    recording's labels; the parameters every recording carries are added to it.
+    """
     sm, renderer = cache.get(spec.subject, spec.sensor)
     m = sm.model
     sensor = spec.sensor
     intr = sensor.intrinsics
-    rng_perf, rng_depth, rng_skel = (np.random.default_rng(s)
-                                     for s in np.random.SeedSequence(spec.seed).spawn(3))
-
-    perf = spec.variation.sample(rng=rng_perf)
-    sign = get_sign(spec.sign)
-    qpos, ik_err = perform(sm, sign, perf, fps=sensor.fps)
+    qpos, ik_err = perform(sm, sign, perf, fps=sensor.fps, t_norm=t_norm)
     cam_pos, cam_axes = camera_pose(
         neutral_point_world(sm, perf), spec.distance_mm / 1000.0,
         height_m=sensor.height_m + perf.camera_height_m,
@@ -132,11 +162,7 @@ def simulate(spec: SequenceSpec, *, cache: _WorkerCache = worker_cache) -> Simul
     noisy_m, tracking = spec.skeleton_noise.apply(joints_m, visible, fps=sensor.fps, rng=rng_skel)
 
     meta = {
-        "sign": spec.sign,
-        "subject": spec.subject.name,
-        "distance_mm": float(spec.distance_mm),
-        "repetition": int(spec.repetition),
-        "seed": int(spec.seed),
+        **meta,
         "source": "simulator",
         "generator_version": GENERATOR_VERSION,
         "subject_dims": spec.subject.to_dict(),
@@ -153,7 +179,7 @@ def simulate(spec: SequenceSpec, *, cache: _WorkerCache = worker_cache) -> Simul
     rec = Recording(
         skeleton_m=noisy_m.astype(np.float32), tracking_state=tracking.astype(np.uint8),
         fps=sensor.fps, meta=meta, intrinsics=intr, depth_mm=depth_mm, user_mask=user,
-        skeleton_clean_m=joints_m.astype(np.float32), source=f"<simulated {spec.sign}>")
+        skeleton_clean_m=joints_m.astype(np.float32), source=source)
     return SimulatedSequence(
         recording=rec,
         skeleton_px=intr.project(noisy_m).astype(np.float32),
