@@ -158,11 +158,15 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
     hand = None
     if recording.depth_mm is not None:
         hand = np.zeros((n, nh, len(SHAPE_FEATURES)))
-        for t, h, crop, mask in _segmented_hands(recording, cfg, sk, valid):
-            g = crop.geometry
-            hand[t, h] = hand_shape_features(mask, axes_unit=cfg.axes_unit)
-            centroid[t, h] = hand_centroid_px(mask, g.row0, g.col0)
-            hand_valid[t, h] = True
+        user = recording.user_mask if cfg.use_user_mask else None
+        for t in range(n):
+            for h, crop, mask in _segmented_hands(recording.depth_mm[t],
+                                                  None if user is None else user[t], sk[t],
+                                                  valid[t], recording.intrinsics, cfg):
+                g = crop.geometry
+                hand[t, h] = hand_shape_features(mask, axes_unit=cfg.axes_unit)
+                centroid[t, h] = hand_centroid_px(mask, g.row0, g.col0)
+                hand_valid[t, h] = True
         for h in range(nh):
             hand[:, h] = fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill)
         centroid_valid = hand_valid

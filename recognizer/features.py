@@ -44,7 +44,8 @@ from .recording import INFERRED, JOINT_INDEX, Intrinsics, Recording
 from .segment import segment_hand
 
 __all__ = ["FeatureConfig", "FrameFeatures", "HandPCA", "joint_validity", "fill_invalid",
-           "fill_joints", "extract_frames", "extract_features", "HANDS"]
+           "fill_joints", "extract_frames", "extract_features", "hand_frame", "arm_block",
+           "HANDS"]
 
 #: Hand order of every (T, 2, ...) array (same as :data:`recognizer.arm.ARMS`).
 HANDS: tuple[str, ...] = ARMS
@@ -301,31 +302,29 @@ def _config(config: FeatureConfig | None, options: dict[str, Any]) -> FeatureCon
     return replace(base, **options) if options else base
 
 
-def _segmented_hands(rec: Recording, cfg: FeatureConfig, skeleton_m: NDArray[np.float64],
-                     valid: NDArray[np.bool_],
-                     ) -> Iterator[tuple[int, int, HandCrop, NDArray[np.bool_]]]:
-    """Yield ``(frame, hand, crop, mask)`` for every hand that crops and segments."""
-    intr = rec.intrinsics
-    assert rec.depth_mm is not None and intr is not None
-    user = rec.user_mask if cfg.use_user_mask else None
-    for t in range(rec.n_frames):
-        depth_t = rec.depth_mm[t]
-        user_t = None if user is None else user[t]
-        for h, j in enumerate(_HAND_IDX):
-            if not valid[t, j]:
-                continue
-            found = _crop_and_segment(depth_t, skeleton_m[t, j], intr, user_t, cfg)
-            if found is None:
-                continue
-            crop, mask = found
-            if cfg.keypoint == "tip":
-                refined = _tip_keypoint_m(crop, mask, skeleton_m[t, _ELBOW_IDX[h]], intr, cfg)
-                if refined is not None:
-                    found = _crop_and_segment(depth_t, refined, intr, user_t, cfg)
-                    if found is None:
-                        continue
-                    crop, mask = found
-            yield t, h, crop, mask
+def _segmented_hands(depth_mm: NDArray[np.uint16], user: NDArray[np.bool_] | None,
+                     skeleton_m: NDArray[np.float64], valid: NDArray[np.bool_],
+                     intr: Intrinsics, cfg: FeatureConfig,
+                     ) -> Iterator[tuple[int, HandCrop, NDArray[np.bool_]]]:
+    """Yield ``(hand, crop, mask)`` for every hand of one frame that crops and segments.
+
+    ``skeleton_m`` (20, 3) and ``valid`` (20,) are that frame's raw joints and validity.
+    """
+    for h, j in enumerate(_HAND_IDX):
+        if not valid[j]:
+            continue
+        found = _crop_and_segment(depth_mm, skeleton_m[j], intr, user, cfg)
+        if found is None:
+            continue
+        crop, mask = found
+        if cfg.keypoint == "tip":
+            refined = _tip_keypoint_m(crop, mask, skeleton_m[_ELBOW_IDX[h]], intr, cfg)
+            if refined is not None:
+                found = _crop_and_segment(depth_mm, refined, intr, user, cfg)
+                if found is None:
+                    continue
+                crop, mask = found
+        yield h, crop, mask
 
 
 def _crop_and_segment(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.float64],
@@ -422,8 +421,12 @@ def hand_positions(skeleton_m: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.concatenate([rel, np.diff(rel, axis=0, prepend=rel[:1])], axis=1)
 
 
-def _arm_block(skeleton_f: NDArray[np.float64], valid: NDArray[np.bool_],
-               cfg: FeatureConfig) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+def arm_block(skeleton_f: NDArray[np.float64], valid: NDArray[np.bool_],
+              cfg: FeatureConfig) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Stage 3 (and the hand positions) of a filled skeleton (T, 20, 3) with validity (T, 20).
+
+    Returns ``(arm, arm_valid)`` as in :class:`FrameFeatures`.
+    """
     smoothed = moving_average(skeleton_f, cfg.smooth_frames)
     arm = arm_features(smoothed, variant=cfg.arm_variant)
     per = arm.shape[1] // len(ARMS)
@@ -440,7 +443,7 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
     sk = np.asarray(rec.skeleton_m, dtype=np.float64)
     skf, valid = fill_joints(sk, rec.tracking_state, min_state=cfg.min_state,
                              mode=cfg.joint_fill)
-    arm, arm_valid = _arm_block(skf, valid, cfg)
+    arm, arm_valid = arm_block(skf, valid, cfg)
     n = rec.n_frames
     hand_valid = np.zeros((n, len(HANDS)), bool)
     hand = None
@@ -452,32 +455,53 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
         elbow_px = intr.project(skf[:, list(_ELBOW_IDX)])        # (T, 2, 2)
         elbow_known = valid[:, list(_ELBOW_IDX)].any(axis=0)    # elbow valid somewhere
         last_angle = [UP_RAD] * len(HANDS)
-        for t, h, crop, mask in _segmented_hands(rec, cfg, sk, valid):
-            g = crop.geometry
-            angle = last_angle[h]
-            blob = blob_axis(crop, mask, elbow_px[t, h]) if cfg.orientation == "blob" else None
-            if blob is not None:
-                angle = float(np.arctan2(blob[1][1], blob[1][0]))
-            elif elbow_known[h]:
-                du = g.center_px[0] - elbow_px[t, h, 0]
-                dv = g.center_px[1] - elbow_px[t, h, 1]
-                if np.isfinite(du) and np.isfinite(dv) and du * du + dv * dv >= \
-                        cfg.min_forearm_px ** 2:
-                    angle = float(np.arctan2(dv, du))
-            last_angle[h] = angle
-            hand[t, h] = hand_descriptor(crop.depth_mm, angle, mask=mask,
-                                         out_size=cfg.out_size, n_blocks=cfg.n_blocks,
-                                         center_px=g.center_in_crop_px,
-                                         side_px=g.side_exact_px,
-                                         gradient_on=cfg.gradient_on,
-                                         normalize=cfg.normalize)
-            hand_valid[t, h] = True
+        user = rec.user_mask if cfg.use_user_mask else None
+        for t in range(n):
+            hand_valid[t] = hand_frame(rec.depth_mm[t], None if user is None else user[t],
+                                       sk[t], valid[t], elbow_px[t], elbow_known, last_angle,
+                                       intr, cfg, out=hand[t])
         for h in range(len(HANDS)):
             hand[:, h] = moving_average(
                 fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill),
                 cfg.hand_smooth_frames)
     return FrameFeatures(arm, hand, hand_valid, arm_valid, rec.label, rec.source,
                          cfg.to_dict())
+
+
+def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None,
+               skeleton_m: NDArray[np.float64], valid: NDArray[np.bool_],
+               elbow_px: NDArray[np.float64], elbow_known: NDArray[np.bool_],
+               last_angle: list[float], intr: Intrinsics, cfg: FeatureConfig, *,
+               out: NDArray[np.float32]) -> NDArray[np.bool_]:
+    """Stages 1, 2 and 4 for both hands of one frame (the proposed method's per-frame part).
+
+    Writes each measured hand's raw descriptor into ``out`` (2, D) and returns which hands
+    were measured, shape (2,). ``skeleton_m`` (20, 3) and ``valid`` (20,) are the frame's
+    raw joints; ``elbow_px`` (2, 2) the elbows' pixels and ``elbow_known`` (2,) whether
+    each elbow is usable at all (only for ``orientation="elbow"`` or a degenerate blob);
+    ``last_angle`` (per hand, radians) is the orientation state carried between frames,
+    updated in place.
+    """
+    measured = np.zeros(len(HANDS), bool)
+    for h, crop, mask in _segmented_hands(depth_mm, user_mask, skeleton_m, valid, intr, cfg):
+        g = crop.geometry
+        angle = last_angle[h]
+        blob = blob_axis(crop, mask, elbow_px[h]) if cfg.orientation == "blob" else None
+        if blob is not None:
+            angle = float(np.arctan2(blob[1][1], blob[1][0]))
+        elif elbow_known[h]:
+            du = g.center_px[0] - elbow_px[h, 0]
+            dv = g.center_px[1] - elbow_px[h, 1]
+            if np.isfinite(du) and np.isfinite(dv) and du * du + dv * dv >= \
+                    cfg.min_forearm_px ** 2:
+                angle = float(np.arctan2(dv, du))
+        last_angle[h] = angle
+        out[h] = hand_descriptor(crop.depth_mm, angle, mask=mask, out_size=cfg.out_size,
+                                 n_blocks=cfg.n_blocks, center_px=g.center_in_crop_px,
+                                 side_px=g.side_exact_px, gradient_on=cfg.gradient_on,
+                                 normalize=cfg.normalize)
+        measured[h] = True
+    return measured
 
 
 def extract_frames(recording: Recording, config: FeatureConfig | None = None,

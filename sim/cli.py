@@ -1,7 +1,8 @@
 """``jsl``: the project's one command line program.
 
 Subcommands: ``signs``, ``generate``, ``preview`` (simulator); ``train``,
-``evaluate``, ``recognize`` (recognizer); ``reproduce`` (the paper's experiment end
+``evaluate``, ``recognize`` (recognizer); ``evaluate-stream`` (continuous recognition);
+``reproduce`` (the paper's experiment end
 to end). Errors are one line on stderr and exit status 2; nothing is written half-way.
 """
 
@@ -118,7 +119,7 @@ def _add_sentence_options(p: argparse.ArgumentParser) -> None:
 
 def _sentence_settings(args: argparse.Namespace):
     from sim.sentence import SentenceSettings
-    lo, sep, hi = args.sentence_length.partition("-")
+    lo, _, hi = args.sentence_length.partition("-")
     try:
         length = (int(lo), int(hi or lo))
     except ValueError:
@@ -223,11 +224,62 @@ def _cmd_recognize(args: argparse.Namespace) -> None:
     from recognizer.recording import load_recording
     model = load_model(args.model)
     rec = load_recording(args.sequence)
+    if args.stream:
+        _recognize_stream(model, rec, args)
+        return
     scores = model.decision_function([rec])[0]
     order = sorted(zip(model.classes_, scores), key=lambda kv: -kv[1])
     print(order[0][0])
     for name, score in order:
         print(f"  {name:<10} {score:12.2f}")
+
+
+# ---------------------------------------------------------------------------- continuous
+
+def _spotter_config(args: argparse.Namespace):
+    from recognizer.stream import SpotterConfig
+    overrides = {"split": not args.no_split, "margin_per_frame": args.margin,
+                 "split_penalty": args.split_penalty}
+    return SpotterConfig(**{k: v for k, v in overrides.items() if v is not None})
+
+
+def _add_spotter_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("spotting (recognizer.stream)")
+    g.add_argument("--margin", type=float, help="accept a sign when its HMM beats the "
+                   "threshold model by this much log-likelihood per frame (default -10)")
+    g.add_argument("--split-penalty", type=float, help="log-likelihood cost of a new sign "
+                   "inside one movement (default 400)")
+    g.add_argument("--no-split", action="store_true", help="one sign per movement between "
+                   "rests (no Viterbi split of direct transitions)")
+
+
+def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
+    """``jsl recognize --stream``: push the frames one at a time, print each decided sign."""
+    from recognizer.pipeline import SignRecognizer
+    from recognizer.stream import StreamRecognizer
+    if not isinstance(model, SignRecognizer):
+        raise CLIError(f"{args.model}: a bare HMM classifier cannot read recordings")
+    if model.features != "arm" and rec.depth_mm is None:
+        raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
+                       "uses hand features")
+    spotter = StreamRecognizer(model, _spotter_config(args), intrinsics=rec.intrinsics)
+    print("sign\tstart_frame\tend_frame\tdecided_at_frame\tscore\tmargin", flush=True)
+    n = 0
+    for event in spotter.iter_events(rec):
+        print(f"{event.sign}\t{event.start_frame}\t{event.end_frame}\t"
+              f"{event.decided_at_frame}\t{event.score:.2f}\t{event.margin:.2f}", flush=True)
+        n += 1
+    print(f"{n} sign(s) in {rec.n_frames} frames", file=sys.stderr)
+
+
+def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
+    from recognizer.dataset import write_json_atomic
+    from recognizer.stream_eval import evaluate_stream, format_stream_table
+    results = evaluate_stream(args.model, args.dataset, config=_spotter_config(args))
+    print(format_stream_table(results))
+    if args.json:
+        write_json_atomic(args.json, results)
+        print(f"wrote {args.json}")
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
@@ -347,7 +399,19 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("recognize", help="print the sign a model sees in a sequence file")
     p.add_argument("model")
     p.add_argument("sequence")
+    p.add_argument("--stream", action="store_true", help="continuous recognition: feed the "
+                   "frames one at a time and print each sign with its start and end frame "
+                   "as soon as it is decided")
+    _add_spotter_options(p)
     p.set_defaults(func=_cmd_recognize)
+
+    p = sub.add_parser("evaluate-stream", help="continuous recognition on a sentence dataset: "
+                       "segment P/R/F1, WER and latency per distance")
+    p.add_argument("model")
+    p.add_argument("dataset", help="made with `jsl generate --sentences N`")
+    p.add_argument("--json", help="write the results (per sentence too) here")
+    _add_spotter_options(p)
+    p.set_defaults(func=_cmd_evaluate_stream)
 
     p = sub.add_parser("reproduce", help="generate -> train -> evaluate: the paper's Table IV")
     p.add_argument("--quick", action="store_true", help="a small version (for CI)")

@@ -1,0 +1,523 @@
+"""Continuous recognition: spotting signs in an unsegmented stream, one frame at a time.
+
+:class:`StreamRecognizer` is fed frames as a sensor delivers them (:meth:`~StreamRecognizer.push`)
+and returns a :class:`SignEvent` as soon as a sign is decided; :meth:`~StreamRecognizer.run`
+does the same for a whole :class:`~recognizer.recording.Recording` (it pushes every frame,
+so the output is identical by construction, and a test checks it).
+
+Method (gesture spotting in three steps):
+
+1. **Movement segmentation from the skeleton.** Per frame, the *activity* is the height of
+   the higher hand above HIP_CENTER in shoulder widths (the running mean of the shoulder
+   width so far), averaged causally over ``smooth_frames``. At the rest pose the hands
+   hang beside the hips (activity about -0.3); every sign is made in front of the chest
+   (0.3-1.5). Hysteresis: a candidate opens at the first frame above ``off_activity``,
+   must reach ``on_activity`` somewhere, and closes after ``close_frames`` frames at or
+   below ``off_activity``; it is widened by ``pad_frames`` of rest before and after (the
+   training clips run rest to rest). Idle movement at rest never opens a candidate.
+2. **Splitting direct transitions.** Signs signed without a rest between them are one
+   candidate. It is decoded with a one-pass Viterbi over the network of all sign HMMs
+   (the end state of any sign may enter the first state of any sign, at a cost of
+   ``split_penalty`` in log-likelihood), which gives the sign boundaries (connected-word
+   recognition; e.g. Rabiner & Juang, *Fundamentals of Speech Recognition*, 1993, ch. 7).
+3. **Classification and rejection.** Every piece is classified by the trained per-sign
+   HMMs exactly as an isolated clip is (its features computed on the piece alone, the
+   highest forward log-likelihood wins) and accepted only if that likelihood beats the
+   *threshold model* of Lee & Kim (H.-K. Lee, J. H. Kim, "An HMM-based threshold model
+   approach for gesture recognition", IEEE TPAMI 21(10), 1999) by ``margin_per_frame``
+   per frame: an ergodic HMM made of all states of all sign models with their emission
+   densities, each state keeping its self-transition probability and spreading the rest
+   uniformly over all other states. It explains any sequence of sign-like poses in any
+   order, so it wins on movement that no single sign explains (a wave, a scratch) and
+   loses on a real sign. Departures: Lee & Kim accept when the sign model wins
+   (``margin_per_frame = 0``); with 60-dimensional GMM emissions the threshold model,
+   free to hop between the best states of all signs, beats even correct single signs by
+   1-6 per frame, while a wave or scratch falls 9-16 below and an unsplit run of two signs
+   18-34 below (measured on a development set of 12 sentences of a training subject,
+   ``ken``, seed 101), so the default acceptance margin is -10. Lee & Kim's final states
+   are absorbing in a left-right model; here they take the mean self-transition of the
+   other states. ``split_penalty`` = 400 was chosen on the same development set
+   (100-800 tried).
+
+Features: a piece's features are those :func:`~recognizer.features.extract_frames`
+gives for the piece cut out as its own recording (what the HMMs were trained on), so
+spotting on clean, rest-delimited signs reproduces isolated recognition. The expensive
+per-frame part (hand crop, segmentation, descriptor: :func:`~recognizer.features.hand_frame`)
+is computed once per frame as it arrives; the arm features, fills, PCA and HMM scores
+are computed when a candidate closes. Where the causal stream differs from
+``extract_frames`` on the cut-out piece: with ``orientation="elbow"`` (the paper's
+pipeline) a frame whose elbow joint is invalid uses the last valid elbow instead of one
+interpolated from later frames, and the orientation carried over from the previous
+frame (used only when the forearm is too short in the image) comes from before the piece.
+With the project's ``proposed`` system (``orientation="blob"``) the features are
+identical. Only the proposed method's models can stream (the conventional baseline's
+hand features are not computed per frame here).
+
+Latency: a sign is reported ``close_frames`` frames after the hands drop to rest (plus
+the smoothing delay), or, for signs joined by direct transitions, when the whole run of
+signs ends.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import logsumexp
+
+from .descriptor import UP_RAD, n_descriptor_features
+from .features import (
+    HANDS,
+    FrameFeatures,
+    arm_block,
+    fill_invalid,
+    fill_joints,
+    hand_frame,
+    joint_validity,
+    moving_average,
+)
+from .pipeline import SignRecognizer
+from .recording import JOINT_INDEX, Intrinsics, Recording
+
+__all__ = ["HmmNetwork", "SignEvent", "SpotterConfig", "StreamRecognizer"]
+
+_HIP = JOINT_INDEX["HIP_CENTER"]
+_SHOULDERS = (JOINT_INDEX["SHOULDER_LEFT"], JOINT_INDEX["SHOULDER_RIGHT"])
+_HAND_JOINTS = tuple(JOINT_INDEX[f"HAND_{s.upper()}"] for s in HANDS)
+_ELBOW_JOINTS = tuple(JOINT_INDEX[f"ELBOW_{s.upper()}"] for s in HANDS)
+
+
+@dataclass(frozen=True)
+class SpotterConfig:
+    """Settings of the spotter (see the module docstring); activities in shoulder widths.
+
+    Attributes
+    ----------
+    off_activity, on_activity : float
+        Hysteresis levels of the hand height above the hip (shoulder widths).
+    smooth_frames : int
+        Causal moving average of the activity.
+    close_frames : int
+        Frames at rest that close a candidate (the main part of the latency).
+    pad_frames : int
+        Rest frames added before a candidate (and up to ``close_frames`` after it).
+    min_frames : int
+        Shorter candidates and pieces are dropped (noise, not a sign).
+    max_frames : int
+        A candidate this long is closed and decoded even without rest.
+    split : bool
+        Split candidates by the connected Viterbi (step 2); False: one sign per candidate.
+    split_penalty : float
+        Log-likelihood cost of starting another sign inside a candidate.
+    margin_per_frame : float
+        Accept a piece when (best sign log-likelihood - threshold model's) / frames >= this.
+    """
+
+    off_activity: float = 0.0
+    on_activity: float = 0.35
+    smooth_frames: int = 3
+    close_frames: int = 4
+    pad_frames: int = 5
+    min_frames: int = 15
+    max_frames: int = 450
+    split: bool = True
+    split_penalty: float = 400.0
+    margin_per_frame: float = -10.0
+
+    def __post_init__(self) -> None:
+        if not self.off_activity < self.on_activity:
+            raise ValueError(f"need off_activity < on_activity, got {self.off_activity}, "
+                             f"{self.on_activity}")
+        for name in ("smooth_frames", "close_frames", "min_frames"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if self.pad_frames < 0:
+            raise ValueError(f"pad_frames must be >= 0, got {self.pad_frames}")
+        if self.max_frames < self.min_frames:
+            raise ValueError(f"max_frames ({self.max_frames}) must be >= min_frames "
+                             f"({self.min_frames})")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class SignEvent:
+    """One recognised sign: frames are stream frame indices, ``end_frame`` inclusive.
+
+    ``decided_at_frame`` is the frame whose arrival decided it; ``score`` the winning
+    sign's log-likelihood per frame, ``margin`` its lead over the threshold model per
+    frame (>= ``margin_per_frame``).
+    """
+
+    sign: str
+    start_frame: int
+    end_frame: int
+    decided_at_frame: int
+    score: float
+    margin: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+# ---------------------------------------------------------------------------- HMM network
+
+class HmmNetwork:
+    """The fitted sign HMMs as one state space: emissions, forward scores, Viterbi, threshold.
+
+    Built from a fitted :class:`~recognizer.hmm.HmmSignClassifier` (``models_`` of
+    hmmlearn GMMHMMs with diagonal covariances; spherical ones are expanded). All
+    computations are in the classifier's standardised feature space.
+    """
+
+    def __init__(self, classifier: Any):
+        models = classifier.models_
+        self.classes = np.asarray(classifier.classes_)
+        self.scaler = classifier.scaler_
+        sizes = [m.n_components for m in models]
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        n = int(self.offsets[-1])
+        d = int(classifier.n_features_in_)
+        means, covars, weights = [], [], []
+        for m in models:
+            cv = np.asarray(m.covars_, float)
+            if cv.ndim == 2:                                   # spherical: (S, M)
+                cv = np.repeat(cv[:, :, None], d, axis=2)
+            means.append(np.asarray(m.means_, float))
+            covars.append(cv)
+            weights.append(np.asarray(m.weights_, float))
+        self.means = np.concatenate(means)                     # (N, M, D)
+        self.inv_var = 1.0 / np.concatenate(covars)            # (N, M, D)
+        with np.errstate(divide="ignore"):
+            log_w = np.log(np.concatenate(weights))            # (N, M)
+        self.log_norm = log_w - 0.5 * (d * np.log(2 * np.pi)
+                                       - np.log(self.inv_var).sum(axis=2))
+        self.log_start = [np.log(np.maximum(m.startprob_, 1e-300)) for m in models]
+        self.log_trans = [np.log(np.maximum(m.transmat_, 1e-300)) for m in models]
+        for lt, m in zip(self.log_trans, models):
+            lt[np.asarray(m.transmat_) == 0] = -np.inf
+        for ls, m in zip(self.log_start, models):
+            ls[np.asarray(m.startprob_) == 0] = -np.inf
+        # Lee & Kim's threshold model: every state, its own self-transition, the rest spread.
+        self_p = np.concatenate([np.diag(m.transmat_) for m in models])
+        final = self.offsets[1:] - 1
+        inner = np.setdiff1d(np.arange(n), final)
+        self_p = self_p.copy()
+        self_p[final] = self_p[inner].mean() if inner.size else 0.5
+        thr = np.tile(((1.0 - self_p) / max(n - 1, 1))[:, None], (1, n))
+        np.fill_diagonal(thr, self_p)
+        self.log_thr_trans = np.log(np.maximum(thr, 1e-300))
+        self.log_thr_start = np.full(n, -np.log(n))
+        self.n_states = n
+
+    def standardize(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        return X if self.scaler is None else self.scaler.transform(X)
+
+    def log_emissions(self, Z: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Log density of every frame (T, D) (standardised) under every state: (T, N)."""
+        diff = Z[:, None, None, :] - self.means[None]               # (T, N, M, D)
+        quad = np.einsum("tnmd,nmd->tnm", diff * diff, self.inv_var)
+        return logsumexp(self.log_norm[None] - 0.5 * quad, axis=2)
+
+    @staticmethod
+    def _forward(E: NDArray[np.float64], log_start: NDArray[np.float64],
+                 log_trans: NDArray[np.float64]) -> float:
+        alpha = log_start + E[0]
+        for t in range(1, E.shape[0]):
+            alpha = logsumexp(alpha[:, None] + log_trans, axis=0) + E[t]
+        return float(logsumexp(alpha))
+
+    def class_loglik(self, E: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Forward log-likelihood of the frames under each sign's HMM: (n_classes,)."""
+        out = np.empty(len(self.classes))
+        for k in range(len(self.classes)):
+            a, b = self.offsets[k], self.offsets[k + 1]
+            out[k] = self._forward(E[:, a:b], self.log_start[k], self.log_trans[k])
+        out[np.isnan(out)] = -np.inf
+        return out
+
+    def threshold_loglik(self, E: NDArray[np.float64]) -> float:
+        """Forward log-likelihood under the ergodic threshold model."""
+        return self._forward(E, self.log_thr_start, self.log_thr_trans)
+
+    def split(self, E: NDArray[np.float64], penalty: float) -> list[tuple[int, int]]:
+        """Sign boundaries by a one-pass Viterbi over the network of all sign HMMs.
+
+        Returns ``(start, end)`` frame pairs (end inclusive) covering ``0 .. T-1``.
+        """
+        n, T = self.n_states, E.shape[0]
+        A = np.full((n, n), -np.inf)
+        start = np.full(n, -np.inf)
+        first = self.offsets[:-1]
+        last = self.offsets[1:] - 1
+        for k in range(len(self.classes)):
+            a, b = self.offsets[k], self.offsets[k + 1]
+            A[a:b, a:b] = self.log_trans[k]
+            start[a:b] = self.log_start[k]
+        entry = np.full(n, -np.inf)
+        entry[first] = 0.0
+        for k in range(len(self.classes)):
+            A[last[k], :] = np.maximum(A[last[k], :], entry - penalty)
+        delta = start + E[0]
+        back = np.zeros((T, n), dtype=np.int32)
+        for t in range(1, T):
+            scores = delta[:, None] + A
+            back[t] = np.argmax(scores, axis=0)
+            delta = scores[back[t], np.arange(n)] + E[t]
+        state = int(np.argmax(delta))
+        path = np.empty(T, dtype=np.int32)
+        for t in range(T - 1, -1, -1):
+            path[t] = state
+            state = back[t, state]
+        model = np.searchsorted(self.offsets, path, side="right") - 1
+        is_first = np.isin(path, first)
+        cuts = [t for t in range(1, T)
+                if model[t] != model[t - 1] or (is_first[t] and path[t - 1] == last[model[t]])]
+        bounds = [0, *cuts, T]
+        return [(bounds[i], bounds[i + 1] - 1) for i in range(len(bounds) - 1)]
+
+
+# ---------------------------------------------------------------------------- the spotter
+
+class _Candidate:
+    __slots__ = ("below", "last_active", "peak", "start")
+
+    def __init__(self, start: int):
+        self.start = start
+        self.last_active = start
+        self.peak = -np.inf
+        self.below = 0
+
+
+class StreamRecognizer:
+    """Spots signs in a stream of frames with a fitted :class:`SignRecognizer`.
+
+    Parameters
+    ----------
+    recognizer : SignRecognizer
+        Fitted, ``method="proposed"`` (any ``features``).
+    config : SpotterConfig, optional
+    intrinsics : Intrinsics, optional
+        The depth camera's; needed when the recognizer uses hand features.
+
+    Feed frames with :meth:`push` and call :meth:`flush` at the end of the stream; or
+    :meth:`run` a whole recording. Both return lists of :class:`SignEvent`.
+    """
+
+    def __init__(self, recognizer: SignRecognizer, config: SpotterConfig | None = None, *,
+                 intrinsics: Intrinsics | None = None):
+        if not hasattr(recognizer, "classifier_"):
+            raise ValueError("StreamRecognizer needs a fitted SignRecognizer")
+        if recognizer.method != "proposed":
+            raise ValueError(f"streaming supports the proposed method's models, not "
+                             f"{recognizer.method!r}")
+        self.recognizer = recognizer
+        self.config = config if config is not None else SpotterConfig()
+        self.intrinsics = intrinsics
+        self.feature_config = recognizer.feature_config()
+        self.uses_hand = recognizer.features in ("both", "hand")
+        if self.uses_hand and intrinsics is None:
+            raise ValueError("this model uses hand features: give the depth camera's intrinsics")
+        self.network = HmmNetwork(recognizer.classifier_)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the stream (the next frame is frame 0)."""
+        self.frame = 0
+        self._base = 0                       # stream index of the buffer's first frame
+        self._skeleton: list[NDArray[np.float32]] = []
+        self._tracking: list[NDArray[np.uint8]] = []
+        self._hand: list[NDArray[np.float32]] = []
+        self._hand_valid: list[NDArray[np.bool_]] = []
+        self._activity: list[float] = []
+        self._last_joint = np.zeros((20, 3))
+        self._seen = np.zeros(20, bool)
+        self._width_sum = 0.0
+        self._width_n = 0
+        self._last_angle = [UP_RAD] * len(HANDS)
+        self._candidate: _Candidate | None = None
+
+    # ------------------------------------------------------------------ per frame
+    def _activity_of(self, skeleton_m: NDArray[np.floating], valid: NDArray[np.bool_]) -> float:
+        self._last_joint[valid] = skeleton_m[valid]
+        self._seen |= valid
+        if valid[list(_SHOULDERS)].all():
+            self._width_sum += float(np.linalg.norm(skeleton_m[_SHOULDERS[0]]
+                                                    - skeleton_m[_SHOULDERS[1]]))
+            self._width_n += 1
+        needed = [_HIP, *_HAND_JOINTS]
+        if self._width_n == 0 or not self._seen[needed].all():
+            return -np.inf
+        width = max(self._width_sum / self._width_n, 1e-3)
+        hip_y = self._last_joint[_HIP, 1]
+        return float(max(self._last_joint[j, 1] - hip_y for j in _HAND_JOINTS) / width)
+
+    def push(self, skeleton_m: NDArray[np.floating], tracking_state: NDArray[np.integer],
+             depth_mm: NDArray[np.uint16] | None = None,
+             user_mask: NDArray[np.bool_] | None = None) -> list[SignEvent]:
+        """Process one frame; return the signs it decides (usually none).
+
+        ``skeleton_m`` (20, 3) metres and ``tracking_state`` (20,) of the frame;
+        ``depth_mm`` (H, W) uint16 and ``user_mask`` (H, W) bool when the model uses
+        hand features.
+        """
+        sk = np.asarray(skeleton_m, dtype=np.float32)
+        ts = np.asarray(tracking_state, dtype=np.uint8)
+        if sk.shape != (20, 3) or ts.shape != (20,):
+            raise ValueError(f"frame {self.frame}: expected skeleton (20, 3) and tracking "
+                             f"(20,), got {sk.shape} and {ts.shape}")
+        cfg = self.feature_config
+        valid = joint_validity(sk[None], ts[None], min_state=cfg.min_state)[0]
+        self._trim()
+        self._skeleton.append(sk)
+        self._tracking.append(ts)
+        if self.uses_hand:
+            if depth_mm is None:
+                raise ValueError(f"frame {self.frame}: this model needs the depth frame")
+            self._hand_valid.append(self._hand_descriptors(depth_mm, user_mask, sk, valid))
+        a = self._activity_of(sk.astype(np.float64), valid)
+        self._activity.append(a)
+        window = self._activity[-self.config.smooth_frames:]
+        smoothed = float(np.mean(window)) if np.isfinite(window).all() else -np.inf
+        events = self._step(smoothed)
+        self.frame += 1
+        return events
+
+    def _hand_descriptors(self, depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None,
+                          sk: NDArray[np.float32], valid: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        cfg = self.feature_config
+        intr = self.intrinsics
+        out = np.zeros((len(HANDS), n_descriptor_features(cfg.n_blocks)), np.float32)
+        elbows = self._last_joint[list(_ELBOW_JOINTS)].copy()
+        now = valid[list(_ELBOW_JOINTS)]
+        elbows[now] = sk[list(_ELBOW_JOINTS)][now]
+        known = self._seen[list(_ELBOW_JOINTS)] | now
+        measured = hand_frame(np.asarray(depth_mm), user_mask if cfg.use_user_mask else None,
+                              sk.astype(np.float64), valid, intr.project(elbows), known,
+                              self._last_angle, intr, cfg, out=out)
+        self._hand.append(out)
+        return measured
+
+    def _trim(self) -> None:
+        """Drop buffered frames no candidate can reach any more."""
+        keep_from = self.frame - self.config.pad_frames
+        if self._candidate is not None:
+            keep_from = min(keep_from, self._candidate.start - self.config.pad_frames)
+        drop = keep_from - self._base
+        if drop > 64:                       # in chunks: list slicing is O(n)
+            for buf in (self._skeleton, self._tracking, self._hand, self._hand_valid):
+                del buf[:drop]
+            self._activity = self._activity[drop:]
+            self._base += drop
+
+    def _step(self, a: float) -> list[SignEvent]:
+        cfg = self.config
+        t = self.frame
+        cand = self._candidate
+        if cand is None:
+            if a > cfg.off_activity:
+                cand = self._candidate = _Candidate(t)
+                cand.peak = a
+            return []
+        if a > cfg.off_activity:
+            cand.last_active = t
+            cand.below = 0
+            cand.peak = max(cand.peak, a)
+        else:
+            cand.below += 1
+        if cand.below >= cfg.close_frames or t - cand.start + 1 >= cfg.max_frames:
+            self._candidate = None
+            if cand.peak < cfg.on_activity or cand.last_active - cand.start + 1 < cfg.min_frames:
+                return []
+            start = max(cand.start - cfg.pad_frames, self._base, 0)
+            end = min(cand.last_active + cfg.pad_frames, t)
+            return self._decode(start, end, decided_at=t)
+        return []
+
+    def flush(self) -> list[SignEvent]:
+        """End of stream: decide an open candidate with the frames there are."""
+        cand = self._candidate
+        if cand is None or self.frame == 0:
+            return []
+        self._candidate = None
+        cfg = self.config
+        if cand.peak < cfg.on_activity or cand.last_active - cand.start + 1 < cfg.min_frames:
+            return []
+        start = max(cand.start - cfg.pad_frames, self._base, 0)
+        return self._decode(start, self.frame - 1, decided_at=self.frame - 1)
+
+    def run(self, recording: Recording) -> list[SignEvent]:
+        """Every frame of ``recording`` through :meth:`push`, then :meth:`flush`."""
+        self.reset()
+        return list(self.iter_events(recording))
+
+    def iter_events(self, recording: Recording) -> Iterator[SignEvent]:
+        """Like :meth:`run`, yielding each event as soon as its frame is pushed."""
+        if self.uses_hand and recording.depth_mm is None:
+            raise ValueError(f"{recording.source}: this model uses hand features and the "
+                             "recording has no depth")
+        for t in range(recording.n_frames):
+            yield from self.push(
+                recording.skeleton_m[t], recording.tracking_state[t],
+                None if recording.depth_mm is None else recording.depth_mm[t],
+                None if recording.user_mask is None else recording.user_mask[t])
+        yield from self.flush()
+
+    # ------------------------------------------------------------------ decoding
+    def clip_features(self, start: int, end: int) -> FrameFeatures:
+        """Features of stream frames ``start .. end`` (inclusive) cut out as one recording.
+
+        Equal to ``extract_frames`` on that cut (see the module docstring for the
+        exceptions). The frames must still be buffered (true right after the
+        :meth:`push` that decided an event covering them).
+        """
+        a, b = start - self._base, end - self._base + 1
+        if a < 0 or b > len(self._skeleton) or a >= b:
+            raise ValueError(f"frames {start}-{end} are not buffered (have {self._base}-"
+                             f"{self._base + len(self._skeleton) - 1})")
+        cfg = self.feature_config
+        sk = np.stack(self._skeleton[a:b]).astype(np.float64)
+        ts = np.stack(self._tracking[a:b])
+        skf, valid = fill_joints(sk, ts, min_state=cfg.min_state, mode=cfg.joint_fill)
+        arm, arm_valid = arm_block(skf, valid, cfg)
+        hand = None
+        hand_valid = np.zeros((b - a, len(HANDS)), bool)
+        if self.uses_hand:
+            hand = np.stack(self._hand[a:b])
+            hand_valid = np.stack(self._hand_valid[a:b])
+            for h in range(len(HANDS)):
+                hand[:, h] = moving_average(
+                    fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill),
+                    cfg.hand_smooth_frames)
+        return FrameFeatures(arm, hand, hand_valid, arm_valid, None, f"<stream {start}-{end}>",
+                             cfg.to_dict())
+
+    def _emissions(self, start: int, end: int) -> NDArray[np.float64]:
+        ff = self.clip_features(start, end)
+        X = self.recognizer.transform_sequences([ff])[0]
+        return self.network.log_emissions(self.network.standardize(X))
+
+    def _decode(self, start: int, end: int, *, decided_at: int) -> list[SignEvent]:
+        cfg = self.config
+        pieces = [(start, end)]
+        if cfg.split and end - start + 1 >= 2 * cfg.min_frames:
+            E = self._emissions(start, end)
+            pieces = [(start + a, start + b)
+                      for a, b in self.network.split(E, cfg.split_penalty)]
+        events = []
+        for a, b in pieces:
+            n = b - a + 1
+            if n < cfg.min_frames:
+                continue
+            E = self._emissions(a, b)
+            ll = self.network.class_loglik(E)
+            k = int(np.argmax(ll))
+            margin = (ll[k] - self.network.threshold_loglik(E)) / n
+            if margin >= cfg.margin_per_frame:
+                events.append(SignEvent(str(self.network.classes[k]), a, b, decided_at,
+                                        float(ll[k] / n), float(margin)))
+        return events
