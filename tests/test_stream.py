@@ -1,0 +1,167 @@
+"""Continuous recognition end to end: a model trained on single signs spots them in sentences."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from recognizer.features import extract_frames
+from recognizer.model_io import load_model
+from recognizer.recording import load_recording, save_recording
+from recognizer.stream import SpotterConfig, StreamRecognizer
+from recognizer.stream_eval import sentence_scores
+from sim.body import SUBJECTS
+from sim.camera import sensor_preset
+from sim.cli import main
+from sim.dataset import generate, preset_config
+from sim.noise import noise_preset
+from sim.perform import Variation
+from sim.sentence import SentenceSettings, sentence_spec, simulate_sentence
+from sim.skeleton_noise import SkeletonNoise
+
+pytestmark = [pytest.mark.render, pytest.mark.slow]
+
+WORDS = ("meet", "come", "heavy", "west")
+#: Rejection off: a model trained on 12 clips of one signer is too narrow for the threshold
+#: model (margins of correct signs measured from -19 to -0.3 per frame, where models trained
+#: on the paper preset give -6 to -1), so these tests check segmentation, splitting and
+#: classification; rejection is measured in the README's evaluation.
+ACCEPT_ALL = SpotterConfig(margin_per_frame=-np.inf)
+
+
+@pytest.fixture(scope="module")
+def clean_model(tmp_path_factory):
+    """The proposed recognizer trained on clean single signs (aiko, 2000 mm, 3 repetitions)."""
+    from recognizer.experiment import train_model
+    root = tmp_path_factory.mktemp("stream")
+    config = preset_config("quick", signs=WORDS, subjects=("aiko",), distances_mm=(2000.0,),
+                           repetitions=3, seed=2, noise="ideal", skeleton_noise=0.0)
+    data = generate(root / "signs", config, workers=1, progress=False)
+    path = train_model(data, root / "model.npz", params={"n_restarts": 1})
+    return path, data
+
+
+def _sentence(words, *, seed, p_direct=0.0, p_idle=0.0, lead_s=(0.6, 1.0), noise="ideal",
+              variation=True,
+              skeleton_noise=0.0):
+    settings = SentenceSettings(count=1, length=(1, 4), p_direct=p_direct, p_idle=p_idle,
+                                p_oov=0.0, lead_s=lead_s)
+    spec = sentence_spec(WORDS, settings, seed=seed, subject=SUBJECTS["aiko"], distance_mm=2000.0,
+                         index=0, sensor=sensor_preset("kinect_v1", "320x240"),
+                         noise=noise_preset(noise), skeleton_noise=SkeletonNoise(level=skeleton_noise),
+                         variation=Variation(enabled=variation))
+    spec = dataclasses.replace(spec, words=tuple(words), oov=None)
+    return simulate_sentence(spec).recording
+
+
+@pytest.fixture(scope="module")
+def clean_sentence():
+    return _sentence(("west", "meet", "heavy", "come"), seed=9)
+
+
+def test_known_sentence_is_recognised_in_order(clean_model, clean_sentence):
+    model = load_model(clean_model[0])
+    rec = clean_sentence
+    events = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec)
+    assert [e.sign for e in events] == ["west", "meet", "heavy", "come"]
+    score = sentence_scores(rec.meta["segments"], events, fps=rec.fps)
+    assert score["n_matched"] == 4 and score["edits"] == 0
+    for e in events:
+        assert e.start_frame <= e.end_frame <= e.decided_at_frame
+    # reported when the hands are back at rest: within a second of the true end (a frame or
+    # two early is possible, as the hand's approach to rest is slow at the very end)
+    assert all(-5 <= lat <= 30 for lat in score["latency_frames"])
+
+
+def test_frames_one_at_a_time_equal_the_whole_recording(clean_model, clean_sentence):
+    model = load_model(clean_model[0])
+    rec = clean_sentence
+    whole = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec)
+    live = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics)
+    events = []
+    cfg = model.feature_config()
+    for t in range(rec.n_frames):
+        # fresh copies, as a sensor would hand over new buffers every frame
+        new = live.push(rec.skeleton_m[t].copy(), rec.tracking_state[t].copy(),
+                        rec.depth_mm[t].copy(), rec.user_mask[t].copy())
+        for e in new:
+            # the features the stream scored are those of the piece cut out as a recording
+            a, b = e.start_frame, e.end_frame
+            cut = dataclasses.replace(rec, skeleton_m=rec.skeleton_m[a:b + 1],
+                                      tracking_state=rec.tracking_state[a:b + 1],
+                                      depth_mm=rec.depth_mm[a:b + 1],
+                                      user_mask=rec.user_mask[a:b + 1], skeleton_clean_m=None)
+            want = extract_frames(cut, cfg)
+            got = live.clip_features(a, b)
+            np.testing.assert_array_equal(got.arm, want.arm)
+            np.testing.assert_array_equal(got.hand, want.hand)
+            np.testing.assert_array_equal(got.hand_valid, want.hand_valid)
+            assert e.decided_at_frame == t
+        events += new
+    events += live.flush()
+    assert events == whole and len(events) >= 3
+
+
+def test_idle_stream_yields_no_signs(clean_model):
+    """Rest with fidgets, Kinect depth and skeleton noise: nothing is a sign."""
+    model = load_model(clean_model[0])
+    rec = _sentence((), seed=3, p_idle=1.0, lead_s=(2.0, 2.2), noise="kinect_v1",
+                    skeleton_noise=1.0)
+    assert rec.meta["words"] == [] and [s["kind"] for s in rec.meta["segments"]] == ["idle", "idle"]
+    assert StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec) == []
+    assert StreamRecognizer(model, intrinsics=rec.intrinsics).run(rec) == []
+    # the same frames at a lower activity threshold would open candidates: the rest is real
+    loose = SpotterConfig(off_activity=-1.5, on_activity=-1.0, min_frames=5,
+                          margin_per_frame=-np.inf)
+    assert StreamRecognizer(model, loose, intrinsics=rec.intrinsics).run(rec) != []
+
+
+def test_cli_stream_prints_each_sign_and_rejects_bad_input(clean_model, clean_sentence,
+                                                          tmp_path, capsys):
+    model_path, data = clean_model
+    path = save_recording(tmp_path / "sentence.npz", clean_sentence)
+    capsys.readouterr()
+    assert main(["recognize", str(model_path), str(path), "--stream", "--margin=-1e9"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[0].split("\t")[:3] == ["sign", "start_frame", "end_frame"]
+    rows = [line.split("\t") for line in lines[1:]]
+    assert [r[0] for r in rows] == ["west", "meet", "heavy", "come"]
+    starts = [int(r[1]) for r in rows]
+    assert starts == sorted(starts) and all(int(r[1]) <= int(r[2]) for r in rows)
+    # the non-stream behaviour is unchanged: the best sign, then every score
+    assert main(["recognize", str(model_path), str(path)]) == 0
+    assert capsys.readouterr().out.splitlines()[0] in WORDS
+    # a recording without depth for a model that uses the hands
+    no_depth = save_recording(tmp_path / "nodepth.npz", dataclasses.replace(
+        load_recording(path), depth_mm=None, user_mask=None))
+    assert main(["recognize", str(model_path), str(no_depth), "--stream"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("jsl: error:") and "no depth" in err and "\n" not in err
+    assert main(["recognize", str(model_path), str(tmp_path / "missing.npz"), "--stream"]) == 2
+    assert "no such file" in capsys.readouterr().err
+    # evaluation needs a sentence dataset
+    assert main(["evaluate-stream", str(model_path), str(data)]) == 2
+    assert "no sentence recordings" in capsys.readouterr().err
+
+
+def test_evaluate_stream_on_a_generated_sentence(clean_model, tmp_path, capsys):
+    model_path, _ = clean_model
+    out = tmp_path / "sent"
+    assert main(["generate", "--out", str(out), "--sentences", "1", "--sentence-length", "2-2",
+                 "--signs", ",".join(WORDS), "--subjects", "aiko", "--distances", "2000",
+                 "--seed", "8", "--p-oov", "0", "--p-direct", "0", "--noise", "ideal",
+                 "--skeleton-noise", "0"]) == 0
+    capsys.readouterr()
+    assert main(["evaluate-stream", str(model_path), str(out), "--json",
+                 str(tmp_path / "r.json"), "--margin=-1e9"]) == 0
+    table = capsys.readouterr().out
+    assert "| 2000 mm | 1 | 2 |" in table and "WER" in table
+    results = json.loads((tmp_path / "r.json").read_text())
+    s = results["per_distance"]["2000"]
+    assert s["true_signs"] == 2 and s["recall"] == 1.0 and s["precision"] == 1.0
+    assert s["wer"] == 0.0 and s["latency_ms_median"] is not None
+    sent = results["sentences"][0]
+    assert [d["sign"] for d in sent["detections"]] == sent["reference"]
