@@ -53,6 +53,12 @@ With the project's ``proposed`` system (``orientation="blob"``) the features are
 identical. Only the proposed method's models can stream (the conventional baseline's
 hand features are not computed per frame here).
 
+Scoring: :class:`HmmNetwork` evaluates the fitted hmmlearn models itself (Gaussian
+mixture densities as matrix products, one log-domain forward pass over the block-diagonal
+chain of all sign models), which gives hmmlearn's ``score`` to rounding (tested) at a
+fraction of the per-call cost, so that a frame that closes a movement stays within the
+sensor's frame time.
+
 Latency: a sign is reported ``close_frames`` frames after the hands drop to rest (plus
 the smoothing delay), or, for signs joined by direct transitions, when the whole run of
 signs ends.
@@ -213,36 +219,59 @@ class HmmNetwork:
         self.log_thr_trans = np.log(np.maximum(thr, 1e-300))
         self.log_thr_start = np.full(n, -np.log(n))
         self.n_states = n
+        # every sign model as one block-diagonal chain (all classes in one forward pass)
+        self._block_log_trans = np.full((n, n), -np.inf)
+        for k in range(len(models)):
+            a, b = self.offsets[k], self.offsets[k + 1]
+            self._block_log_trans[a:b, a:b] = self.log_trans[k]
+        self._block_log_start = np.concatenate(self.log_start)
+        # Gaussian log densities as matrix products: -0.5 (x^2 iv - 2 x mu iv + mu^2 iv)
+        m_count = self.means.shape[1]
+        self._iv = self.inv_var.reshape(n * m_count, d).T            # (D, N*M)
+        self._mu_iv = (self.means * self.inv_var).reshape(n * m_count, d).T
+        self._const = (self.log_norm.reshape(-1)
+                       - 0.5 * (self.means ** 2 * self.inv_var).sum(axis=2).reshape(-1))
+        self._n_mix = m_count
 
     def standardize(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
         return X if self.scaler is None else self.scaler.transform(X)
 
     def log_emissions(self, Z: NDArray[np.float64]) -> NDArray[np.float64]:
         """Log density of every frame (T, D) (standardised) under every state: (T, N)."""
-        diff = Z[:, None, None, :] - self.means[None]               # (T, N, M, D)
-        quad = np.einsum("tnmd,nmd->tnm", diff * diff, self.inv_var)
-        return logsumexp(self.log_norm[None] - 0.5 * quad, axis=2)
+        comp = self._const - 0.5 * ((Z * Z) @ self._iv) + Z @ self._mu_iv     # (T, N*M)
+        return logsumexp(comp.reshape(Z.shape[0], self.n_states, self._n_mix), axis=2)
 
     @staticmethod
     def _forward(E: NDArray[np.float64], log_start: NDArray[np.float64],
-                 log_trans: NDArray[np.float64]) -> float:
+                 log_trans: NDArray[np.float64], offsets: NDArray[np.intp]) -> NDArray[np.float64]:
+        """Forward pass (log domain) of independent blocks of states, all at once.
+
+        ``log_trans`` (N, N) is block diagonal (``-inf`` elsewhere) with blocks
+        ``offsets[k]:offsets[k + 1]``, one per model. Returns each block's
+        log-likelihood, (n_blocks,).
+        """
         alpha = log_start + E[0]
-        for t in range(1, E.shape[0]):
-            alpha = logsumexp(alpha[:, None] + log_trans, axis=0) + E[t]
-        return float(logsumexp(alpha))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            for t in range(1, E.shape[0]):
+                x = alpha[:, None] + log_trans
+                top = x.max(axis=0)
+                top = np.where(np.isfinite(top), top, 0.0)
+                alpha = np.log(np.exp(x - top).sum(axis=0)) + top + E[t]
+            heads = offsets[:-1]
+            top = np.maximum.reduceat(alpha, heads)
+            top = np.where(np.isfinite(top), top, 0.0)
+            ll = np.log(np.add.reduceat(np.exp(alpha - np.repeat(top, np.diff(offsets))),
+                                        heads)) + top
+        return np.where(np.isnan(ll), -np.inf, ll)
 
     def class_loglik(self, E: NDArray[np.float64]) -> NDArray[np.float64]:
         """Forward log-likelihood of the frames under each sign's HMM: (n_classes,)."""
-        out = np.empty(len(self.classes))
-        for k in range(len(self.classes)):
-            a, b = self.offsets[k], self.offsets[k + 1]
-            out[k] = self._forward(E[:, a:b], self.log_start[k], self.log_trans[k])
-        out[np.isnan(out)] = -np.inf
-        return out
+        return self._forward(E, self._block_log_start, self._block_log_trans, self.offsets)
 
     def threshold_loglik(self, E: NDArray[np.float64]) -> float:
         """Forward log-likelihood under the ergodic threshold model."""
-        return self._forward(E, self.log_thr_start, self.log_thr_trans)
+        return float(self._forward(E, self.log_thr_start, self.log_thr_trans,
+                                   np.array([0, self.n_states]))[0])
 
     def split(self, E: NDArray[np.float64], penalty: float) -> list[tuple[int, int]]:
         """Sign boundaries by a one-pass Viterbi over the network of all sign HMMs.
@@ -340,6 +369,11 @@ class StreamRecognizer:
         self._width_n = 0
         self._last_angle = [UP_RAD] * len(HANDS)
         self._candidate: _Candidate | None = None
+
+    @property
+    def in_movement(self) -> bool:
+        """True while a candidate movement is open (its signs are not decided yet)."""
+        return self._candidate is not None
 
     # ------------------------------------------------------------------ per frame
     def _activity_of(self, skeleton_m: NDArray[np.floating], valid: NDArray[np.bool_]) -> float:

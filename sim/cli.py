@@ -262,20 +262,26 @@ def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
     if model.features != "arm" and rec.depth_mm is None:
         raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
                        "uses hand features")
+    from threadpoolctl import threadpool_limits
     spotter = StreamRecognizer(model, _spotter_config(args), intrinsics=rec.intrinsics)
     print("sign\tstart_frame\tend_frame\tdecided_at_frame\tscore\tmargin", flush=True)
     n = 0
-    for event in spotter.iter_events(rec):
-        print(f"{event.sign}\t{event.start_frame}\t{event.end_frame}\t"
-              f"{event.decided_at_frame}\t{event.score:.2f}\t{event.margin:.2f}", flush=True)
-        n += 1
+    with threadpool_limits(1):            # small matrices: threads only cost time here
+        for event in spotter.iter_events(rec):
+            print(f"{event.sign}\t{event.start_frame}\t{event.end_frame}\t"
+                  f"{event.decided_at_frame}\t{event.score:.2f}\t{event.margin:.2f}",
+                  flush=True)
+            n += 1
     print(f"{n} sign(s) in {rec.n_frames} frames", file=sys.stderr)
 
 
 def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
+    from threadpoolctl import threadpool_limits
+
     from recognizer.dataset import write_json_atomic
     from recognizer.stream_eval import evaluate_stream, format_stream_table
-    results = evaluate_stream(args.model, args.dataset, config=_spotter_config(args))
+    with threadpool_limits(1):            # one core per stream, as a live sensor would get
+        results = evaluate_stream(args.model, args.dataset, config=_spotter_config(args))
     print(format_stream_table(results))
     if args.json:
         write_json_atomic(args.json, results)

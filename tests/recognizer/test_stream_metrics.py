@@ -7,7 +7,12 @@ import pytest
 
 from recognizer.hmm import HmmSignClassifier
 from recognizer.stream import HmmNetwork, SignEvent, SpotterConfig
-from recognizer.stream_eval import levenshtein, match_segments, sentence_scores, summarize
+from recognizer.stream_eval import (
+    levenshtein,
+    match_segments,
+    sentence_scores,
+    summarize,
+)
 
 
 def seg(sign, a, b, kind="sign"):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -15,7 +16,12 @@ from sim.camera import sensor_preset
 from sim.cli import main
 from sim.noise import noise_preset
 from sim.perform import Variation
-from sim.sentence import SentenceSettings, compose_script, sentence_spec, simulate_sentence
+from sim.sentence import (
+    SentenceSettings,
+    compose_script,
+    sentence_spec,
+    simulate_sentence,
+)
 from sim.skeleton_noise import SkeletonNoise
 
 WORDS = ("meet", "come", "heavy", "west")
@@ -38,7 +44,7 @@ def test_compose_is_deterministic_and_labels_are_ordered_frames():
     assert [s["sign"] for s in segs if s["kind"] == "sign"] == list(WORDS)
     assert [s["sign"] for s in segs if s["kind"] == "oov"] == ["wave"]
     main_segs = [s for s in segs if s["kind"] != "idle"]
-    for s, nxt in zip(main_segs, main_segs[1:]):
+    for s, nxt in pairwise(main_segs):
         assert 0 <= s["start_frame"] <= s["end_frame"] < nxt["start_frame"] < n_frames
     # the OOV movement sits between the second and the third word
     assert [s["sign"] for s in main_segs][2] == "wave"

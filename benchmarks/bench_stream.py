@@ -1,0 +1,87 @@
+"""Continuous recognition speed: processing time per frame, one core.
+
+Usage::
+
+    python benchmarks/bench_stream.py MODEL SENTENCE_DATASET [--sentences N] [--json PATH]
+
+MODEL is a ``jsl train`` model (proposed method), SENTENCE_DATASET a
+``jsl generate --sentences`` dataset. Every frame of the first N sentences (default
+all) is pushed into :class:`recognizer.stream.StreamRecognizer` as a sensor would
+deliver it, recordings already loaded in memory; the clock covers one ``push`` call:
+per-frame feature extraction (hand crop, segmentation, descriptor, activity) and,
+on the frames that close a movement, the decoding (arm features, PCA, Viterbi split,
+HMM and threshold-model scores). Reported: median, 95th percentile and maximum
+ms/frame over all frames, the same over the frames that decoded, and the share of
+frames within the sensor's 33.3 ms (30 fps). One process, BLAS threads set to 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+import numpy as np
+
+from recognizer.dataset import Dataset
+from recognizer.model_io import load_model
+from recognizer.stream import StreamRecognizer
+
+FRAME_BUDGET_MS = 1000.0 / 30.0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("model")
+    parser.add_argument("dataset")
+    parser.add_argument("--sentences", type=int, default=None, help="how many (default all)")
+    parser.add_argument("--json")
+    args = parser.parse_args()
+    model = load_model(args.model)
+    ds = Dataset.open(args.dataset)
+    rows = [r for r in ds.rows if r.get("kind") == "sentence"][: args.sentences]
+    if not rows:
+        raise SystemExit(f"{args.dataset}: no sentence recordings")
+    recs = [ds.load(r) for r in rows]
+    per_frame, decoding = [], []
+    n_events = 0
+    for rec in recs:
+        spotter = StreamRecognizer(model, intrinsics=rec.intrinsics)
+        for t in range(rec.n_frames):
+            frame = (rec.skeleton_m[t], rec.tracking_state[t], rec.depth_mm[t], rec.user_mask[t])
+            moving = spotter.in_movement
+            t0 = time.perf_counter()
+            events = spotter.push(*frame)
+            dt = 1000.0 * (time.perf_counter() - t0)
+            per_frame.append(dt)
+            if moving and not spotter.in_movement:       # this frame closed a movement
+                decoding.append(dt)
+            n_events += len(events)
+    ms = np.asarray(per_frame)
+    dec = np.asarray(decoding)
+    out = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.processor()}",
+           "sentences": len(recs), "frames": int(ms.size), "events": n_events,
+           "ms_per_frame_median": float(np.median(ms)),
+           "ms_per_frame_mean": float(np.mean(ms)),
+           "ms_per_frame_p95": float(np.percentile(ms, 95)),
+           "ms_per_frame_max": float(ms.max()),
+           "decoding_frames": int(dec.size),
+           "decoding_ms_median": float(np.median(dec)) if dec.size else None,
+           "decoding_ms_max": float(dec.max()) if dec.size else None,
+           "share_within_33ms": float(np.mean(ms <= FRAME_BUDGET_MS))}
+    print("| measure | value |\n|---|---|")
+    for key, value in out.items():
+        print(f"| {key} | {value:.2f} |" if isinstance(value, float) else f"| {key} | {value} |")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(out, fh, indent=1)
+
+
+if __name__ == "__main__":
+    main()
