@@ -538,16 +538,17 @@ class StreamRecognizer:
     def _decode(self, start: int, end: int, *, decided_at: int) -> list[SignEvent]:
         cfg = self.config
         pieces = [(start, end)]
+        whole = None
         if cfg.split and end - start + 1 >= 2 * cfg.min_frames:
-            E = self._emissions(start, end)
+            whole = self._emissions(start, end)
             pieces = [(start + a, start + b)
-                      for a, b in self.network.split(E, cfg.split_penalty)]
+                      for a, b in self.network.split(whole, cfg.split_penalty)]
         events = []
         for a, b in pieces:
             n = b - a + 1
             if n < cfg.min_frames:
                 continue
-            E = self._emissions(a, b)
+            E = whole if whole is not None and (a, b) == (start, end) else self._emissions(a, b)
             ll = self.network.class_loglik(E)
             k = int(np.argmax(ll))
             margin = (ll[k] - self.network.threshold_loglik(E)) / n
