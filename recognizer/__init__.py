@@ -6,7 +6,8 @@ angles), :mod:`~recognizer.descriptor` (4, gradient descriptor),
 :mod:`~recognizer.features` (per-recording extraction, PCA),
 :mod:`~recognizer.conventional` (the Sato et al. baseline), :mod:`~recognizer.hmm`
 (one left-right GMM-HMM per sign), :mod:`~recognizer.pipeline` (the whole recognizer),
-:mod:`~recognizer.model_io` (pickle-free model files).
+:mod:`~recognizer.model_io` (pickle-free model files), :mod:`~recognizer.stream` and
+:mod:`~recognizer.stream_eval` (continuous recognition in a stream, and its evaluation).
 
 Only :mod:`~recognizer.recording` and :mod:`~recognizer.dataset` are imported eagerly;
 the other names load their module (OpenCV, scikit-learn, hmmlearn) on first use.
