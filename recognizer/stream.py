@@ -45,13 +45,14 @@ spotting on clean, rest-delimited signs reproduces isolated recognition. The exp
 per-frame part (hand crop, segmentation, descriptor: :func:`~recognizer.features.hand_frame`)
 is computed once per frame as it arrives; the arm features, fills, PCA and HMM scores
 are computed when a candidate closes. Where the causal stream differs from
-``extract_frames`` on the cut-out piece: with ``orientation="elbow"`` (the paper's
-pipeline) a frame whose elbow joint is invalid uses the last valid elbow instead of one
-interpolated from later frames, and the orientation carried over from the previous
-frame (used only when the forearm is too short in the image) comes from before the piece.
-With the project's ``proposed`` system (``orientation="blob"``) the features are
-identical. Only the proposed method's models can stream (the conventional baseline's
-hand features are not computed per frame here).
+``extract_frames`` on the cut-out piece: in a frame whose elbow joint is invalid (not
+tracked), the elbow's image position, which points the blob's axis away from the elbow
+(``orientation="blob"``) or is the orientation (``orientation="elbow"``, the paper's), is
+the last valid one instead of one interpolated from later frames; and with
+``orientation="elbow"`` the orientation carried over when the forearm is too short in the
+image comes from before the piece. With every elbow valid the features are identical
+(tested). Only the proposed method's models can stream (the conventional baseline's hand
+features are not computed per frame here).
 
 Scoring: :class:`HmmNetwork` evaluates the fitted hmmlearn models itself (Gaussian
 mixture densities as matrix products, one log-domain forward pass over the block-diagonal
