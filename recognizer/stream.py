@@ -62,7 +62,7 @@ sensor's frame time.
 
 Latency: a sign is reported ``close_frames`` frames after the hands drop to rest (plus
 the smoothing delay), or, for signs joined by direct transitions, when the whole run of
-signs ends.
+signs ends; with ``early_frames`` > 0, as soon as the boundary after it has settled.
 """
 
 from __future__ import annotations
@@ -121,6 +121,13 @@ class SpotterConfig:
         Log-likelihood cost of starting another sign inside a candidate.
     margin_per_frame : float
         Accept a piece when (best sign log-likelihood - threshold model's) / frames >= this.
+    early_frames, check_every : int
+        Early decisions inside a running movement (:meth:`StreamRecognizer._commit_early`):
+        a sign boundary settled this many frames ago, checked every ``check_every``
+        frames; ``early_frames=0`` (default) decides all signs of a movement at its end.
+        On the development set, ``early_frames=15`` cut the mean latency from 569 to
+        234 ms and its 95th percentile from 2.3 to 0.8 s, at 4.6 points of F1 (0.705 ->
+        0.659): boundaries found on a movement still running are less accurate.
     """
 
     off_activity: float = 0.0
@@ -133,12 +140,16 @@ class SpotterConfig:
     split: bool = True
     split_penalty: float = 400.0
     margin_per_frame: float = -10.0
+    early_frames: int = 0
+    check_every: int = 5
 
     def __post_init__(self) -> None:
         if not self.off_activity < self.on_activity:
             raise ValueError(f"need off_activity < on_activity, got {self.off_activity}, "
                              f"{self.on_activity}")
-        for name in ("smooth_frames", "close_frames", "min_frames"):
+        if self.early_frames < 0:
+            raise ValueError(f"early_frames must be >= 0, got {self.early_frames}")
+        for name in ("smooth_frames", "close_frames", "min_frames", "check_every"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
         if self.pad_frames < 0:
@@ -314,13 +325,15 @@ class HmmNetwork:
 # ---------------------------------------------------------------------------- the spotter
 
 class _Candidate:
-    __slots__ = ("below", "last_active", "peak", "start")
+    __slots__ = ("below", "boundary", "first", "last_active", "peak", "start")
 
     def __init__(self, start: int):
         self.start = start
         self.last_active = start
         self.peak = -np.inf
         self.below = 0
+        self.first: int | None = None        # first frame to decode (None: start - pad)
+        self.boundary: int | None = None     # the sign boundary the last check found
 
 
 class StreamRecognizer:
@@ -468,10 +481,40 @@ class StreamRecognizer:
             self._candidate = None
             if cand.peak < cfg.on_activity or cand.last_active - cand.start + 1 < cfg.min_frames:
                 return []
-            start = max(cand.start - cfg.pad_frames, self._base, 0)
             end = min(cand.last_active + cfg.pad_frames, t)
-            return self._decode(start, end, decided_at=t)
+            return self._decode(self._first(cand), end, decided_at=t)
+        if cand.below == 0 and cfg.split and cfg.early_frames:
+            return self._commit_early(cand, t)
         return []
+
+    def _first(self, cand: _Candidate) -> int:
+        if cand.first is not None:
+            return cand.first
+        return max(cand.start - self.config.pad_frames, self._base, 0)
+
+    def _commit_early(self, cand: _Candidate, t: int) -> list[SignEvent]:
+        """Report the first sign of a running movement once its end is settled.
+
+        Every ``check_every`` frames the open movement is decoded (step 2); when two
+        consecutive checks place the first sign boundary at the same frame (within 2) and
+        at least ``early_frames`` before now, the sign before it is decided and the
+        movement continues from the boundary.
+        """
+        cfg = self.config
+        first = self._first(cand)
+        if t - first + 1 < 2 * cfg.min_frames + cfg.early_frames or (t - first) % cfg.check_every:
+            return []
+        pieces = self.network.split(self._emissions(first, t), cfg.split_penalty)
+        if len(pieces) < 2:
+            cand.boundary = None
+            return []
+        b = first + pieces[1][0]
+        stable = cand.boundary is not None and abs(b - cand.boundary) <= 2
+        cand.boundary = b
+        if not stable or t - b < cfg.early_frames or b - first < cfg.min_frames:
+            return []
+        cand.first, cand.boundary = b, None
+        return self._decode_piece(first, b - 1, decided_at=t)
 
     def flush(self) -> list[SignEvent]:
         """End of stream: decide an open candidate with the frames there are."""
@@ -482,8 +525,7 @@ class StreamRecognizer:
         cfg = self.config
         if cand.peak < cfg.on_activity or cand.last_active - cand.start + 1 < cfg.min_frames:
             return []
-        start = max(cand.start - cfg.pad_frames, self._base, 0)
-        return self._decode(start, self.frame - 1, decided_at=self.frame - 1)
+        return self._decode(self._first(cand), self.frame - 1, decided_at=self.frame - 1)
 
     def run(self, recording: Recording) -> list[SignEvent]:
         """Every frame of ``recording`` through :meth:`push`, then :meth:`flush`."""
@@ -546,14 +588,21 @@ class StreamRecognizer:
                       for a, b in self.network.split(whole, cfg.split_penalty)]
         events = []
         for a, b in pieces:
-            n = b - a + 1
-            if n < cfg.min_frames:
-                continue
-            E = whole if whole is not None and (a, b) == (start, end) else self._emissions(a, b)
-            ll = self.network.class_loglik(E)
-            k = int(np.argmax(ll))
-            margin = (ll[k] - self.network.threshold_loglik(E)) / n
-            if margin >= cfg.margin_per_frame:
-                events.append(SignEvent(str(self.network.classes[k]), a, b, decided_at,
-                                        float(ll[k] / n), float(margin)))
+            E = whole if whole is not None and (a, b) == (start, end) else None
+            events += self._decode_piece(a, b, decided_at=decided_at, emissions=E)
         return events
+
+    def _decode_piece(self, a: int, b: int, *, decided_at: int,
+                      emissions: NDArray[np.float64] | None = None) -> list[SignEvent]:
+        """Step 3 for frames ``a .. b``: the best sign, if it passes the threshold model."""
+        n = b - a + 1
+        if n < self.config.min_frames:
+            return []
+        E = self._emissions(a, b) if emissions is None else emissions
+        ll = self.network.class_loglik(E)
+        k = int(np.argmax(ll))
+        margin = (ll[k] - self.network.threshold_loglik(E)) / n
+        if margin < self.config.margin_per_frame:
+            return []
+        return [SignEvent(str(self.network.classes[k]), a, b, decided_at, float(ll[k] / n),
+                          float(margin))]

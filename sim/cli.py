@@ -239,7 +239,7 @@ def _cmd_recognize(args: argparse.Namespace) -> None:
 def _spotter_config(args: argparse.Namespace):
     from recognizer.stream import SpotterConfig
     overrides = {"split": not args.no_split, "margin_per_frame": args.margin,
-                 "split_penalty": args.split_penalty}
+                 "split_penalty": args.split_penalty, "early_frames": args.early_frames}
     return SpotterConfig(**{k: v for k, v in overrides.items() if v is not None})
 
 
@@ -251,6 +251,9 @@ def _add_spotter_options(p: argparse.ArgumentParser) -> None:
                    "inside one movement (default 400)")
     g.add_argument("--no-split", action="store_true", help="one sign per movement between "
                    "rests (no Viterbi split of direct transitions)")
+    g.add_argument("--early-frames", type=_non_negative_int, help="decide a sign inside a "
+                   "running movement once the boundary after it is this many frames old "
+                   "(default 0: at the movement's end; lower latency, lower accuracy)")
 
 
 def _recognize_stream(model, rec, args: argparse.Namespace) -> None:

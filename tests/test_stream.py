@@ -165,3 +165,24 @@ def test_evaluate_stream_on_a_generated_sentence(clean_model, tmp_path, capsys):
     assert s["wer"] == 0.0 and s["latency_ms_median"] is not None
     sent = results["sentences"][0]
     assert [d["sign"] for d in sent["detections"]] == sent["reference"]
+
+
+def test_direct_transitions_are_split_and_early_decisions_come_sooner(clean_model):
+    model = load_model(clean_model[0])
+    rec = _sentence(("meet", "heavy", "west"), seed=4, p_direct=1.0)
+    segs = rec.meta["segments"]
+    assert segs[0]["end_frame"] + 1 == segs[1]["start_frame"]      # no rest in between
+    at_end = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec)
+    assert len(at_end) >= 2 and len({e.decided_at_frame for e in at_end}) == 1
+    early_cfg = SpotterConfig(margin_per_frame=-np.inf, early_frames=15)
+    early = StreamRecognizer(model, early_cfg, intrinsics=rec.intrinsics).run(rec)
+    assert len(early) >= 2
+    assert early[0].decided_at_frame < at_end[0].decided_at_frame
+    assert early[0].decided_at_frame < early[-1].decided_at_frame
+    # pushing frame by frame gives the same early decisions
+    live = StreamRecognizer(model, early_cfg, intrinsics=rec.intrinsics)
+    pushed = [e for t in range(rec.n_frames)
+              for e in live.push(rec.skeleton_m[t], rec.tracking_state[t], rec.depth_mm[t],
+                                 rec.user_mask[t])] + live.flush()
+    assert pushed == early
+
