@@ -2,7 +2,8 @@
 
 Usage::
 
-    python benchmarks/bench_stream.py MODEL SENTENCE_DATASET [--sentences N] [--json PATH]
+    python benchmarks/bench_stream.py MODEL SENTENCE_DATASET [--sentences N] [--early-frames N]
+                                     [--json PATH]
 
 MODEL is a ``jsl train`` model (proposed method), SENTENCE_DATASET a
 ``jsl generate --sentences`` dataset. Every frame of the first N sentences (default
@@ -34,7 +35,7 @@ import numpy as np
 
 from recognizer.dataset import Dataset
 from recognizer.model_io import load_model
-from recognizer.stream import StreamRecognizer
+from recognizer.stream import SpotterConfig, StreamRecognizer
 
 FRAME_BUDGET_MS = 1000.0 / 30.0
 
@@ -44,21 +45,24 @@ def main() -> None:
     parser.add_argument("model")
     parser.add_argument("dataset")
     parser.add_argument("--sentences", type=int, default=None, help="how many (default all)")
+    parser.add_argument("--early-frames", type=int, default=0,
+                        help="SpotterConfig.early_frames (default 0)")
     parser.add_argument("--json")
     args = parser.parse_args()
+    config = SpotterConfig(early_frames=args.early_frames)
     model = load_model(args.model)
     ds = Dataset.open(args.dataset)
     rows = [r for r in ds.rows if r.get("kind") == "sentence"][: args.sentences]
     if not rows:
         raise SystemExit(f"{args.dataset}: no sentence recordings")
     recs = [ds.load(r) for r in rows]
-    warm = StreamRecognizer(model, intrinsics=recs[0].intrinsics)
+    warm = StreamRecognizer(model, config, intrinsics=recs[0].intrinsics)
     warm.run(recs[0])                                          # untimed warm-up
     load_before = os.getloadavg()
     per_frame, cpu, decoding, closing = [], [], [], []
     n_events = 0
     for rec in recs:
-        spotter = StreamRecognizer(model, intrinsics=rec.intrinsics)
+        spotter = StreamRecognizer(model, config, intrinsics=rec.intrinsics)
         for t in range(rec.n_frames):
             frame = (rec.skeleton_m[t], rec.tracking_state[t], rec.depth_mm[t], rec.user_mask[t])
             moving = spotter.in_movement
@@ -77,6 +81,7 @@ def main() -> None:
     cpu_ms = np.asarray(cpu)
     cpu_dec = cpu_ms[np.asarray(closing)]
     out = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.processor()}",
+           "early_frames": args.early_frames,
            "sentences": len(recs), "frames": int(ms.size), "events": n_events,
            "ms_per_frame_median": float(np.median(ms)),
            "ms_per_frame_mean": float(np.mean(ms)),
