@@ -209,7 +209,7 @@ def _file_name(sign: str, subject: str, distance_mm: float, repetition: int) -> 
 
 
 def _sentence_file_name(subject: str, distance_mm: float, index: int) -> str:
-    return f"sequences/sentence_{subject}_{int(round(distance_mm)):04d}mm_s{index:03d}.npz"
+    return f"sequences/sentence_{subject}_{round(distance_mm):04d}mm_s{index:03d}.npz"
 
 
 Spec = SequenceSpec | SentenceSpec
