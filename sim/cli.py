@@ -1,7 +1,8 @@
 """``jsl``: the project's one command line program.
 
 Subcommands: ``signs``, ``generate``, ``preview`` (simulator); ``train``,
-``evaluate``, ``recognize`` (recognizer); ``reproduce`` (the paper's experiment end
+``evaluate``, ``recognize`` (recognizer); ``evaluate-stream`` (continuous recognition);
+``reproduce`` (the paper's experiment end
 to end). Errors are one line on stderr and exit status 2; nothing is written half-way.
 """
 
@@ -102,9 +103,41 @@ def _add_cluster_options(p: argparse.ArgumentParser) -> None:
     group.add_argument("--cluster", help="local:N starts a dask LocalCluster of N workers")
 
 
+def _add_sentence_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("sentences (continuous signing, sim.sentence)")
+    g.add_argument("--sentences", type=_non_negative_int, help="render N sentences per subject "
+                   "(each at every distance) instead of single signs")
+    g.add_argument("--sentence-length", default="2-4", help="words per sentence, MIN-MAX "
+                   "(default %(default)s)")
+    g.add_argument("--p-direct", type=float, default=0.35, help="probability of a direct "
+                   "sign-to-sign transition without rest (default %(default)s)")
+    g.add_argument("--p-idle", type=float, default=0.3, help="probability of an idle fidget "
+                   "in a rest (default %(default)s)")
+    g.add_argument("--p-oov", type=float, default=0.3, help="probability of one "
+                   "out-of-vocabulary movement per sentence (default %(default)s)")
+
+
+def _sentence_settings(args: argparse.Namespace):
+    from sim.sentence import SentenceSettings
+    lo, _, hi = args.sentence_length.partition("-")
+    try:
+        length = (int(lo), int(hi or lo))
+    except ValueError:
+        raise CLIError(f"--sentence-length must be MIN-MAX or N, got {args.sentence_length!r}") \
+            from None
+    if args.sentences == 0:
+        raise CLIError("--sentences must be at least 1")
+    return SentenceSettings(count=args.sentences, length=length, p_direct=args.p_direct,
+                            p_idle=args.p_idle, p_oov=args.p_oov)
+
+
 def _cmd_generate(args: argparse.Namespace) -> None:
+    from dataclasses import replace
+
     from sim.dataset import generate
     config = _dataset_config(args)
+    if args.sentences is not None:
+        config = replace(config, sentences=_sentence_settings(args))
     print(f"generating {config.n_sequences()} sequences into {args.out}", file=sys.stderr)
     generate(args.out, config, workers=args.workers, scheduler=args.scheduler,
              cluster=args.cluster)
@@ -191,11 +224,71 @@ def _cmd_recognize(args: argparse.Namespace) -> None:
     from recognizer.recording import load_recording
     model = load_model(args.model)
     rec = load_recording(args.sequence)
+    if args.stream:
+        _recognize_stream(model, rec, args)
+        return
     scores = model.decision_function([rec])[0]
     order = sorted(zip(model.classes_, scores), key=lambda kv: -kv[1])
     print(order[0][0])
     for name, score in order:
         print(f"  {name:<10} {score:12.2f}")
+
+
+# ---------------------------------------------------------------------------- continuous
+
+def _spotter_config(args: argparse.Namespace):
+    from recognizer.stream import SpotterConfig
+    overrides = {"split": not args.no_split, "margin_per_frame": args.margin,
+                 "split_penalty": args.split_penalty, "early_frames": args.early_frames}
+    return SpotterConfig(**{k: v for k, v in overrides.items() if v is not None})
+
+
+def _add_spotter_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("spotting (recognizer.stream)")
+    g.add_argument("--margin", type=float, help="accept a sign when its HMM beats the "
+                   "threshold model by this much log-likelihood per frame (default -10)")
+    g.add_argument("--split-penalty", type=float, help="log-likelihood cost of a new sign "
+                   "inside one movement (default 400)")
+    g.add_argument("--no-split", action="store_true", help="one sign per movement between "
+                   "rests (no Viterbi split of direct transitions)")
+    g.add_argument("--early-frames", type=_non_negative_int, help="decide a sign inside a "
+                   "running movement once the boundary after it is this many frames old "
+                   "(default 0: at the movement's end; lower latency, lower accuracy)")
+
+
+def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
+    """``jsl recognize --stream``: push the frames one at a time, print each decided sign."""
+    from recognizer.pipeline import SignRecognizer
+    from recognizer.stream import StreamRecognizer
+    if not isinstance(model, SignRecognizer):
+        raise CLIError(f"{args.model}: a bare HMM classifier cannot read recordings")
+    if model.features != "arm" and rec.depth_mm is None:
+        raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
+                       "uses hand features")
+    from threadpoolctl import threadpool_limits
+    spotter = StreamRecognizer(model, _spotter_config(args), intrinsics=rec.intrinsics)
+    print("sign\tstart_frame\tend_frame\tdecided_at_frame\tscore\tmargin", flush=True)
+    n = 0
+    with threadpool_limits(1):            # small matrices: threads only cost time here
+        for event in spotter.iter_events(rec):
+            print(f"{event.sign}\t{event.start_frame}\t{event.end_frame}\t"
+                  f"{event.decided_at_frame}\t{event.score:.2f}\t{event.margin:.2f}",
+                  flush=True)
+            n += 1
+    print(f"{n} sign(s) in {rec.n_frames} frames", file=sys.stderr)
+
+
+def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
+    from threadpoolctl import threadpool_limits
+
+    from recognizer.dataset import write_json_atomic
+    from recognizer.stream_eval import evaluate_stream, format_stream_table
+    with threadpool_limits(1):            # one core per stream, as a live sensor would get
+        results = evaluate_stream(args.model, args.dataset, config=_spotter_config(args))
+    print(format_stream_table(results))
+    if args.json:
+        write_json_atomic(args.json, results)
+        print(f"wrote {args.json}")
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> None:
@@ -241,6 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="dataset directory (new, empty, or a "
                    "dataset to complete)")
     _add_generation_options(p)
+    _add_sentence_options(p)
     p.add_argument("--workers", type=_workers, default=1, help="processes; 0 = all cores")
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_generate)
@@ -314,7 +408,19 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("recognize", help="print the sign a model sees in a sequence file")
     p.add_argument("model")
     p.add_argument("sequence")
+    p.add_argument("--stream", action="store_true", help="continuous recognition: feed the "
+                   "frames one at a time and print each sign with its start and end frame "
+                   "as soon as it is decided")
+    _add_spotter_options(p)
     p.set_defaults(func=_cmd_recognize)
+
+    p = sub.add_parser("evaluate-stream", help="continuous recognition on a sentence dataset: "
+                       "segment P/R/F1, WER and latency per distance")
+    p.add_argument("model")
+    p.add_argument("dataset", help="made with `jsl generate --sentences N`")
+    p.add_argument("--json", help="write the results (per sentence too) here")
+    _add_spotter_options(p)
+    p.set_defaults(func=_cmd_evaluate_stream)
 
     p = sub.add_parser("reproduce", help="generate -> train -> evaluate: the paper's Table IV")
     p.add_argument("--quick", action="store_true", help="a small version (for CI)")
