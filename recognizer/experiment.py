@@ -167,15 +167,32 @@ def _confusion(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str]
     return cm.tolist()
 
 
-def _summary(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str]) -> dict[str, Any]:
+def _summary(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str],
+             subjects: Sequence[Any] | None = None) -> dict[str, Any]:
+    """Accuracy, per-class accuracy and confusion; per-subject accuracy when ``subjects``
+    (one per test sequence) is given and names at least one subject."""
     truth, pred = np.asarray(truth), np.asarray(pred)
     per_class = {c: float(np.mean(pred[truth == c] == c)) for c in classes if np.any(truth == c)}
-    return {"accuracy": float(np.mean(truth == pred)), "n": int(len(truth)),
-            "per_class": per_class, "confusion": _confusion(truth, pred, classes)}
+    out = {"accuracy": float(np.mean(truth == pred)), "n": int(len(truth)),
+           "per_class": per_class, "confusion": _confusion(truth, pred, classes)}
+    if subjects is not None and any(s is not None for s in subjects):
+        who = np.asarray([str(s) for s in subjects])
+        out["per_subject"] = {s: float(np.mean(truth[who == s] == pred[who == s]))
+                              for s in sorted(set(who.tolist()))}
+    return out
 
 
-def _case1_folds(train: Dataset, protocol: str) -> list[tuple[str, list[int], list[int]]]:
+def _case1_folds(train: Dataset, protocol: str, train_subjects: Sequence[str] | None = None
+                 ) -> list[tuple[str, list[int], list[int]]]:
     rows = train.rows
+    if train_subjects is not None:
+        fit = [i for i, r in enumerate(rows) if r.get("subject") in train_subjects]
+        test = [i for i, r in enumerate(rows) if r.get("subject") not in train_subjects]
+        if not fit or not test:
+            raise ExperimentError(f"{train.root}: training on subjects {', '.join(train_subjects)} "
+                                  f"leaves {'no training' if not fit else 'no test'} sequence "
+                                  "at the training distance")
+        return [("train=" + "+".join(train_subjects), fit, test)]
     key = {"loso": "subject", "kfold": "repetition"}[protocol]
     groups = sorted({r.get(key) for r in rows}, key=str)
     if len(groups) < 2:
@@ -204,13 +221,18 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
              train_distance_mm: float | None = 2000.0, seed: int = 0,
              plots_dir: str | os.PathLike[str] | None = None, workers: int = 1,
              params: dict[str, Any] | None = None, progress: bool = True,
-             mapper: Mapper | None = None) -> dict[str, Any]:
+             mapper: Mapper | None = None,
+             train_subjects: Sequence[str] | None = None) -> dict[str, Any]:
     """Case 1 and Case 2 for each method and feature subset; a JSON-ready dict.
 
     ``features`` is one list for every system, or a dict system -> list. ``mapper``
     runs the per-recording and per-fold tasks somewhere else (a Dask cluster).
     ``train_distance_mm=None`` (or a dataset without distances, such as most real
     data) runs Case 1 on every sequence and skips Case 2.
+    ``train_subjects``: instead of cross-validation, train on these subjects only and
+    test on every other subject (Case 1 at the training distance, Case 2 at the others;
+    ``protocol`` is then ignored): the body-size ablation. Every summary has
+    ``per_subject`` accuracies when the rows name their subjects.
     """
     methods = tuple(methods or METHODS)
     if features is None:
@@ -242,9 +264,15 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
         train_idx = list(range(len(ds)))
     test_distances = [d for d in distances if train_distance_mm is not None and d != train_distance_mm]
     train_ds = Dataset(ds.root, tuple(ds.rows[i] for i in train_idx), ds.generator, ds.config)
-    folds = _case1_folds(train_ds, protocol)
-    case2_idx = {d: [i for i, r in enumerate(ds.rows) if r.get("distance_mm") == d]
+    if train_subjects is not None:
+        train_subjects = tuple(train_subjects)
+        protocol = "subjects"
+    folds = _case1_folds(train_ds, protocol, train_subjects)
+    case2_idx = {d: [i for i, r in enumerate(ds.rows) if r.get("distance_mm") == d
+                     and (train_subjects is None or r.get("subject") not in train_subjects)]
                  for d in test_distances}
+    case2_fit = train_idx if train_subjects is None else \
+        [train_idx[i] for i in folds[0][1]]
     _check_classes(ds, train_ds.rows, [ds.rows[i] for idx in case2_idx.values() for i in idx])
     for name, fit, _ in folds:
         _check_classes(ds, [train_ds.rows[i] for i in fit], train_ds.rows)
@@ -252,6 +280,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     frames = extract_dataset(ds, methods, params=params, workers=workers, progress=progress,
                              mapper=mapper)
     labels = [r["sign"] for r in ds.rows]
+    subjects = [r.get("subject") for r in ds.rows]
     classes = sorted(set(labels))
 
     tasks, keys = [], []
@@ -266,8 +295,8 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                               {"test": [fm[i] for i in test_rows]}, seed))
                 keys.append((m, f, "case1", name, test_rows))
             if case2_idx:
-                tasks.append((m, f, params, [fm[i] for i in train_idx],
-                              [labels[i] for i in train_idx],
+                tasks.append((m, f, params, [fm[i] for i in case2_fit],
+                              [labels[i] for i in case2_fit],
                               {f"{d:g}": [fm[i] for i in idx] for d, idx in case2_idx.items()},
                               seed))
                 keys.append((m, f, "case2", None, None))
@@ -278,7 +307,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     for m in methods:
         results[m] = {"by_features": {}}
         for f in features[m]:
-            c1_truth, c1_pred, per_fold = [], [], {}
+            c1_truth, c1_pred, c1_subjects, per_fold = [], [], [], {}
             case2 = None
             for (km, kf, case, name, test_rows), out in zip(keys, preds):
                 if (km, kf) != (m, f):
@@ -287,18 +316,22 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                     truth = [labels[i] for i in test_rows]
                     c1_truth += truth
                     c1_pred += out["test"]
+                    c1_subjects += [subjects[i] for i in test_rows]
                     per_fold[name] = float(np.mean(np.asarray(truth) == np.asarray(out["test"])))
                 else:
-                    truth_all, pred_all, per_distance = [], [], {}
+                    truth_all, pred_all, who_all, per_distance = [], [], [], {}
                     for d, idx in case2_idx.items():
                         truth = [labels[i] for i in idx]
-                        per_distance[f"{d:g}"] = _summary(truth, out[f"{d:g}"], classes)
+                        who = [subjects[i] for i in idx]
+                        per_distance[f"{d:g}"] = _summary(truth, out[f"{d:g}"], classes, who)
                         truth_all += truth
                         pred_all += out[f"{d:g}"]
-                    case2 = {**_summary(truth_all, pred_all, classes),
+                        who_all += who
+                    case2 = {**_summary(truth_all, pred_all, classes, who_all),
                              "per_distance": {d: s["accuracy"] for d, s in per_distance.items()},
                              "per_distance_detail": per_distance}
-            detail = {"case1": {**_summary(c1_truth, c1_pred, classes), "per_fold": per_fold,
+            detail = {"case1": {**_summary(c1_truth, c1_pred, classes, c1_subjects),
+                                "per_fold": per_fold,
                                 "protocol": protocol}}
             if case2 is not None:
                 detail["case2"] = case2
@@ -310,6 +343,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     results["paper"] = PAPER_TABLE_IV
     results["classes"] = classes
     results["settings"] = {"protocol": protocol, "train_distance_mm": train_distance_mm,
+                           "train_subjects": None if train_subjects is None else list(train_subjects),
                            "test_distances_mm": test_distances, "seed": seed,
                            "methods": list(methods),
                            "features": {m: list(features[m]) for m in methods},
