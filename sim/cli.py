@@ -2,7 +2,8 @@
 
 Subcommands: ``signs``, ``generate``, ``preview`` (simulator); ``train``,
 ``evaluate``, ``recognize`` (recognizer); ``reproduce`` (the paper's experiment end
-to end). Errors are one line on stderr and exit status 2; nothing is written half-way.
+to end); ``ablate`` (sweeps of one nuisance) and ``report`` (one HTML page). Errors
+are one line on stderr and exit status 2; nothing is written half-way.
 """
 
 from __future__ import annotations
@@ -228,6 +229,80 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     print(f"wrote {out / 'results.json'} and plots in {out / 'plots'}")
 
 
+# ---------------------------------------------------------------------------- ablations, report
+
+def _cmd_ablate(args: argparse.Namespace) -> None:
+    from sim.ablate import DEFAULT_LEVELS, SWEEPS, SWEPT_FIELD, plan, run_sweep
+    if args.sweep not in SWEEPS:
+        raise CLIError(f"unknown sweep {args.sweep!r}; choose from {', '.join(SWEEPS)}")
+    option = {"skeleton_noise": "skeleton_noise", "noise": "noise", "resolution": "resolution",
+              "distances_mm": "distances", "subjects": "subjects"}[SWEPT_FIELD[args.sweep]]
+    if getattr(args, option) is not None:
+        raise CLIError(f"--{option.replace('_', '-')} is what the {args.sweep} sweep varies; "
+                       "give its values with --levels")
+    if args.sweep == "depth-noise" and args.noise_scale is not None:
+        raise CLIError("--noise-scale is what the depth-noise sweep varies (levels NAMExK)")
+    base = _dataset_config(args)
+    seeds = args.seeds if args.seeds else [base.seed]
+    runs = plan(args.sweep, _csv(args.levels or DEFAULT_LEVELS[args.sweep]), base, seeds=seeds,
+                train_distance_mm=args.train_distance,
+                train_subjects=tuple(_csv(args.train_subjects)), per_level=args.per_level,
+                methods=_csv(args.methods))
+    import time
+    t0 = time.perf_counter()
+    done = run_sweep(args.sweep, runs, args.out, data_cache=args.data_cache,
+                     workers=args.workers)
+    minutes, seconds = divmod(time.perf_counter() - t0, 60)
+    print(f"{args.sweep}: {len(done['computed'])} runs computed, {len(done['reused'])} reused, "
+          f"{done['rendered']} sequences rendered, {int(minutes)} min {seconds:.0f} s",
+          file=sys.stderr)
+    print(f"wrote {done['json']}, {done['csv']} and {done['png']}")
+
+
+def _cmd_report(args: argparse.Namespace) -> None:
+    from sim.report import build_report
+    path = build_report(args.results_dir, dataset=args.dataset, out=args.out)
+    print(f"wrote {path}")
+
+
+def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
+    from sim.ablate import DEFAULT_LEVELS, SWEEPS
+
+    p = sub.add_parser("ablate", help="sweep one nuisance, train and test at each level, plot",
+                       description="Sweeps: " + "; ".join(f"{k} (default levels {v})"
+                                                          for k, v in DEFAULT_LEVELS.items()))
+    p.add_argument("sweep", metavar="SWEEP", help=", ".join(SWEEPS))
+    p.add_argument("--levels", help="comma-separated levels (default: see above)")
+    p.add_argument("--out", required=True, help="results directory (SWEEP.json/.csv/.png, "
+                   "points/ for resuming)")
+    p.add_argument("--data-cache", help="where datasets are generated, one folder per "
+                   "config hash, shared between sweeps (default OUT/data)")
+    _add_generation_options(p)
+    p.add_argument("--seeds", type=lambda v: [_non_negative_int(x) for x in _csv(v)],
+                   help="dataset seeds, comma-separated; each is its own dataset and the error "
+                   "bars pool them (default: --seed)")
+    p.add_argument("--methods", default="proposed,arm,hand,conventional",
+                   help="lines to plot: proposed (arm + hand), arm, hand (proposed with arm "
+                   "or hand features only), conventional (default: all four)")
+    p.add_argument("--train-distance", type=float, default=2000.0,
+                   help="training distance in mm (default %(default)s)")
+    p.add_argument("--train-subjects", default="ken,haruto",
+                   help="body-size: the built-in subjects to train on (default %(default)s)")
+    p.add_argument("--per-level", type=_non_negative_int, default=2,
+                   help="body-size: unseen test signers per stature (default %(default)s)")
+    p.add_argument("--workers", type=_workers, default=1, help="processes; 0 = all cores")
+    p.set_defaults(func=_cmd_ablate)
+
+    p = sub.add_parser("report", help="one self-contained HTML page of results, sweeps and "
+                       "example frames")
+    p.add_argument("results_dir", metavar="RESULTS_DIR", help="holds results.json (jsl "
+                   "reproduce or jsl evaluate --json), plots/ and/or sweep outputs")
+    p.add_argument("--dataset", help="dataset for the example frames (default: the one "
+                   "results.json names)")
+    p.add_argument("--out", help="HTML file (default RESULTS_DIR/report.html)")
+    p.set_defaults(func=_cmd_report)
+
+
 # ---------------------------------------------------------------------------- parser
 
 def build_parser() -> argparse.ArgumentParser:
@@ -323,6 +398,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_non_negative_int, default=0)
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_reproduce)
+
+    _add_ablation_commands(sub)
     return parser
 
 
