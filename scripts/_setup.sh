@@ -41,3 +41,14 @@ if ! gl_works egl && ! gl_works osmesa; then
     exit 1
   fi
 fi
+
+# Headless Chromium for the test that opens `jsl report`'s page in a browser (the test is
+# skipped without one). Optional: a failed install only skips that test; JSL_NO_BROWSER=1
+# leaves it out.
+if [ -z "${JSL_NO_BROWSER:-}" ] && ! command -v chromium >/dev/null 2>&1 \
+    && command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+  echo "setup: installing Debian's chromium for the report's browser test" >&2
+  { timeout 300 apt-get update -qq && DEBIAN_FRONTEND=noninteractive timeout 600 \
+      apt-get install -y -qq chromium >/dev/null; } \
+    || echo "setup: chromium not installed; the browser test will be skipped" >&2
+fi
