@@ -540,7 +540,9 @@ def plot_sweep(summary: dict[str, Any], path: str | os.PathLike[str]) -> Path:
     cases = ["case1", "case2"] if sweep != "distance" else ["distance"]
     cases = [c for c in cases if c == "distance" or any(p["case"] == c for p in summary["points"])]
     pos = {lvl: i for i, lvl in enumerate(levels)}
-    fig, axes = plt.subplots(1, len(cases), figsize=(5.2 * len(cases) + 1.5, 4.2), dpi=110,
+    xs_all = [float(v) for v in levels] if numeric else list(range(len(levels)))
+    span = max(max(xs_all) - min(xs_all), 1.0) if numeric else 4.0
+    fig, axes = plt.subplots(1, len(cases), figsize=(5.2 * len(cases) + 1.5, 4.6), dpi=110,
                              sharey=True, squeeze=False)
     for ax, case in zip(axes[0], cases):
         for k, ((system, feats), label) in enumerate(LINES.items()):
@@ -549,10 +551,10 @@ def plot_sweep(summary: dict[str, Any], path: str | os.PathLike[str]) -> Path:
                    and (case == "distance" or p["case"] == case)]
             if not pts:
                 continue
-            offset = (k - 1.5) * (0.04 if not numeric else 0.0)
+            offset = (k - 1.5) * 0.01 * span     # lines side by side, error bars apart
 
             def xs(ps: list[dict[str, Any]], offset: float = offset) -> list[float]:
-                return [p["x"] if numeric else pos[p["level"]] + offset for p in ps]
+                return [(p["x"] if numeric else pos[p["level"]]) + offset for p in ps]
 
             main = [p for p in pts if p["case"] != "case1" or case != "distance"]
             ax.errorbar(xs(main), [100 * p["mean"] for p in main],
@@ -582,11 +584,12 @@ def plot_sweep(summary: dict[str, Any], path: str | os.PathLike[str]) -> Path:
             ax.set_title(f"train at {summary['train_distance_mm']:g} mm (all signers); hollow: "
                          "Case 1, leave one signer out")
     axes[0][0].set_ylabel("recognition accuracy (%)")
-    axes[0][-1].legend(loc="lower left", fontsize=8, framealpha=0.9)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9, frameon=False)
     seeds = summary["seeds"]
     fig.suptitle(f"{sweep} sweep: mean ± std over held-out signers"
                  f"{'' if len(seeds) == 1 else f', {len(seeds)} seeds pooled'}", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
