@@ -290,7 +290,7 @@ def _examples(dataset_dir: Path, signs: Sequence[str], distances_mm: Sequence[fl
             for k in kinds:
                 key = f"{h}_{k}"
                 cells.append(f"<td>{_img(png_data_uri(panels[key]), key)}</td>" if key in panels
-                             else "<td>not found</td>")
+                             else "<td>not cropped or segmented in this frame</td>")
         out.append(f"<tr><td>{_esc(row['sign'])}<br>{_esc(row.get('subject'))}<br>"
                    f"{row.get('distance_mm', 0):g} mm<br>frame {frame + 1}/{rec.n_frames}</td>"
                    + "".join(cells) + "</tr>")
