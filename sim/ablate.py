@@ -95,12 +95,13 @@ DEFAULT_LEVELS: dict[str, str] = {
     "body-size": "1.5,1.6,1.7,1.8,1.9,2.0",
 }
 
-#: The swept value's axis label and the DatasetConfig field a user must not also set.
+#: The swept value's axis label.
 _AXIS = {"skeleton-noise": "skeleton noise level (x the Kinect v1 default; 0 = clean)",
          "depth-noise": "depth noise (preset, x scale of its random parts)",
          "distance": "test distance, sensor to hand (mm)",
          "resolution": "depth resolution (pixels)",
          "body-size": "stature of the unseen test signers (m)"}
+#: The DatasetConfig field each sweep sets (so the caller must not set it too).
 SWEPT_FIELD = {"skeleton-noise": "skeleton_noise", "depth-noise": "noise",
                "distance": "distances_mm", "resolution": "resolution", "body-size": "subjects"}
 
