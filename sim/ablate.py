@@ -543,7 +543,8 @@ def plot_sweep(summary: dict[str, Any], path: str | os.PathLike[str]) -> Path:
     pos = {lvl: i for i, lvl in enumerate(levels)}
     xs_all = [float(v) for v in levels] if numeric else list(range(len(levels)))
     span = max(max(xs_all) - min(xs_all), 1.0) if numeric else 4.0
-    fig, axes = plt.subplots(1, len(cases), figsize=(5.2 * len(cases) + 1.5, 4.6), dpi=110,
+    fig, axes = plt.subplots(1, len(cases), figsize=(max(5.2 * len(cases) + 1.5, 8.5), 4.8),
+                             dpi=110,
                              sharey=True, squeeze=False)
     for ax, case in zip(axes[0], cases):
         for k, ((system, feats), label) in enumerate(LINES.items()):
@@ -586,11 +587,12 @@ def plot_sweep(summary: dict[str, Any], path: str | os.PathLike[str]) -> Path:
                          "Case 1, leave one signer out")
     axes[0][0].set_ylabel("recognition accuracy (%)")
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9, frameon=False)
+    ncol = len(labels) if len(cases) > 1 else 2
+    fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=9, frameon=False)
     seeds = summary["seeds"]
     fig.suptitle(f"{sweep} sweep: mean ± std over held-out signers"
                  f"{'' if len(seeds) == 1 else f', {len(seeds)} seeds pooled'}", fontsize=11)
-    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.tight_layout(rect=(0, 0.07 if ncol == len(labels) else 0.12, 1, 1))
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
