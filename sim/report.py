@@ -157,7 +157,7 @@ h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-to
 table{border-collapse:collapse;margin:.6em 0}td,th{border:1px solid #bbb;padding:.25em .6em;
 text-align:right}th{background:#eef}td:first-child,th:first-child{text-align:left}
 .grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0}figcaption{font-size:.8em;
-color:#555;max-width:520px}img{border:1px solid #ddd}.note{color:#555;font-size:.9em}
+color:#555;max-width:520px}img{border:1px solid #ddd;max-width:100%;height:auto}.note{color:#555;font-size:.9em}
 .frames td{text-align:center;vertical-align:middle}
 """
 
@@ -241,7 +241,7 @@ def _sweep_section(path: Path, doc: dict[str, Any]) -> str:
     with tempfile.TemporaryDirectory() as tmp:
         if not png.is_file():
             png = plot_sweep(doc, Path(tmp) / "sweep.png")
-        img = _img(_file_uri(png), f"{doc['sweep']} sweep plot", 1000)
+        img = _img(_file_uri(png), f"{doc['sweep']} sweep plot")
     cases = [c for c in ("case1", "case2") if any(p["case"] == c for p in doc["points"])]
     lines = [k for k in LINES if LINES[k] in doc.get("lines", LINES.values())]
     head = "".join(f"<th>{_esc(label)}<br>{c.replace('case', 'Case ')}</th>"
