@@ -9,7 +9,8 @@ The page holds, each where the directory has it:
 - every sweep found (``*.json`` of format ``jsl-ablation`` written by ``jsl ablate``):
   its plot (redrawn with :func:`sim.ablate.plot_sweep` when the PNG is missing) and a
   table of its points;
-- example frames from a dataset (``--dataset``, else the one ``results.json`` names):
+- example frames from a dataset (``--dataset``, else the one ``results.json`` names,
+  else a sweep's):
   the depth with the skeleton drawn, and per hand the crop, its Otsu segmentation and
   its rotated, normalised patch, made by the recognizer's own stage functions with the
   ``proposed`` system's settings (:func:`example_panels`), so they show what the
@@ -306,6 +307,18 @@ def _examples(dataset_dir: Path, signs: Sequence[str], distances_mm: Sequence[fl
 
 # ---------------------------------------------------------------------------- page
 
+def _default_dataset(results: dict[str, Any] | None,
+                     sweeps: list[tuple[Path, dict[str, Any]]]) -> Path | None:
+    """The dataset results.json names, else the first sweep's first dataset still there."""
+    if results and results["settings"].get("dataset"):
+        return Path(results["settings"]["dataset"])
+    for _, doc in sweeps:
+        for run in doc.get("runs", []):
+            if (Path(run["data_dir"]) / "manifest.json").is_file():
+                return Path(run["data_dir"])
+    return None
+
+
 def build_report(results_dir: str | os.PathLike[str], *, dataset: str | os.PathLike[str] | None = None,
                  out: str | os.PathLike[str] | None = None,
                  signs: Sequence[str] = EXAMPLE_SIGNS,
@@ -327,9 +340,7 @@ def build_report(results_dir: str | os.PathLike[str], *, dataset: str | os.PathL
     if results is None and not sweeps:
         raise ReportError(f"{root}: nothing to report (no results.json and no sweep results "
                           "of jsl ablate)")
-    data_dir = Path(dataset) if dataset is not None else (
-        Path(results["settings"]["dataset"]) if results and results["settings"].get("dataset")
-        else None)
+    data_dir = Path(dataset) if dataset is not None else _default_dataset(results, sweeps)
 
     parts = [(f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">"
              f"<title>jsl report: {_esc(root.name)}</title><style>{_CSS}</style></head><body>"),

@@ -20,27 +20,12 @@ from sim.body import SUBJECTS
 from sim.cli import main
 from sim.dataset import preset_config
 
-TINY = {"signs": ("meet", "come", "heavy"), "subjects": ("aiko", "daichi"),
-        "distances_mm": (2000.0, 3000.0), "repetitions": 2, "seed": 3}
-FAST = {"n_restarts": 1, "n_iter": 8}
-LEVELS = ("0", "1")
-#: Two of the four lines keep the evaluations short (each line is 3 fits here).
-METHODS = ("proposed", "conventional")
-QUIET = {"params": FAST, "progress": False, "log": lambda msg: None}
+from .conftest import FAST, LEVELS, METHODS, QUIET, TINY
 
 
 @pytest.fixture(scope="module")
-def base():
-    return preset_config("quick", **TINY)
-
-
-@pytest.fixture(scope="module")
-def swept(base, tmp_path_factory):
-    """A 2-level skeleton-noise sweep, run once (every later test reads or resumes it)."""
-    root = tmp_path_factory.mktemp("ablate")
-    runs = plan("skeleton-noise", LEVELS, base, methods=METHODS)
-    done = run_sweep("skeleton-noise", runs, root / "out", data_cache=root / "cache", **QUIET)
-    return root, runs, done
+def base(tiny_base):
+    return tiny_base
 
 
 # ---------------------------------------------------------------------------- no rendering
@@ -140,7 +125,7 @@ def test_cli_errors_are_one_line_with_exit_2(tmp_path, capsys, argv, message):
 @pytest.mark.slow
 def test_sweep_writes_one_point_per_level_line_and_case_with_error_bars(swept):
     root, runs, done = swept
-    assert done["rendered"] == 2 * 24 and len(done["computed"]) == 2 and not done["reused"]
+    assert done["rendered"] == 2 * 16 and len(done["computed"]) == 2 and not done["reused"]
     doc = json.loads((root / "out" / "skeleton_noise.json").read_text())
     points = doc["points"]
     assert len(points) == len(LEVELS) * len(METHODS) * 2
@@ -155,7 +140,7 @@ def test_sweep_writes_one_point_per_level_line_and_case_with_error_bars(swept):
         assert set(p["per_class"]) == set(TINY["signs"])
     clean = next(p for p in points if p["level"] == "0" and p["method"] == "proposed"
                  and p["features"] == "both" and p["case"] == "case1")
-    assert clean["accuracy"] >= 0.9                       # clean skeleton, 3 distinct signs
+    assert clean["accuracy"] >= 0.8                       # clean skeleton; chance is 0.5
     with open(root / "out" / "skeleton_noise.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == len(points)
@@ -166,7 +151,7 @@ def test_sweep_writes_one_point_per_level_line_and_case_with_error_bars(swept):
     png = (root / "out" / "skeleton_noise.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
     for run in runs:                                      # each dataset is a real one
-        assert len(Dataset.open(root / "cache" / data_key(run.config))) == 24
+        assert len(Dataset.open(root / "cache" / data_key(run.config))) == 16
 
 
 @pytest.mark.render

@@ -13,15 +13,13 @@ import numpy as np
 import pytest
 
 from recognizer.dataset import Dataset
-from sim.ablate import plan, run_sweep
 from sim.cli import main
-from sim.dataset import preset_config
 from sim.report import ReportError, build_report, example_panels
+
+from .conftest import FAST
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
-FAST = {"n_restarts": 1, "n_iter": 8}
-SIGNS = ("meet", "come")
 
 
 class _Page(HTMLParser):
@@ -53,18 +51,17 @@ class _Page(HTMLParser):
 
 
 @pytest.fixture(scope="module")
-def results_dir(tmp_path_factory):
-    """A sweep (one level) and, from its evaluation, a results.json as jsl evaluate writes."""
-    root = tmp_path_factory.mktemp("report")
-    config = preset_config("quick", signs=SIGNS, distances_mm=(2000.0, 3000.0), repetitions=1,
-                           seed=2)
-    runs = plan("skeleton-noise", ["1"], config, methods=["proposed", "conventional"])
-    run_sweep("skeleton-noise", runs, root / "out", data_cache=root / "cache", params=FAST,
-              progress=False, log=lambda msg: None)
-    (point,) = (root / "out" / "points").glob("*.json")
+def results_dir(swept, tmp_path_factory):
+    """The shared sweep's plot and JSON and, from its level-1 evaluation, a results.json as
+    jsl evaluate writes it (for the dataset the evaluation used)."""
+    root, runs, _ = swept
+    out = tmp_path_factory.mktemp("report")
+    for name in ("skeleton_noise.json", "skeleton_noise.png"):
+        shutil.copy(root / "out" / name, out)
+    point = root / "out" / "points" / f"{runs[1].eval_key(FAST)}.json"
     results = json.loads(point.read_text())["results"]
-    (root / "out" / "results.json").write_text(json.dumps(results))
-    return root / "out", results
+    (out / "results.json").write_text(json.dumps(results))
+    return out, results
 
 
 def _page(path):
@@ -172,3 +169,12 @@ def test_report_renders_in_headless_chromium(results_dir, tmp_path):
     assert len(images) == page.count("<img ")
     broken = [alt for alt, complete, width in images if not (complete and width > 0)]
     assert not broken, f"images that did not load: {broken}"
+
+
+def test_a_sweep_alone_is_reported_with_frames_from_its_dataset(results_dir, tmp_path):
+    out, _ = results_dir
+    shutil.copy(out / "skeleton_noise.json", tmp_path)     # no results.json, no PNG
+    page = _page(build_report(tmp_path))
+    alts = [img.get("alt", "") for img in page.images]
+    assert "skeleton-noise sweep plot" in alts             # redrawn from the JSON
+    assert alts.count("depth with skeleton") == 2 and not page.table_iv
