@@ -215,6 +215,9 @@ def plan(sweep: str, levels: Sequence[str], base: DatasetConfig, *,
         raise AblationError(f"unknown method {unknown[0]!r}; choose from "
                             f"{', '.join(LINE_NAMES)}" if unknown else "no methods given")
     lines = tuple(LINE_NAMES[m] for m in dict.fromkeys(methods))
+    if sweep != "body-size" and len(base.subjects) < 2:
+        raise AblationError(f"{sweep}: Case 1 leaves one signer out, so it needs at least two "
+                            f"subjects (got {', '.join(s.name for s in base.subjects)})")
     parsed = _parse_levels(sweep, levels)
     seeds = list(dict.fromkeys(int(s) for s in (seeds if seeds is not None else [base.seed])))
     if not seeds or min(seeds) < 0:

@@ -99,6 +99,8 @@ def test_plan_rejects_unknown_methods_and_a_missing_training_distance(base):
         plan("skeleton-noise", ["0"], base, methods=["svm"])
     with pytest.raises(AblationError, match="training distance 2500 mm is not among"):
         plan("skeleton-noise", ["0"], base, train_distance_mm=2500.0)
+    with pytest.raises(AblationError, match="needs at least two subjects"):
+        plan("skeleton-noise", ["0"], replace(base, subjects=base.subjects[:1]))
 
 
 @pytest.mark.parametrize("argv, message", [
