@@ -82,6 +82,11 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
     ``"<h>_crop"`` (the 250 mm crop, stage 1), ``"<h>_segmentation"`` (Otsu's hand
     pixels in colour over the crop in grey, stage 2) and ``"<h>_patch"`` (the rotated,
     normalised depth patch the descriptor's gradients are taken on, stage 4).
+    Stages 1-2 and the orientation are the pipeline's own functions
+    (:func:`recognizer.features._segmented_hands`, :func:`~recognizer.features.blob_axis`,
+    :func:`~recognizer.descriptor.normalize_hand`); one difference: where the blob is
+    degenerate, the pipeline keeps the previous frame's orientation, this single frame
+    takes the elbow-to-hand direction.
     """
     from recognizer.descriptor import normalize_hand
     from recognizer.experiment import SYSTEMS
