@@ -117,12 +117,12 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
 
     sk = np.asarray(rec.skeleton_m, dtype=np.float64)
     skf, valid = fill_joints(sk, rec.tracking_state, min_state=cfg.min_state, mode=cfg.joint_fill)
-    for t, h, crop, mask in _segmented_hands(rec, cfg, sk, valid):
-        if t != frame:
-            continue
+    user = None if rec.user_mask is None or not cfg.use_user_mask else rec.user_mask[frame]
+    for h, crop, mask in _segmented_hands(rec.depth_mm[frame], user, sk[frame], valid[frame],
+                                          intr, cfg):
         name = HANDS[h]
         g = crop.geometry
-        elbow_px = intr.project(skf[t, _ELBOW_IDX[h]])
+        elbow_px = intr.project(skf[frame, _ELBOW_IDX[h]])
         blob = blob_axis(crop, mask, elbow_px) if cfg.orientation == "blob" else None
         if blob is not None:
             angle = float(np.arctan2(blob[1][1], blob[1][0]))
@@ -137,7 +137,8 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
         grey[mask] = (60, 200, 255)
         panels[f"{name}_segmentation"] = _upscale(grey, tile_px)
         patch, pmask = normalize_hand(depth, angle, mask=mask, out_size=cfg.out_size,
-                                      center_px=g.center_in_crop_px, side_px=g.side_exact_px)
+                                      center_px=g.center_in_crop_px, side_px=g.side_exact_px,
+                                      edge_step_mm=cfg.edge_step_mm)
         relief = -patch[pmask] if pmask.any() else np.zeros(1, np.float32)
         span = max(float(relief.max()), 1.0)
         grey_patch = np.where(pmask, 60 + 195 * np.clip(-patch / span, 0, 1), 0).astype(np.uint8)
