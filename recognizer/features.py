@@ -396,7 +396,11 @@ def _tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np
     rows, cols = np.nonzero(mask)
     g = crop.geometry
     along = (cols + g.col0 - centre[0]) * axis[0] + (rows + g.row0 - centre[1]) * axis[1]
-    reach = np.percentile(along, 98)
+    k = 0.98 * (along.size - 1)             # np.percentile(along, 98), linear, by partition
+    lo = int(k)
+    hi = min(lo + 1, along.size - 1)
+    part = np.partition(along, (lo, hi))
+    reach = part[lo] + (part[hi] - part[lo]) * (k - lo)
     z_mm = float(np.median(crop.depth_mm[mask]))
     key = centre + axis * (reach - cfg.tip_offset_mm * intr.fx / z_mm)
     z_m = z_mm / 1000.0

@@ -86,10 +86,11 @@ from .features import (
     joint_validity,
     moving_average,
 )
+from .hmm import HmmNetwork
 from .pipeline import SignRecognizer
 from .recording import JOINT_INDEX, Intrinsics, Recording
 
-__all__ = ["HmmNetwork", "SignEvent", "SpotterConfig", "StreamNetworks", "StreamRecognizer"]
+__all__ = ["SignEvent", "SpotterConfig", "StreamNetworks", "StreamRecognizer"]
 
 _HIP = JOINT_INDEX["HIP_CENTER"]
 _SHOULDERS = (JOINT_INDEX["SHOULDER_LEFT"], JOINT_INDEX["SHOULDER_RIGHT"])
@@ -181,145 +182,6 @@ class SignEvent:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
-
-# ---------------------------------------------------------------------------- HMM network
-
-class HmmNetwork:
-    """The fitted sign HMMs as one state space: emissions, forward scores, Viterbi, threshold.
-
-    Built from a fitted :class:`~recognizer.hmm.HmmSignClassifier` (``models_`` of
-    hmmlearn GMMHMMs with diagonal covariances; spherical ones are expanded). All
-    computations are in the classifier's standardised feature space.
-    """
-
-    def __init__(self, classifier: Any):
-        models = classifier.models_
-        self.classes = np.asarray(classifier.classes_)
-        self.scaler = classifier.scaler_
-        sizes = [m.n_components for m in models]
-        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
-        n = int(self.offsets[-1])
-        d = int(classifier.n_features_in_)
-        means, covars, weights = [], [], []
-        for m in models:
-            cv = np.asarray(m.covars_, float)
-            if cv.ndim == 2:                                   # spherical: (S, M)
-                cv = np.repeat(cv[:, :, None], d, axis=2)
-            means.append(np.asarray(m.means_, float))
-            covars.append(cv)
-            weights.append(np.asarray(m.weights_, float))
-        self.means = np.concatenate(means)                     # (N, M, D)
-        self.inv_var = 1.0 / np.concatenate(covars)            # (N, M, D)
-        with np.errstate(divide="ignore"):
-            log_w = np.log(np.concatenate(weights))            # (N, M)
-        self.log_norm = log_w - 0.5 * (d * np.log(2 * np.pi)
-                                       - np.log(self.inv_var).sum(axis=2))
-        self.log_start = [np.log(np.maximum(m.startprob_, 1e-300)) for m in models]
-        self.log_trans = [np.log(np.maximum(m.transmat_, 1e-300)) for m in models]
-        for lt, m in zip(self.log_trans, models):
-            lt[np.asarray(m.transmat_) == 0] = -np.inf
-        for ls, m in zip(self.log_start, models):
-            ls[np.asarray(m.startprob_) == 0] = -np.inf
-        # Lee & Kim's threshold model: every state, its own self-transition, the rest spread.
-        self_p = np.concatenate([np.diag(m.transmat_) for m in models])
-        final = self.offsets[1:] - 1
-        inner = np.setdiff1d(np.arange(n), final)
-        self_p = self_p.copy()
-        self_p[final] = self_p[inner].mean() if inner.size else 0.5
-        thr = np.tile(((1.0 - self_p) / max(n - 1, 1))[:, None], (1, n))
-        np.fill_diagonal(thr, self_p)
-        self.log_thr_trans = np.log(np.maximum(thr, 1e-300))
-        self.log_thr_start = np.full(n, -np.log(n))
-        self.n_states = n
-        # every sign model as one block-diagonal chain (all classes in one forward pass)
-        self._block_log_trans = np.full((n, n), -np.inf)
-        for k in range(len(models)):
-            a, b = self.offsets[k], self.offsets[k + 1]
-            self._block_log_trans[a:b, a:b] = self.log_trans[k]
-        self._block_log_start = np.concatenate(self.log_start)
-        # Gaussian log densities as matrix products: -0.5 (x^2 iv - 2 x mu iv + mu^2 iv)
-        m_count = self.means.shape[1]
-        self._iv = self.inv_var.reshape(n * m_count, d).T            # (D, N*M)
-        self._mu_iv = (self.means * self.inv_var).reshape(n * m_count, d).T
-        self._const = (self.log_norm.reshape(-1)
-                       - 0.5 * (self.means ** 2 * self.inv_var).sum(axis=2).reshape(-1))
-        self._n_mix = m_count
-
-    def standardize(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
-        return X if self.scaler is None else self.scaler.transform(X)
-
-    def log_emissions(self, Z: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Log density of every frame (T, D) (standardised) under every state: (T, N)."""
-        comp = self._const - 0.5 * ((Z * Z) @ self._iv) + Z @ self._mu_iv     # (T, N*M)
-        return logsumexp(comp.reshape(Z.shape[0], self.n_states, self._n_mix), axis=2)
-
-    @staticmethod
-    def _forward(E: NDArray[np.float64], log_start: NDArray[np.float64],
-                 log_trans: NDArray[np.float64], offsets: NDArray[np.intp]) -> NDArray[np.float64]:
-        """Forward pass (log domain) of independent blocks of states, all at once.
-
-        ``log_trans`` (N, N) is block diagonal (``-inf`` elsewhere) with blocks
-        ``offsets[k]:offsets[k + 1]``, one per model. Returns each block's
-        log-likelihood, (n_blocks,).
-        """
-        alpha = log_start + E[0]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            for t in range(1, E.shape[0]):
-                x = alpha[:, None] + log_trans
-                top = x.max(axis=0)
-                top = np.where(np.isfinite(top), top, 0.0)
-                alpha = np.log(np.exp(x - top).sum(axis=0)) + top + E[t]
-            heads = offsets[:-1]
-            top = np.maximum.reduceat(alpha, heads)
-            top = np.where(np.isfinite(top), top, 0.0)
-            ll = np.log(np.add.reduceat(np.exp(alpha - np.repeat(top, np.diff(offsets))),
-                                        heads)) + top
-        return np.where(np.isnan(ll), -np.inf, ll)
-
-    def class_loglik(self, E: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Forward log-likelihood of the frames under each sign's HMM: (n_classes,)."""
-        return self._forward(E, self._block_log_start, self._block_log_trans, self.offsets)
-
-    def threshold_loglik(self, E: NDArray[np.float64]) -> float:
-        """Forward log-likelihood under the ergodic threshold model."""
-        return float(self._forward(E, self.log_thr_start, self.log_thr_trans,
-                                   np.array([0, self.n_states]))[0])
-
-    def split(self, E: NDArray[np.float64], penalty: float) -> list[tuple[int, int]]:
-        """Sign boundaries by a one-pass Viterbi over the network of all sign HMMs.
-
-        Returns ``(start, end)`` frame pairs (end inclusive) covering ``0 .. T-1``.
-        """
-        n, T = self.n_states, E.shape[0]
-        A = np.full((n, n), -np.inf)
-        start = np.full(n, -np.inf)
-        first = self.offsets[:-1]
-        last = self.offsets[1:] - 1
-        for k in range(len(self.classes)):
-            a, b = self.offsets[k], self.offsets[k + 1]
-            A[a:b, a:b] = self.log_trans[k]
-            start[a:b] = self.log_start[k]
-        entry = np.full(n, -np.inf)
-        entry[first] = 0.0
-        for k in range(len(self.classes)):
-            A[last[k], :] = np.maximum(A[last[k], :], entry - penalty)
-        delta = start + E[0]
-        back = np.zeros((T, n), dtype=np.int32)
-        for t in range(1, T):
-            scores = delta[:, None] + A
-            back[t] = np.argmax(scores, axis=0)
-            delta = scores[back[t], np.arange(n)] + E[t]
-        state = int(np.argmax(delta))
-        path = np.empty(T, dtype=np.int32)
-        for t in range(T - 1, -1, -1):
-            path[t] = state
-            state = back[t, state]
-        model = np.searchsorted(self.offsets, path, side="right") - 1
-        is_first = np.isin(path, first)
-        cuts = [t for t in range(1, T)
-                if model[t] != model[t - 1] or (is_first[t] and path[t - 1] == last[model[t]])]
-        bounds = [0, *cuts, T]
-        return [(bounds[i], bounds[i + 1] - 1) for i in range(len(bounds) - 1)]
 
 
 class StreamNetworks:

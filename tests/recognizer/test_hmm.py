@@ -43,6 +43,9 @@ def test_separates_two_classes(fitted):
     assert clf.score(test, y_test) == 1.0
     d = clf.decision_function(test)
     assert d.shape == (10, 2) and np.isfinite(d).all()
+    # the vectorised forward pass is hmmlearn's own score, model by model
+    z = clf.scaler_.transform(test[0])
+    np.testing.assert_allclose(d[0], [m.score(z) for m in clf.models_], rtol=1e-9)
     assert list(clf.classes_) == ["circle", "line"]
 
 

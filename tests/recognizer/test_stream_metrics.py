@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from recognizer.hmm import HmmSignClassifier
-from recognizer.stream import HmmNetwork, SignEvent, SpotterConfig
+from recognizer.hmm import HmmNetwork
+from recognizer.stream import SignEvent, SpotterConfig
 from recognizer.stream_eval import (
     levenshtein,
     match_segments,
