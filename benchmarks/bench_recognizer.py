@@ -24,6 +24,7 @@ import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OPENCV_FOR_THREADS_NUM", "1")   # OpenCV's own pool: one core
 
 import numpy as np  # noqa: E402
 

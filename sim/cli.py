@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 __all__ = ["main"]
@@ -266,11 +268,10 @@ def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
     if model.features != "arm" and rec.depth_mm is None:
         raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
                        "uses hand features")
-    from threadpoolctl import threadpool_limits
     spotter = StreamRecognizer(model, _spotter_config(args), intrinsics=rec.intrinsics)
     print("sign\tstart_frame\tend_frame\tdecided_at_frame\tscore\tmargin", flush=True)
     n = 0
-    with threadpool_limits(1):            # small matrices: threads only cost time here
+    with _one_thread():
         for event in spotter.iter_events(rec):
             print(f"{event.sign}\t{event.start_frame}\t{event.end_frame}\t"
                   f"{event.decided_at_frame}\t{event.score:.2f}\t{event.margin:.2f}",
@@ -279,12 +280,26 @@ def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
     print(f"{n} sign(s) in {rec.n_frames} frames", file=sys.stderr)
 
 
-def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
+@contextmanager
+def _one_thread() -> Iterator[None]:
+    """BLAS and OpenCV on one thread: per frame the matrices and images are small, and
+    thread hand-offs cost more than they save (measured: p95 1.4 instead of 2.1 ms/frame);
+    one core per stream, as a live sensor would get."""
+    import cv2
     from threadpoolctl import threadpool_limits
+    before = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        with threadpool_limits(1):
+            yield
+    finally:
+        cv2.setNumThreads(before)
 
+
+def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
     from recognizer.dataset import write_json_atomic
     from recognizer.stream_eval import evaluate_stream, format_stream_table
-    with threadpool_limits(1):            # one core per stream, as a live sensor would get
+    with _one_thread():
         results = evaluate_stream(args.model, args.dataset, config=_spotter_config(args))
     print(format_stream_table(results))
     if args.json:
