@@ -17,7 +17,6 @@ numbers). Measures, on one core (this process, no pool):
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import time
@@ -32,6 +31,8 @@ from recognizer.dataset import Dataset  # noqa: E402
 from recognizer.experiment import SYSTEMS  # noqa: E402
 from recognizer.features import extract_frames  # noqa: E402
 from recognizer.pipeline import SignRecognizer  # noqa: E402
+
+from _table import report  # noqa: E402  (beside this script)
 
 
 def main() -> None:
@@ -74,12 +75,7 @@ def main() -> None:
     out["classify_ms_p95"] = 1000 * float(np.percentile(lat, 95))
     out["frames_per_sequence_mean"] = float(np.mean([f.n_frames for f in frames]))
 
-    print("| measure | value |\n|---|---|")
-    for key, value in out.items():
-        print(f"| {key} | {value:.1f} |" if isinstance(value, float) else f"| {key} | {value} |")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=1)
+    report(out, args.json, digits=1)
 
 
 if __name__ == "__main__":

@@ -22,7 +22,6 @@ threads set to 1; the first sentence is pushed once untimed (imports, caches).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import time
@@ -37,6 +36,8 @@ import numpy as np
 from recognizer.dataset import Dataset
 from recognizer.model_io import load_model
 from recognizer.stream import SpotterConfig, StreamRecognizer
+
+from _table import report  # beside this script
 
 FRAME_BUDGET_MS = 1000.0 / 30.0
 
@@ -100,12 +101,7 @@ def main() -> None:
            "slowest_frames_ms": ", ".join(f"{ms[i]:.1f}{' (decoding)' if closing[i] else ''}"
                                           for i in np.argsort(ms)[::-1][:5]),
            "load_average_before_after": f"{load_before[0]:.1f} / {os.getloadavg()[0]:.1f}"}
-    print("| measure | value |\n|---|---|")
-    for key, value in out.items():
-        print(f"| {key} | {value:.2f} |" if isinstance(value, float) else f"| {key} | {value} |")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=1)
+    report(out, args.json, digits=2)
 
 
 if __name__ == "__main__":
