@@ -160,7 +160,7 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
         hand = np.zeros((n, nh, len(SHAPE_FEATURES)))
         user = recording.user_mask if cfg.use_user_mask else None
         for t in range(n):
-            for h, crop, mask in _segmented_hands(recording.depth_mm[t],
+            for h, crop, mask, _ in _segmented_hands(recording.depth_mm[t],
                                                   None if user is None else user[t], sk[t],
                                                   valid[t], recording.intrinsics, cfg):
                 g = crop.geometry

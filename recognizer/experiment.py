@@ -40,7 +40,8 @@ PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
 #: where it is implemented (recognizer.features.FeatureConfig, recognizer.segment,
 #: recognizer.pipeline.SignRecognizer): atan2 arm angles, hand positions relative to the
 #: shoulders, a 5-frame skeleton smoothing, a hand keypoint and orientation measured on
-#: the depth image instead of taken from the noisy skeleton, Otsu restricted to 400 mm
+#: the depth image instead of taken from the noisy skeleton (searched in a 400 mm window,
+#: and also the arm features' hand point), Otsu restricted to 400 mm
 #: around the hand joint's depth and to 150 mm behind the hand, only the connected part
 #: of the hand mask at the keypoint (not the other hand), a 30 mm silhouette step in the
 #: descriptor, 16 PCA components per hand instead of 8, and separate arm and hand HMM
@@ -50,6 +51,7 @@ IMPROVED: dict[str, Any] = {"arm_variant": "atan2", "hand_position": True, "smoo
                             "keypoint": "tip", "orientation": "blob",
                             "gate_behind_joint_mm": 400.0, "max_behind_joint_mm": 150.0,
                             "component": "nearest", "edge_step_mm": 30.0, "n_pca": 16,
+                            "hand_point": "measured", "tip_search_mm": 400.0,
                             "arm_weight": 0.35}
 
 #: HMM training in the experiment: one EM start per sign model. Three starts (the

@@ -96,6 +96,22 @@ class FeatureConfig:
         its far end (:func:`_tip_keypoint_m`), which the skeleton's noise does not move.
     tip_offset_mm : float
         See ``keypoint``: about half a hand length.
+    tip_search_mm : float or None
+        With ``keypoint="tip"``: side of the first window, the one the keypoint is
+        searched in (None: ``hand_size_mm``, and the hand is cropped and segmented
+        again around the keypoint). A hand joint a few centimetres off (the tracker's
+        per-sequence bias) cuts the fingertips out of a 250 mm window centred on it, and
+        the keypoint then lands short of them by as much. With a search window, the
+        final ``hand_size_mm`` window around the keypoint takes its mask from the search
+        window's segmentation (:func:`_cut_from_search`): one segmentation per hand.
+    hand_point : {"joint", "measured"}
+        Proposed method, departure: the hand point of the arm features (eqs. 3-4 and
+        ``hand_position``): the skeleton's hand joint (the paper) or, with
+        ``keypoint="tip"``, the keypoint measured on the segmented hand in the depth
+        image, interpolated over frames where the hand was not measured (the joint where
+        it never was). A Kinect v1 hand joint is off by several centimetres for a whole
+        sequence (kinect_models.md §4.4-4.5) and that offset turns the forearm angles by
+        10-15°; the depth image places the hand to a few millimetres.
     hand_smooth_frames : int
         Departure: centred moving average of each hand's descriptor over this many
         frames (1 = off, the paper): a handshape is held for many frames while the
@@ -150,6 +166,8 @@ class FeatureConfig:
     hand_smooth_frames: int = 1
     orientation: Literal["elbow", "blob"] = "elbow"
     tip_offset_mm: float = 90.0
+    tip_search_mm: float | None = None
+    hand_point: Literal["joint", "measured"] = "joint"
     edge_step_mm: float = 0.0
     component: Literal["all", "nearest"] = "all"
     axes_unit: Literal["px", "crop"] = "px"
@@ -166,6 +184,12 @@ class FeatureConfig:
             value = getattr(self, name)
             if value < 1 or value % 2 == 0:
                 raise ValueError(f"{name} must be a positive odd number, got {value}")
+        if self.hand_point not in ("joint", "measured"):
+            raise ValueError(f"hand_point must be 'joint' or 'measured', got {self.hand_point!r}")
+        if self.hand_point == "measured" and self.keypoint != "tip":
+            raise ValueError("hand_point='measured' needs keypoint='tip' (the measured keypoint)")
+        if self.tip_search_mm is not None and not self.tip_search_mm > 0:
+            raise ValueError(f"tip_search_mm must be positive, got {self.tip_search_mm}")
         if self.out_size % self.n_blocks:
             raise ValueError(f"out_size ({self.out_size}) must be a multiple of n_blocks "
                              f"({self.n_blocks})")
@@ -318,33 +342,66 @@ def _config(config: FeatureConfig | None, options: dict[str, Any]) -> FeatureCon
 def _segmented_hands(depth_mm: NDArray[np.uint16], user: NDArray[np.bool_] | None,
                      skeleton_m: NDArray[np.float64], valid: NDArray[np.bool_],
                      intr: Intrinsics, cfg: FeatureConfig,
-                     ) -> Iterator[tuple[int, HandCrop, NDArray[np.bool_]]]:
-    """Yield ``(hand, crop, mask)`` for every hand of one frame that crops and segments.
+                     ) -> Iterator[tuple[int, HandCrop, NDArray[np.bool_], NDArray[np.float64]]]:
+    """Yield ``(hand, crop, mask, point_m)`` for every hand of one frame that crops and
+    segments; ``point_m`` (3,) is the skeleton-space point the crop is centred on (the
+    keypoint measured on the hand for ``keypoint="tip"``, else the hand joint).
 
     ``skeleton_m`` (20, 3) and ``valid`` (20,) are that frame's raw joints and validity.
     """
     for h, j in enumerate(_HAND_IDX):
         if not valid[j]:
             continue
-        found = _crop_and_segment(depth_mm, skeleton_m[j], intr, user, cfg)
+        point = skeleton_m[j]
+        tip = cfg.keypoint == "tip"
+        found = _crop_and_segment(depth_mm, point, intr, user, cfg,
+                                  size_mm=cfg.tip_search_mm if tip else None)
         if found is None:
             continue
         crop, mask = found
-        if cfg.keypoint == "tip":
+        if tip:
             refined = _tip_keypoint_m(crop, mask, skeleton_m[_ELBOW_IDX[h]], intr, cfg)
             if refined is not None:
-                found = _crop_and_segment(depth_mm, refined, intr, user, cfg)
+                point = refined
+                found = (_cut_from_search(crop, mask, depth_mm, point, intr, user, cfg)
+                         if cfg.tip_search_mm is not None
+                         else _crop_and_segment(depth_mm, point, intr, user, cfg))
                 if found is None:
                     continue
                 crop, mask = found
-        yield h, crop, mask
+        yield h, crop, mask, point
+
+
+def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
+                     depth_mm: NDArray[np.uint16], point_m: NDArray[np.float64],
+                     intr: Intrinsics, user: NDArray[np.bool_] | None, cfg: FeatureConfig,
+                     ) -> tuple[HandCrop, NDArray[np.bool_]] | None:
+    """The ``hand_size_mm`` window at ``point_m`` with its mask cut out of the search
+    window's segmentation (one Otsu per hand and frame instead of two); segmented anew
+    only where the window reaches past the search window."""
+    crop = crop_hand(depth_mm, point_m, intr, user_mask=user, hand_size_mm=cfg.hand_size_mm)
+    if crop is None:
+        return None
+    g, s = crop.geometry, search.geometry
+    r, c, k = g.row0 - s.row0, g.col0 - s.col0, g.side_px
+    if not (0 <= r and 0 <= c and r + k <= s.side_px and c + k <= s.side_px):
+        return _crop_and_segment(depth_mm, point_m, intr, user, cfg)
+    mask = search_mask[r:r + k, c:c + k]
+    if cfg.max_behind_joint_mm is not None:     # now behind the keypoint, not the joint
+        mask = mask & (crop.depth_mm <= g.joint_depth_mm + cfg.max_behind_joint_mm)
+    if np.count_nonzero(mask) < cfg.min_hand_px:
+        return None
+    return crop, mask
 
 
 def _crop_and_segment(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.float64],
                       intr: Intrinsics, user: NDArray[np.bool_] | None, cfg: FeatureConfig,
+                      size_mm: float | None = None,
                       ) -> tuple[HandCrop, NDArray[np.bool_]] | None:
-    """Stages 1-2 for one hand: the crop and its segmentation, or None if unusable."""
-    crop = crop_hand(depth_mm, joint_m, intr, user_mask=user, hand_size_mm=cfg.hand_size_mm)
+    """Stages 1-2 for one hand: the crop (side ``size_mm``, default ``cfg.hand_size_mm``)
+    and its segmentation, or None if unusable."""
+    crop = crop_hand(depth_mm, joint_m, intr, user_mask=user,
+                     hand_size_mm=cfg.hand_size_mm if size_mm is None else size_mm)
     if crop is None:
         return None
     mask = segment_hand(crop.depth_mm, user_mask=crop.user_mask, bin_mm=cfg.bin_mm,
@@ -440,12 +497,21 @@ def hand_positions(skeleton_m: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.concatenate([rel, np.diff(rel, axis=0, prepend=rel[:1])], axis=1)
 
 
-def arm_block(skeleton_f: NDArray[np.float64], valid: NDArray[np.bool_],
-              cfg: FeatureConfig) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+def arm_block(skeleton_f: NDArray[np.float64], valid: NDArray[np.bool_], cfg: FeatureConfig,
+              hand_points_m: NDArray[np.float64] | None = None,
+              ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     """Stage 3 (and the hand positions) of a filled skeleton (T, 20, 3) with validity (T, 20).
 
+    ``hand_points_m`` (T, 2, 3), NaN where not measured: the hands' measured keypoints,
+    used instead of the hand joints when ``cfg.hand_point == "measured"``.
     Returns ``(arm, arm_valid)`` as in :class:`FrameFeatures`.
     """
+    if cfg.hand_point == "measured" and hand_points_m is not None:
+        skeleton_f = skeleton_f.copy()
+        for h, j in enumerate(_HAND_IDX):
+            seen = np.isfinite(hand_points_m[:, h, 0])
+            if seen.any():
+                skeleton_f[:, j] = fill_invalid(hand_points_m[:, h], seen, mode="interpolate")
     smoothed = moving_average(skeleton_f, cfg.smooth_frames)
     arm = arm_features(smoothed, variant=cfg.arm_variant)
     per = arm.shape[1] // len(ARMS)
@@ -462,10 +528,10 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
     sk = np.asarray(rec.skeleton_m, dtype=np.float64)
     skf, valid = fill_joints(sk, rec.tracking_state, min_state=cfg.min_state,
                              mode=cfg.joint_fill)
-    arm, arm_valid = arm_block(skf, valid, cfg)
     n = rec.n_frames
     hand_valid = np.zeros((n, len(HANDS)), bool)
     hand = None
+    points = np.full((n, len(HANDS), 3), np.nan)
     if rec.depth_mm is not None:
         intr = rec.intrinsics
         assert intr is not None
@@ -478,11 +544,12 @@ def _proposed_frames(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
         for t in range(n):
             hand_valid[t] = hand_frame(rec.depth_mm[t], None if user is None else user[t],
                                        sk[t], valid[t], elbow_px[t], elbow_known, last_angle,
-                                       intr, cfg, out=hand[t])
+                                       intr, cfg, out=hand[t], points_out=points[t])
         for h in range(len(HANDS)):
             hand[:, h] = moving_average(
                 fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill),
                 cfg.hand_smooth_frames)
+    arm, arm_valid = arm_block(skf, valid, cfg, points)
     return FrameFeatures(arm, hand, hand_valid, arm_valid, rec.label, rec.source,
                          cfg.to_dict())
 
@@ -491,7 +558,8 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
                skeleton_m: NDArray[np.float64], valid: NDArray[np.bool_],
                elbow_px: NDArray[np.float64], elbow_known: NDArray[np.bool_],
                last_angle: list[float], intr: Intrinsics, cfg: FeatureConfig, *,
-               out: NDArray[np.float32]) -> NDArray[np.bool_]:
+               out: NDArray[np.float32], points_out: NDArray[np.float64] | None = None,
+               ) -> NDArray[np.bool_]:
     """Stages 1, 2 and 4 for both hands of one frame (the proposed method's per-frame part).
 
     Writes each measured hand's raw descriptor into ``out`` (2, D) and returns which hands
@@ -499,10 +567,14 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
     raw joints; ``elbow_px`` (2, 2) the elbows' pixels and ``elbow_known`` (2,) whether
     each elbow is usable at all (only for ``orientation="elbow"`` or a degenerate blob);
     ``last_angle`` (per hand, radians) is the orientation state carried between frames,
-    updated in place.
+    updated in place. ``points_out`` (2, 3), if given, receives each measured hand's crop
+    centre in skeleton space (:func:`_segmented_hands`); the other rows are left alone.
     """
     measured = np.zeros(len(HANDS), bool)
-    for h, crop, mask in _segmented_hands(depth_mm, user_mask, skeleton_m, valid, intr, cfg):
+    for h, crop, mask, point in _segmented_hands(depth_mm, user_mask, skeleton_m, valid, intr,
+                                                 cfg):
+        if points_out is not None:
+            points_out[h] = point
         g = crop.geometry
         angle = last_angle[h]
         blob = blob_axis(crop, mask, elbow_px[h]) if cfg.orientation == "blob" else None

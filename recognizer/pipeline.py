@@ -61,7 +61,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     hand_size_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm, descriptor_size,
     n_blocks, descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
     axes_unit, centroid_velocity, hand_position, smooth_frames, keypoint, orientation,
-    tip_offset_mm, hand_smooth_frames, edge_step_mm, component
+    tip_offset_mm, tip_search_mm, hand_smooth_frames, edge_step_mm, component, hand_point
         Feature options (:class:`~recognizer.features.FeatureConfig`;
         ``descriptor_size`` is ``out_size``, ``descriptor_normalize`` is ``normalize``).
     arm_weight : float or None, default None
@@ -117,8 +117,10 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  axes_unit: str = "px", centroid_velocity: bool = True,
                  hand_position: bool = False, smooth_frames: int = 1,
                  keypoint: str = "joint", orientation: str = "elbow",
-                 tip_offset_mm: float = 90.0, hand_smooth_frames: int = 1,
+                 tip_offset_mm: float = 90.0, tip_search_mm: float | None = None,
+                 hand_smooth_frames: int = 1,
                  edge_step_mm: float = 0.0, component: str = "all",
+                 hand_point: str = "joint",
                  arm_weight: float | None = None, random_state: int | None = 0):
         self.method = method
         self.features = features
@@ -153,9 +155,11 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.keypoint = keypoint
         self.orientation = orientation
         self.tip_offset_mm = tip_offset_mm
+        self.tip_search_mm = tip_search_mm
         self.hand_smooth_frames = hand_smooth_frames
         self.edge_step_mm = edge_step_mm
         self.component = component
+        self.hand_point = hand_point
         self.arm_weight = arm_weight
         self.random_state = random_state
 
@@ -174,8 +178,10 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             hand_position=self.hand_position and self.method == "proposed",
             smooth_frames=self.smooth_frames if self.method == "proposed" else 1,
             keypoint=self.keypoint, orientation=self.orientation,
-            tip_offset_mm=self.tip_offset_mm, hand_smooth_frames=self.hand_smooth_frames,
-            edge_step_mm=self.edge_step_mm, component=self.component)
+            tip_offset_mm=self.tip_offset_mm, tip_search_mm=self.tip_search_mm,
+            hand_smooth_frames=self.hand_smooth_frames,
+            edge_step_mm=self.edge_step_mm, component=self.component,
+            hand_point=self.hand_point if self.method == "proposed" else "joint")
 
     def extract(self, recordings: Sequence[Recording]) -> list[FrameFeatures]:
         """``extract_features(recordings, self.feature_config())``."""

@@ -266,8 +266,11 @@ class StreamRecognizer:
         self.intrinsics = intrinsics
         self.feature_config = recognizer.feature_config()
         self.uses_hand = recognizer.features in ("both", "hand")
-        if self.uses_hand and intrinsics is None:
-            raise ValueError("this model uses hand features: give the depth camera's intrinsics")
+        #: Depth frames are needed for the hand features or the measured hand points.
+        self.uses_depth = self.uses_hand or self.feature_config.hand_point == "measured"
+        if self.uses_depth and intrinsics is None:
+            raise ValueError("this model measures the hands in depth: give the depth "
+                             "camera's intrinsics")
         self.network = StreamNetworks(recognizer)
         self.reset()
 
@@ -279,6 +282,7 @@ class StreamRecognizer:
         self._tracking: list[NDArray[np.uint8]] = []
         self._hand: list[NDArray[np.float32]] = []
         self._hand_valid: list[NDArray[np.bool_]] = []
+        self._points: list[NDArray[np.float64]] = []
         self._activity: list[float] = []
         self._last_joint = np.zeros((20, 3))
         self._seen = np.zeros(20, bool)
@@ -326,7 +330,7 @@ class StreamRecognizer:
         self._trim()
         self._skeleton.append(sk)
         self._tracking.append(ts)
-        if self.uses_hand:
+        if self.uses_depth:
             if depth_mm is None:
                 raise ValueError(f"frame {self.frame}: this model needs the depth frame")
             self._hand_valid.append(self._hand_descriptors(depth_mm, user_mask, sk, valid))
@@ -343,14 +347,16 @@ class StreamRecognizer:
         cfg = self.feature_config
         intr = self.intrinsics
         out = np.zeros((len(HANDS), n_descriptor_features(cfg.n_blocks)), np.float32)
+        points = np.full((len(HANDS), 3), np.nan)
         elbows = self._last_joint[list(_ELBOW_JOINTS)].copy()
         now = valid[list(_ELBOW_JOINTS)]
         elbows[now] = sk[list(_ELBOW_JOINTS)][now]
         known = self._seen[list(_ELBOW_JOINTS)] | now
         measured = hand_frame(np.asarray(depth_mm), user_mask if cfg.use_user_mask else None,
                               sk.astype(np.float64), valid, intr.project(elbows), known,
-                              self._last_angle, intr, cfg, out=out)
+                              self._last_angle, intr, cfg, out=out, points_out=points)
         self._hand.append(out)
+        self._points.append(points)
         return measured
 
     def _trim(self) -> None:
@@ -360,7 +366,8 @@ class StreamRecognizer:
             keep_from = min(keep_from, self._candidate.start - self.config.pad_frames)
         drop = keep_from - self._base
         if drop > 64:                       # in chunks: list slicing is O(n)
-            for buf in (self._skeleton, self._tracking, self._hand, self._hand_valid):
+            for buf in (self._skeleton, self._tracking, self._hand, self._hand_valid,
+                        self._points):
                 del buf[:drop]
             self._activity = self._activity[drop:]
             self._base += drop
@@ -440,9 +447,9 @@ class StreamRecognizer:
 
     def iter_events(self, recording: Recording) -> Iterator[SignEvent]:
         """Like :meth:`run`, yielding each event as soon as its frame is pushed."""
-        if self.uses_hand and recording.depth_mm is None:
-            raise ValueError(f"{recording.source}: this model uses hand features and the "
-                             "recording has no depth")
+        if self.uses_depth and recording.depth_mm is None:
+            raise ValueError(f"{recording.source}: this model measures the hands in depth "
+                             "and the recording has no depth")
         for t in range(recording.n_frames):
             yield from self.push(
                 recording.skeleton_m[t], recording.tracking_state[t],
@@ -466,7 +473,8 @@ class StreamRecognizer:
         sk = np.stack(self._skeleton[a:b]).astype(np.float64)
         ts = np.stack(self._tracking[a:b])
         skf, valid = fill_joints(sk, ts, min_state=cfg.min_state, mode=cfg.joint_fill)
-        arm, arm_valid = arm_block(skf, valid, cfg)
+        points = np.stack(self._points[a:b]) if self.uses_depth else None
+        arm, arm_valid = arm_block(skf, valid, cfg, points)
         hand = None
         hand_valid = np.zeros((b - a, len(HANDS)), bool)
         if self.uses_hand:

@@ -515,7 +515,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("reproduce", help="generate -> train -> evaluate: the paper's Table IV")
     p.add_argument("--quick", action="store_true", help="a small version (for CI)")
     p.add_argument("--out", default="results", help="output directory (default %(default)s)")
-    p.add_argument("--workers", type=_workers, default=0, help="processes (0 = all cores)")
+    p.add_argument("--workers", type=_workers, default="0", help="processes (0 = all cores)")
     p.add_argument("--seed", type=_non_negative_int, default=0)
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_reproduce)

@@ -118,7 +118,7 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
     sk = np.asarray(rec.skeleton_m, dtype=np.float64)
     skf, valid = fill_joints(sk, rec.tracking_state, min_state=cfg.min_state, mode=cfg.joint_fill)
     user = None if rec.user_mask is None or not cfg.use_user_mask else rec.user_mask[frame]
-    for h, crop, mask in _segmented_hands(rec.depth_mm[frame], user, sk[frame], valid[frame],
+    for h, crop, mask, _ in _segmented_hands(rec.depth_mm[frame], user, sk[frame], valid[frame],
                                           intr, cfg):
         name = HANDS[h]
         g = crop.geometry

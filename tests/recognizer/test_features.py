@@ -169,3 +169,72 @@ def test_intrinsics_used_for_projection(rec):
     other = Intrinsics(320, 240, INTR.fx * 1.2, INTR.fy * 1.2, INTR.cx, INTR.cy)
     ff = extract_frames(with_changes(rec, intrinsics=other))
     np.testing.assert_array_equal(ff.arm, extract_frames(rec).arm)
+
+
+def _hands_offset(rec: Recording, offsets_m: dict[str, tuple[float, float, float]]) -> Recording:
+    """``rec`` with a constant offset on each hand joint (a Kinect tracker's bias)."""
+    sk = rec.skeleton_m.copy()
+    for side, offset in offsets_m.items():
+        sk[:, J[f"HAND_{side}"]] += np.asarray(offset, np.float32)
+    return with_changes(rec, skeleton_m=sk)
+
+
+def test_measured_hand_point_removes_the_hand_joints_bias(rec):
+    """With ``hand_point="measured"`` the arm features and descriptors come from the hand
+    seen in depth: centimetres of constant hand-joint bias barely move them, where the
+    paper's joint-based arm angles change by radians; the 400 mm search window keeps the
+    fingertips in view when the joint is off, so the keypoint moves less than with 250 mm."""
+    biased = _hands_offset(rec, {"LEFT": (0.04, -0.03, 0.04), "RIGHT": (-0.03, 0.05, -0.04)})
+    common = {"keypoint": "tip", "orientation": "blob", "arm_variant": "atan2",
+              "hand_position": True, "component": "nearest"}
+
+    def change(**kw):
+        """Largest arm-feature change; median relative change of the hand descriptors."""
+        cfg = FeatureConfig(**{**common, **kw})
+        a, b = extract_frames(rec, cfg), extract_frames(biased, cfg)
+        rel = np.linalg.norm(b.hand - a.hand, axis=-1) / np.linalg.norm(a.hand, axis=-1)
+        return np.abs(b.arm - a.arm).max(), np.median(rel)
+
+    paper_arm, paper_hand = change(keypoint="joint", orientation="elbow")
+    joint_arm, _ = change(hand_point="joint")
+    small_arm, _ = change(hand_point="measured")
+    big_arm, big_hand = change(hand_point="measured", tip_search_mm=400.0)
+    assert paper_arm > 0.3 and joint_arm > 0.3 and paper_hand > 0.5
+    assert big_arm < 0.05 and big_hand < 0.05
+    assert big_arm < small_arm
+
+
+def test_measured_hand_point_needs_the_tip_keypoint_and_falls_back_without_depth(rec):
+    with pytest.raises(ValueError, match="keypoint='tip'"):
+        FeatureConfig(hand_point="measured")
+    with pytest.raises(ValueError, match="tip_search_mm"):
+        FeatureConfig(keypoint="tip", tip_search_mm=0.0)
+    cfg = FeatureConfig(keypoint="tip", hand_point="measured")
+    sk_only = with_changes(rec, depth_mm=None, user_mask=None)
+    np.testing.assert_array_equal(extract_frames(sk_only, cfg).arm,
+                                  extract_frames(sk_only, dataclasses.replace(
+                                      cfg, hand_point="joint")).arm)
+    # a hand never seen in depth keeps its joint; one seen sometimes is interpolated
+    blank = with_changes(rec, depth_mm=np.zeros_like(rec.depth_mm))
+    np.testing.assert_allclose(extract_frames(blank, cfg).arm, extract_frames(
+        blank, dataclasses.replace(cfg, hand_point="joint")).arm)
+
+
+def test_search_window_segments_once_and_agrees_with_segmenting_twice(rec):
+    """With ``tip_search_mm`` the final mask is cut out of the search window's
+    segmentation; on a clean frame it is the mask a second segmentation at the keypoint
+    finds."""
+    from recognizer.features import _crop_and_segment, _segmented_hands
+    cfg = FeatureConfig(keypoint="tip", orientation="blob", component="nearest",
+                        max_behind_joint_mm=150.0, gate_behind_joint_mm=400.0,
+                        tip_search_mm=400.0)
+    sk, valid = fill_joints(rec.skeleton_m, rec.tracking_state)
+    for t in (0, 7, 15):
+        found = list(_segmented_hands(rec.depth_mm[t], rec.user_mask[t], sk[t], valid[t],
+                                      rec.intrinsics, cfg))
+        assert [h for h, *_ in found] == [0, 1]
+        for _, crop, mask, point in found:
+            again, mask2 = _crop_and_segment(rec.depth_mm[t], point, rec.intrinsics,
+                                             rec.user_mask[t], cfg)
+            assert crop.geometry == again.geometry
+            assert np.count_nonzero(mask & mask2) / np.count_nonzero(mask | mask2) > 0.9
