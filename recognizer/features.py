@@ -22,6 +22,10 @@ Handling of missing data (the paper says nothing about it):
   zeros. ``hand_valid`` records which frames were real.
 - A recording without depth (``depth_mm is None``) gives arm features only
   (``hand is None``).
+- With ``hand_point="measured"`` the arm features' hand point is the keypoint measured
+  on the segmented hand; frames where the hand was not measured are interpolated
+  between measured ones (held at the ends), and a hand never measured (or a recording
+  without depth) keeps its filled hand joint.
 """
 
 from __future__ import annotations

@@ -248,7 +248,8 @@ class StreamRecognizer:
         Fitted, ``method="proposed"`` (any ``features``).
     config : SpotterConfig, optional
     intrinsics : Intrinsics, optional
-        The depth camera's; needed when the recognizer uses hand features.
+        The depth camera's; needed when the recognizer uses hand features or measures
+        the hand point in depth (``hand_point="measured"``).
 
     Feed frames with :meth:`push` and call :meth:`flush` at the end of the stream; or
     :meth:`run` a whole recording. Both return lists of :class:`SignEvent`.
