@@ -353,11 +353,11 @@ def _segmented_hands(depth_mm: NDArray[np.uint16], user: NDArray[np.bool_] | Non
 
     ``skeleton_m`` (20, 3) and ``valid`` (20,) are that frame's raw joints and validity.
     """
+    tip = cfg.keypoint == "tip"
     for h, j in enumerate(_HAND_IDX):
         if not valid[j]:
             continue
         point = skeleton_m[j]
-        tip = cfg.keypoint == "tip"
         found = _crop_and_segment(depth_mm, point, intr, user, cfg,
                                   size_mm=cfg.tip_search_mm if tip else None)
         if found is None:
@@ -389,7 +389,7 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
     g, s = crop.geometry, search.geometry
     r, c, k = g.row0 - s.row0, g.col0 - s.col0, g.side_px
     if not (0 <= r and 0 <= c and r + k <= s.side_px and c + k <= s.side_px):
-        return _crop_and_segment(depth_mm, point_m, intr, user, cfg)
+        return _segment(crop, cfg)
     mask = search_mask[r:r + k, c:c + k]
     if cfg.max_behind_joint_mm is not None:     # now behind the keypoint, not the joint
         mask = mask & (crop.depth_mm <= g.joint_depth_mm + cfg.max_behind_joint_mm)
@@ -406,8 +406,11 @@ def _crop_and_segment(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.float64]
     and its segmentation, or None if unusable."""
     crop = crop_hand(depth_mm, joint_m, intr, user_mask=user,
                      hand_size_mm=cfg.hand_size_mm if size_mm is None else size_mm)
-    if crop is None:
-        return None
+    return None if crop is None else _segment(crop, cfg)
+
+
+def _segment(crop: HandCrop, cfg: FeatureConfig) -> tuple[HandCrop, NDArray[np.bool_]] | None:
+    """Stage 2 of one crop: ``(crop, mask)``, or None with too few hand pixels."""
     mask = segment_hand(crop.depth_mm, user_mask=crop.user_mask, bin_mm=cfg.bin_mm,
                         joint_depth_mm=crop.geometry.joint_depth_mm,
                         gate_behind_joint_mm=cfg.gate_behind_joint_mm,
