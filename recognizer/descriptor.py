@@ -68,7 +68,7 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
                    center_px: tuple[float, float] | None = None,
                    side_px: float | None = None, target_rad: float = UP_RAD,
                    background_mm: float | None = None, edge_step_mm: float = 0.0,
-                   interpolation: int = cv2.INTER_LINEAR,
+                   sigma_px: float = 0.0, interpolation: int = cv2.INTER_LINEAR,
                    ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
     """Stage 4 normalisation (§III-C-2, Fig. 7a): rotate and resample the hand region.
 
@@ -98,6 +98,14 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
         With the default background rule, put the background this much farther than
         the far-most hand pixel (departure, see
         :class:`recognizer.features.FeatureConfig`); ignored with ``background_mm``.
+    sigma_px : float, default 0
+        Departure (0 = off): smooth the hand's depth in the patch with a Gaussian of
+        this standard deviation (patch pixels), over hand pixels only (normalised
+        convolution: ``G*(patch·mask) / G*mask`` on the mask, 0 off it), so the
+        silhouette stays where it is. A Kinect v1's depth comes in disparity steps
+        (12 mm at 2 m, 26 mm at 3 m, about a finger's thickness) with noise (σ 6 and
+        13 mm); unsmoothed, the pixels dithering between steps put into Σ|dx|, Σ|dy| a
+        relief the hand does not have, the more the farther it is.
     interpolation : int, default cv2.INTER_LINEAR
 
     Returns
@@ -105,6 +113,7 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
     patch_mm : ndarray of shape (out_size, out_size), float32
         Depth relative to the background depth (hand pixels ≤ 0, background 0),
         millimetres; relative, so adding a constant to the crop changes nothing.
+        With ``sigma_px``, 0 wherever ``patch_mask`` is False.
     patch_mask : ndarray of shape (out_size, out_size), bool
         Hand pixels in the patch (resampled mask ≥ 0.5).
 
@@ -146,7 +155,13 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
     pmask = cv2.warpAffine(mask.astype(np.float32), m, (out_size, out_size),
                            flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                            borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
-    return patch, pmask >= 0.5
+    keep = pmask >= 0.5
+    if sigma_px > 0:        # normalised convolution: hand pixels averaged with hand pixels
+        inside = keep.astype(np.float32)
+        num = cv2.GaussianBlur(patch * inside, (0, 0), sigma_px)
+        den = cv2.GaussianBlur(inside, (0, 0), sigma_px)
+        patch = np.where(keep, num / np.maximum(den, np.float32(1e-6)), np.float32(0.0))
+    return patch, keep
 
 
 def gradient_blocks(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None = None,
@@ -186,9 +201,9 @@ def gradient_blocks(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_]
         keep = patch_mask.astype(np.float32)
         dx *= keep
         dy *= keep
-    stack = np.stack([dx, dy, np.abs(dx), np.abs(dy)], axis=-1)
-    bs = n // n_blocks
-    return stack.reshape(n_blocks, bs, n_blocks, bs, 4).mean(axis=(1, 3))
+    # INTER_AREA at an integer factor is the block mean, all four maps in one call
+    stack = cv2.merge([dx, dy, np.abs(dx), np.abs(dy)])
+    return cv2.resize(stack, (n_blocks, n_blocks), interpolation=cv2.INTER_AREA)
 
 
 def n_descriptor_features(n_blocks: int = 8) -> int:
@@ -201,7 +216,7 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
                     n_blocks: int = 8, center_px: tuple[float, float] | None = None,
                     side_px: float | None = None, target_rad: float = UP_RAD,
                     background_mm: float | None = None, edge_step_mm: float = 0.0,
-                    gradient_on: Literal["hand", "all"] = "hand",
+                    sigma_px: float = 0.0, gradient_on: Literal["hand", "all"] = "hand",
                     normalize: Literal["l2"] | None = None) -> NDArray[np.float32]:
     """Stage 4 (§III-C-2, eqs. 8-11): the 256-value depth-gradient descriptor of one hand.
 
@@ -217,7 +232,7 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
         Side of the normalised patch (a multiple of ``n_blocks``).
     n_blocks : int, default 8
         The paper's 8x8 blocks.
-    center_px, side_px, target_rad, background_mm, edge_step_mm
+    center_px, side_px, target_rad, background_mm, edge_step_mm, sigma_px
         See :func:`normalize_hand`.
     gradient_on : {"hand", "all"}, default "hand"
         Sum gradients over hand pixels only, or over the whole patch (background is
@@ -247,7 +262,7 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
     patch, pmask = normalize_hand(crop_mm, angle_rad, mask=mask, out_size=out_size,
                                   center_px=center_px, side_px=side_px,
                                   target_rad=target_rad, background_mm=background_mm,
-                                  edge_step_mm=edge_step_mm)
+                                  edge_step_mm=edge_step_mm, sigma_px=sigma_px)
     if gradient_on not in ("hand", "all"):
         raise ValueError(f"gradient_on must be 'hand' or 'all', got {gradient_on!r}")
     blocks = gradient_blocks(patch, pmask if gradient_on == "hand" else None,

@@ -43,15 +43,18 @@ PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
 #: the depth image instead of taken from the noisy skeleton (searched in a 400 mm window,
 #: and also the arm features' hand point), Otsu restricted to 400 mm
 #: around the hand joint's depth and to 150 mm behind the hand, only the connected part
-#: of the hand mask at the keypoint (not the other hand), a 30 mm silhouette step in the
-#: descriptor, 16 PCA components per hand instead of 8, and separate arm and hand HMM
-#: streams whose log-likelihoods are summed with the arm weighted 0.35 (chosen on the
-#: paper preset, seed 0; see the README). HMM topology, states and mixtures stay the paper's.
+#: of the hand mask at the keypoint (not the other hand), a 30 mm silhouette step and a
+#: 1.5 px smoothing of the hand's depth in the descriptor, 16 PCA components per hand
+#: instead of 8, and separate arm and hand HMM streams whose log-likelihoods are summed
+#: with the arm weighted 0.35, its Gaussians widened 3x for scoring (chosen on the paper
+#: preset, seeds 0 and 1, checked on seed 2; see the README). HMM topology, states and
+#: mixtures stay the paper's.
 IMPROVED: dict[str, Any] = {"arm_variant": "atan2", "hand_position": True, "smooth_frames": 5,
                             "keypoint": "tip", "orientation": "blob",
                             "gate_behind_joint_mm": 400.0, "max_behind_joint_mm": 150.0,
                             "component": "nearest", "edge_step_mm": 30.0, "n_pca": 16,
                             "hand_point": "measured", "tip_search_mm": 400.0,
+                            "patch_sigma_px": 1.5, "arm_covar_scale": 3.0,
                             "arm_weight": 0.35}
 
 #: HMM training in the experiment: one EM start per sign model. Three starts (the

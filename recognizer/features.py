@@ -89,9 +89,10 @@ class FeatureConfig:
     joint_fill, hand_fill : {"hold", "interpolate", "zero"}
         How invalid joints and invalid hand features are filled.
     hand_position : bool
-        Proposed method, departure: append each hand's position relative to
-        SHOULDER_CENTER in units of the recording's median shoulder width, and its frame
-        difference (12 values). Where a sign is made (face, chest, belly) is part of it,
+        Proposed method, departure: append the hands' positions relative to
+        SHOULDER_CENTER in units of the recording's median shoulder width (their mean
+        and half difference, :func:`hand_positions`) and their frame differences
+        (12 values). Where a sign is made (face, chest, belly) is part of it,
         and the paper's angles only see it through the arm's shape; these values are
         invariant to the sensor distance and the signer's size, like the angles.
     keypoint : {"joint", "tip"}
@@ -129,6 +130,11 @@ class FeatureConfig:
         this many frames before the arm features (1 = off, the paper). Kinect skeletons
         are noisy frame to frame, and the angular velocities of eq. 7 amplify it; the
         SDK's own output is usually smoothed too (kinect_models.md §4.3).
+    patch_sigma_px : float
+        Departure (0 = off): Gaussian smoothing of the hand's depth in the normalised
+        patch, over hand pixels only (``sigma_px`` of
+        :func:`~recognizer.descriptor.normalize_hand`), against the steps of the
+        disparity quantization.
     edge_step_mm : float
         Departure (0 = off, the paper's rule): the background of the normalised patch is
         put this far behind the hand's far-most pixel
@@ -172,6 +178,7 @@ class FeatureConfig:
     tip_offset_mm: float = 90.0
     tip_search_mm: float | None = None
     hand_point: Literal["joint", "measured"] = "joint"
+    patch_sigma_px: float = 0.0
     edge_step_mm: float = 0.0
     component: Literal["all", "nearest"] = "all"
     axes_unit: Literal["px", "crop"] = "px"
@@ -194,6 +201,8 @@ class FeatureConfig:
             raise ValueError("hand_point='measured' needs keypoint='tip' (the measured keypoint)")
         if self.tip_search_mm is not None and not self.tip_search_mm > 0:
             raise ValueError(f"tip_search_mm must be positive, got {self.tip_search_mm}")
+        if not self.patch_sigma_px >= 0:
+            raise ValueError(f"patch_sigma_px must be >= 0, got {self.patch_sigma_px}")
         if self.out_size % self.n_blocks:
             raise ValueError(f"out_size ({self.out_size}) must be a multiple of n_blocks "
                              f"({self.n_blocks})")
@@ -490,17 +499,24 @@ def moving_average(values: NDArray[np.floating], frames: int) -> NDArray[np.floa
 
 
 def hand_positions(skeleton_m: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Both hands relative to SHOULDER_CENTER in shoulder widths, and their differences.
+    """Where the two hands are, relative to SHOULDER_CENTER in shoulder widths: their mean
+    and their half difference, and the frame differences of both.
 
-    Returns (T, 12): left (x, y, z), right (x, y, z), then their frame differences
-    (0 at the first frame). A departure from the paper (see :class:`FeatureConfig`).
+    Returns (T, 12): (left + right) / 2 as (x, y, z), (left − right) / 2 as (x, y, z),
+    then their frame differences (0 at the first frame). A departure from the paper
+    (see :class:`FeatureConfig`). Mean and half difference rather than left and right:
+    the HMMs' Gaussians are diagonal, so they cannot hold a correlation between two
+    coordinates, and the two hands' correlation is what tells hands that move together
+    (heavy: both lowered) from hands that move against each other (compare, size:
+    like the pans of a balance). In this basis it becomes which coordinate varies.
     """
     sc = skeleton_m[:, JOINT_INDEX["SHOULDER_CENTER"]]
     width = np.median(np.linalg.norm(skeleton_m[:, JOINT_INDEX["SHOULDER_LEFT"]]
                                      - skeleton_m[:, JOINT_INDEX["SHOULDER_RIGHT"]], axis=1))
     width = width if np.isfinite(width) and width > 1e-3 else 1.0
-    rel = np.concatenate([skeleton_m[:, JOINT_INDEX["HAND_LEFT"]] - sc,
-                          skeleton_m[:, JOINT_INDEX["HAND_RIGHT"]] - sc], axis=1) / width
+    left = (skeleton_m[:, JOINT_INDEX["HAND_LEFT"]] - sc) / width
+    right = (skeleton_m[:, JOINT_INDEX["HAND_RIGHT"]] - sc) / width
+    rel = np.concatenate([(left + right) / 2, (left - right) / 2], axis=1)
     return np.concatenate([rel, np.diff(rel, axis=0, prepend=rel[:1])], axis=1)
 
 
@@ -597,7 +613,8 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
         out[h] = hand_descriptor(crop.depth_mm, angle, mask=mask, out_size=cfg.out_size,
                                  n_blocks=cfg.n_blocks, center_px=g.center_in_crop_px,
                                  side_px=g.side_exact_px, gradient_on=cfg.gradient_on,
-                                 normalize=cfg.normalize, edge_step_mm=cfg.edge_step_mm)
+                                 normalize=cfg.normalize, edge_step_mm=cfg.edge_step_mm,
+                                 sigma_px=cfg.patch_sigma_px)
         measured[h] = True
     return measured
 

@@ -125,12 +125,13 @@ class HmmNetwork:
         n = int(self.offsets[-1])
         d = int(classifier.n_features_in_)
         means, covars, weights = [], [], []
+        scale = np.broadcast_to(np.asarray(classifier.covar_scale, float), (d,))
         for m in models:
             cv = np.asarray(m.covars_, float)
             if cv.ndim == 2:                                   # spherical: (S, M)
                 cv = np.repeat(cv[:, :, None], d, axis=2)
             means.append(np.asarray(m.means_, float))
-            covars.append(cv)
+            covars.append(cv * scale)
             weights.append(np.asarray(m.weights_, float))
         self.means = np.concatenate(means)                     # (N, M, D)
         self.inv_var = 1.0 / np.concatenate(covars)            # (N, M, D)
@@ -281,6 +282,16 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
     min_covar : float, default 1e-2
         Variance floor: used by hmmlearn's initialisation and applied to ``covars_``
         after every fit (in standardised units when ``standardize``).
+    covar_scale : float or array-like of shape (n_features,), default 1
+        Departure (1 = off): sequences are scored with every emission variance times
+        this (per feature when an array; training does not use it). The frames of a
+        sequence are not independent, as the HMM assumes, and a test signer's frames
+        scatter more than the training frames the variances were fitted to (another
+        body, another distance, the sensor noise grows as z²), so the fitted Gaussians
+        are too narrow: one frame far out in a narrow Gaussian then decides the whole
+        sequence. Wider Gaussians weigh the frames more evenly; the class means and the
+        states stay as fitted. Applies to everything that scores (``decision_function``
+        and :class:`HmmNetwork`).
     max_jump : int, default 1
         Left-right band: state i may go to i .. i + max_jump.
     standardize : bool, default True
@@ -328,7 +339,9 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
                  n_iter: int = 100, tol: float = 1e-2, n_restarts: int = 3,
                  transmat_prior: float = 1.01, weights_prior: float = 1.01,
                  means_weight: float = 0.01, covars_prior: float = -1.0,
-                 covars_weight: float = 0.01, min_covar: float = 1e-2, max_jump: int = 1, standardize: bool = True,
+                 covars_weight: float = 0.01, min_covar: float = 1e-2,
+                 covar_scale: float | Sequence[float] = 1.0, max_jump: int = 1,
+                 standardize: bool = True,
                  classes: Sequence[Any] | None = None, implementation: str = "log",
                  random_state: int | np.random.RandomState | None = 0):
         self.n_states = n_states
@@ -343,6 +356,7 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         self.covars_prior = covars_prior
         self.covars_weight = covars_weight
         self.min_covar = min_covar
+        self.covar_scale = covar_scale
         self.max_jump = max_jump
         self.standardize = standardize
         self.classes = classes
@@ -361,6 +375,10 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
             raise ValueError(f"means_weight must be >= 0, got {self.means_weight}")
         if self.min_covar <= 0:
             raise ValueError(f"min_covar must be positive, got {self.min_covar}")
+        scale = np.asarray(self.covar_scale, float)
+        if scale.ndim > 1 or not np.all(scale > 0):     # NaN fails too
+            raise ValueError(f"covar_scale must be a positive number or a 1-D array of them, "
+                             f"got {self.covar_scale!r}")
 
     def make_model(self, n_states: int, seed: int | None = None,
                    means_prior: NDArray[np.float64] | float = 0.0) -> Any:
@@ -447,6 +465,10 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         if empty:
             raise ValueError(f"class(es) {empty} have no training sequences")
         self.n_features_in_ = seqs[0].shape[1]
+        n_scale = np.asarray(self.covar_scale).size
+        if np.ndim(self.covar_scale) == 1 and n_scale != self.n_features_in_:
+            raise ValueError(f"covar_scale has {n_scale} values for "
+                             f"{self.n_features_in_} features")
         if self.standardize:
             self.scaler_ = StandardScaler().fit(np.concatenate(seqs))
         else:

@@ -58,10 +58,16 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         One PCA for both hands instead of one per hand.
     standardize, n_restarts, n_iter, tol, min_covar, covars_weight, transmat_prior
         Passed to :class:`~recognizer.hmm.HmmSignClassifier`.
+    arm_covar_scale, hand_covar_scale : float, default 1
+        Departure (1 = off): the HMMs score with the variances of the arm features and
+        of the hand features widened by these factors (``covar_scale`` of
+        :class:`~recognizer.hmm.HmmSignClassifier`, per column, so also in the one HMM
+        on both).
     hand_size_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm, descriptor_size,
     n_blocks, descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
     axes_unit, centroid_velocity, hand_position, smooth_frames, keypoint, orientation,
-    tip_offset_mm, tip_search_mm, hand_smooth_frames, edge_step_mm, component, hand_point
+    tip_offset_mm, tip_search_mm, hand_smooth_frames, edge_step_mm, component, hand_point,
+    patch_sigma_px
         Feature options (:class:`~recognizer.features.FeatureConfig`;
         ``descriptor_size`` is ``out_size``, ``descriptor_normalize`` is ``normalize``).
     arm_weight : float or None, default None
@@ -108,6 +114,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  pca_shared: bool = False, standardize: bool = True, n_restarts: int = 3,
                  n_iter: int = 100, tol: float = 1e-2, min_covar: float = 1e-2,
                  covars_weight: float = 0.01, transmat_prior: float = 1.01,
+                 arm_covar_scale: float = 1.0, hand_covar_scale: float = 1.0,
                  hand_size_mm: float = 250.0, gate_behind_joint_mm: float | None = None,
                  max_behind_joint_mm: float | None = None,
                  min_gap_mm: float | None = None, descriptor_size: int = 32,
@@ -120,7 +127,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  tip_offset_mm: float = 90.0, tip_search_mm: float | None = None,
                  hand_smooth_frames: int = 1,
                  edge_step_mm: float = 0.0, component: str = "all",
-                 hand_point: str = "joint",
+                 hand_point: str = "joint", patch_sigma_px: float = 0.0,
                  arm_weight: float | None = None, random_state: int | None = 0):
         self.method = method
         self.features = features
@@ -136,6 +143,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.min_covar = min_covar
         self.covars_weight = covars_weight
         self.transmat_prior = transmat_prior
+        self.arm_covar_scale = arm_covar_scale
+        self.hand_covar_scale = hand_covar_scale
         self.hand_size_mm = hand_size_mm
         self.gate_behind_joint_mm = gate_behind_joint_mm
         self.max_behind_joint_mm = max_behind_joint_mm
@@ -160,6 +169,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.edge_step_mm = edge_step_mm
         self.component = component
         self.hand_point = hand_point
+        self.patch_sigma_px = patch_sigma_px
         self.arm_weight = arm_weight
         self.random_state = random_state
 
@@ -180,7 +190,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             keypoint=self.keypoint, orientation=self.orientation,
             tip_offset_mm=self.tip_offset_mm, tip_search_mm=self.tip_search_mm,
             hand_smooth_frames=self.hand_smooth_frames,
-            edge_step_mm=self.edge_step_mm, component=self.component,
+            edge_step_mm=self.edge_step_mm, patch_sigma_px=self.patch_sigma_px,
+            component=self.component,
             hand_point=self.hand_point if self.method == "proposed" else "joint")
 
     def extract(self, recordings: Sequence[Recording]) -> list[FrameFeatures]:
@@ -260,8 +271,12 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.n_features_ = int(seqs[0].shape[1])
         self.n_arm_features_ = int(frames[0].arm.shape[1]) if self.features != "hand" else 0
         streams = self._split_streams(seqs)
-        self.classifier_ = self._new_classifier().fit(streams[0], y)
-        self.hand_classifier_ = (self._new_classifier().fit(streams[1], y)
+        k = self.n_arm_features_
+        scale = np.repeat([float(self.arm_covar_scale), float(self.hand_covar_scale)],
+                          [k, self.n_features_ - k])        # per column of the vector
+        scales = [scale[:k], scale[k:]] if self._two_streams() else [scale]
+        self.classifier_ = self._new_classifier(scales[0]).fit(streams[0], y)
+        self.hand_classifier_ = (self._new_classifier(scales[1]).fit(streams[1], y)
                                  if len(streams) == 2 else None)
         self.classes_ = self.classifier_.classes_
         return self
@@ -269,12 +284,13 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     def _two_streams(self) -> bool:
         return self.arm_weight is not None and self.features == "both"
 
-    def _new_classifier(self) -> HmmSignClassifier:
+    def _new_classifier(self, covar_scale: NDArray[np.float64]) -> HmmSignClassifier:
         return HmmSignClassifier(
             n_states=self.n_states, n_mix=self.n_mix, n_iter=self.n_iter, tol=self.tol,
             n_restarts=self.n_restarts, transmat_prior=self.transmat_prior,
             covars_weight=self.covars_weight, min_covar=self.min_covar,
-            standardize=self.standardize, random_state=self.random_state)
+            covar_scale=covar_scale.tolist(), standardize=self.standardize,
+            random_state=self.random_state)
 
     def _split_streams(self, seqs: list[NDArray[np.float64]]
                        ) -> list[list[NDArray[np.float64]]]:

@@ -58,9 +58,9 @@ def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
     mu_t = mu[-1]
     omega = omega[:-1]          # threshold after bin i, i = 0 .. nbins-2
     mu = mu[:-1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sigma_b2 = (mu_t * omega - mu) ** 2 / (omega * (1.0 - omega))
-    sigma_b2[~np.isfinite(sigma_b2)] = -1.0
+    between = omega * (1.0 - omega)
+    sigma_b2 = np.divide((mu_t * omega - mu) ** 2, between, out=np.full_like(between, -1.0),
+                         where=between > 0)
     best = int(np.argmax(sigma_b2))
     # Values in bins 0..best are near; report the upper edge of bin ``best`` in mm.
     if bin_mm == 1.0 and np.issubdtype(d.dtype, np.integer):
@@ -179,6 +179,9 @@ def nearest_component(mask: NDArray[np.bool_], point_px: tuple[float, float], *,
     area = stats[:, cv2.CC_STAT_AREA]
     area[0] = 0
     candidate = area >= min_fraction * area.max()
+    r, c = int(np.rint(point_px[1])), int(np.rint(point_px[0]))
+    if 0 <= r < mask.shape[0] and 0 <= c < mask.shape[1] and candidate[labels[r, c]]:
+        return labels == labels[r, c]           # the point's own pixel: nearest of all
     rows, cols = np.nonzero(candidate[labels])
     d2 = (cols - point_px[0]) ** 2 + (rows - point_px[1]) ** 2
     i = int(np.argmin(d2))

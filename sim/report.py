@@ -138,7 +138,8 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
         panels[f"{name}_segmentation"] = _upscale(grey, tile_px)
         patch, pmask = normalize_hand(depth, angle, mask=mask, out_size=cfg.out_size,
                                       center_px=g.center_in_crop_px, side_px=g.side_exact_px,
-                                      edge_step_mm=cfg.edge_step_mm)
+                                      edge_step_mm=cfg.edge_step_mm,
+                                      sigma_px=cfg.patch_sigma_px)
         relief = -patch[pmask] if pmask.any() else np.zeros(1, np.float32)
         span = max(float(relief.max()), 1.0)
         grey_patch = np.where(pmask, 60 + 195 * np.clip(-patch / span, 0, 1), 0).astype(np.uint8)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
@@ -146,6 +147,41 @@ def test_edge_step_puts_the_silhouette_into_the_descriptor():
     assert rim.max() > 3.0 and rim[0, 0] == 0 and rim[3:5, 3:5].max() < rim.max() / 3
     np.testing.assert_allclose(hand_descriptor(hand, UP_RAD, mask=mask, edge_step_mm=0.0),
                                hand_descriptor(hand, UP_RAD, mask=mask))
+
+
+def test_patch_smoothing_stays_on_the_hand_and_removes_disparity_steps():
+    """sigma_px: a normalised convolution over hand pixels: a flat hand stays exactly
+    flat inside (a plain blur would pull it towards the background), the background
+    stays 0, and a slope sensed with the noise and the 26 mm steps of a Kinect v1 at 3 m
+    loses most of the |gradient| they add while the slope is kept."""
+    flat = blob_crop(side=36, near_mm=1800, far_mm=2300, radius=12)
+    mask = flat == 1800
+    plain, pmask = normalize_hand(flat, UP_RAD, mask=mask, edge_step_mm=30.0)
+    smooth, smask = normalize_hand(flat, UP_RAD, mask=mask, edge_step_mm=30.0, sigma_px=1.0)
+    np.testing.assert_array_equal(smask, pmask)
+    inner = cv2.erode(pmask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+    assert inner.sum() > 20
+    np.testing.assert_allclose(smooth[inner], -30.0, atol=1e-3)
+    assert np.all(smooth[~pmask] == 0) and np.any(plain[~pmask] != 0)
+
+    v, u = np.mgrid[0:36, 0:36]
+    ramp = 2.0 * u                                    # 2.25 mm per patch pixel (36 -> 32)
+    disc = (u - 17.5) ** 2 + (v - 17.5) ** 2 <= 14 ** 2
+    noise = np.random.default_rng(0).normal(0.0, 13.0, ramp.shape)   # sigma_z at 3 m
+    sensed = np.where(disc, 1800 + 26 * np.round((ramp + noise) / 26), 0).astype(np.uint16)
+    clean = np.where(disc, 1800 + ramp, 0).astype(np.uint16)
+
+    def inner_blocks(crop, sigma_px):
+        return hand_descriptor(crop, UP_RAD, mask=disc, sigma_px=sigma_px
+                               ).reshape(8, 8, 4)[2:6, 2:6].mean(axis=(0, 1))
+
+    raw, soft = inner_blocks(sensed, 0.0), inner_blocks(sensed, 1.5)
+    assert raw[3] > 4.0 and soft[3] < 0.3 * raw[3]          # sum |dy|: noise only
+    assert soft[2] < 0.5 * raw[2]                            # sum |dx|
+    assert soft[0] == pytest.approx(2.25, rel=0.1)           # the slope is kept
+    assert inner_blocks(clean, 1.5)[0] == pytest.approx(2.25, rel=0.05)
+    np.testing.assert_array_equal(hand_descriptor(sensed, UP_RAD, mask=disc, sigma_px=0.0),
+                                  hand_descriptor(sensed, UP_RAD, mask=disc))
 
 
 def test_l2_normalisation_option():

@@ -238,3 +238,26 @@ def test_search_window_segments_once_and_agrees_with_segmenting_twice(rec):
                                              rec.user_mask[t], cfg)
             assert crop.geometry == again.geometry
             assert np.count_nonzero(mask & mask2) / np.count_nonzero(mask | mask2) > 0.9
+
+
+def test_hand_positions_split_moving_together_from_moving_against():
+    """Mean and half difference of the hands: hands lowered together move only the mean,
+    hands moved like the pans of a balance only the half difference; in shoulder widths."""
+    from recognizer.features import hand_positions
+    t = np.linspace(0, 2 * np.pi, 30)
+    sk = np.zeros((30, 20, 3))
+    sk[:, J["SHOULDER_LEFT"], 0], sk[:, J["SHOULDER_RIGHT"], 0] = -0.2, 0.2   # width 0.4 m
+    sk[:, J["HAND_LEFT"], 0], sk[:, J["HAND_RIGHT"], 0] = -0.15, 0.15
+    together, against = sk.copy(), sk.copy()
+    together[:, J["HAND_LEFT"], 1] = together[:, J["HAND_RIGHT"], 1] = -0.1 * t
+    against[:, J["HAND_LEFT"], 1], against[:, J["HAND_RIGHT"], 1] = 0.1 * np.sin(t), \
+        -0.1 * np.sin(t)
+    pt, pa = hand_positions(together), hand_positions(against)
+    assert pt.shape == (30, 12)
+    np.testing.assert_allclose(pt[:, 1], -0.1 * t / 0.4)              # mean y
+    np.testing.assert_allclose(pt[:, 4], 0.0, atol=1e-12)             # half difference y
+    np.testing.assert_allclose(pa[:, 1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(pa[:, 4], 0.1 * np.sin(t) / 0.4)
+    np.testing.assert_allclose(pt[:, 3], -0.15 / 0.4)                 # half difference x
+    np.testing.assert_allclose(pa[1:, 10], np.diff(pa[:, 4]))         # its frame difference
+    np.testing.assert_allclose(hand_positions(2 * against), pa)        # scale-free

@@ -49,6 +49,26 @@ def test_separates_two_classes(fitted):
     assert list(clf.classes_) == ["circle", "line"]
 
 
+def test_covar_scale_scores_with_widened_gaussians(fitted):
+    clf, seqs, y = fitted
+    test, _ = toy_sequences(n_per_class=3, seed=2)
+    scale = np.array([2.0, 1.0, 3.0])
+    wide = clone(clf).set_params(covar_scale=scale.tolist()).fit(seqs, y)
+    for a, b in zip(clf.models_, wide.models_):        # training does not see the scale
+        np.testing.assert_array_equal(a.covars_, b.covars_)
+    d = wide.decision_function(test)
+    z = wide.scaler_.transform(test[0])
+    for k, m in enumerate(wide.models_):                # = hmmlearn with the variances scaled
+        m.covars_ = m.covars_ * scale
+        np.testing.assert_allclose(d[0, k], m.score(z), rtol=1e-9)
+    assert not np.allclose(d, clf.decision_function(test))
+    with pytest.raises(ValueError, match="covar_scale has 2 values for 3 features"):
+        clone(clf).set_params(covar_scale=[1.0, 2.0]).fit(seqs, y)
+    for bad in (0.0, -1.0, float("nan"), [[1.0, 1.0, 1.0]]):
+        with pytest.raises(ValueError, match="covar_scale must be a positive number"):
+            clone(clf).set_params(covar_scale=bad).fit(seqs, y)
+
+
 def test_left_right_structure_kept_after_fit(fitted):
     clf, _, _ = fitted
     band = left_right_transmat(3) > 0

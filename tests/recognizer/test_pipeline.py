@@ -134,3 +134,21 @@ def test_two_streams_are_the_weighted_sum_of_the_arm_and_hand_recognizers(data):
     alone = SignRecognizer(features="arm", arm_weight=0.5, **FAST).fit(train)   # ignored
     assert alone.hand_classifier_ is None
     np.testing.assert_array_equal(alone.decision_function(test), arm.decision_function(test))
+
+
+def test_covar_scales_reach_each_streams_columns(data):
+    """arm_covar_scale / hand_covar_scale widen the arm and the hand columns' Gaussians, in
+    the two streams and in the one HMM on both, and mean the same in each."""
+    train, test = data
+    scales = dict(arm_covar_scale=2.0, hand_covar_scale=3.0)
+    fused = SignRecognizer(arm_weight=0.5, **scales, **FAST).fit(train)
+    assert fused.classifier_.covar_scale == [2.0] * 16
+    assert fused.hand_classifier_.covar_scale == [3.0] * 16
+    arm = SignRecognizer(features="arm", **scales, **FAST).fit(train)
+    hand = SignRecognizer(features="hand", **scales, **FAST).fit(train)
+    np.testing.assert_allclose(fused.decision_function(test),
+                               0.5 * arm.decision_function(test) + hand.decision_function(test))
+    one = SignRecognizer(**scales, **FAST).fit(train)
+    assert one.classifier_.covar_scale == [2.0] * 16 + [3.0] * 16
+    plain = SignRecognizer(**FAST).fit(train)
+    assert not np.allclose(one.decision_function(test), plain.decision_function(test))
