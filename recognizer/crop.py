@@ -13,6 +13,7 @@ IJMLC 3(2), 2013. doi:10.7763/IJMLC.2013.V3.312
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,12 +134,13 @@ def hand_window(joint_m: NDArray[np.floating], intrinsics: Intrinsics, *,
         raise ValueError(f"hand_size_mm must be positive, got {hand_size_mm}")
     if tracking_state is not None and int(tracking_state) == NOT_TRACKED:
         return None
-    p = np.asarray(joint_m, dtype=np.float64).reshape(3)
-    if not np.isfinite(p).all() or not p.any() or p[2] <= 0:
+    x, y, z = np.asarray(joint_m, dtype=np.float64).reshape(3).tolist()
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)) \
+            or not (x or y or z) or z <= 0:
         return None
-    z_mm = p[2] * 1000.0
-    u = intrinsics.cx + intrinsics.fx * p[0] / p[2]
-    v = intrinsics.cy - intrinsics.fy * p[1] / p[2]
+    z_mm = z * 1000.0
+    u = intrinsics.cx + intrinsics.fx * x / z
+    v = intrinsics.cy - intrinsics.fy * y / z
     if require_center_inside and not (-0.5 <= u < intrinsics.width - 0.5
                                       and -0.5 <= v < intrinsics.height - 0.5):
         return None
@@ -146,8 +148,8 @@ def hand_window(joint_m: NDArray[np.floating], intrinsics: Intrinsics, *,
     side_exact = hand_size_mm / mm_per_px
     side = max(1, int(round(side_exact)))
     half = (side - 1) / 2.0
-    col0 = int(np.floor(u - half + 0.5))
-    row0 = int(np.floor(v - half + 0.5))
+    col0 = math.floor(u - half + 0.5)
+    row0 = math.floor(v - half + 0.5)
     return CropGeometry((float(u), float(v)), row0, col0, side, float(side_exact),
                         float(z_mm), float(mm_per_px))
 

@@ -13,6 +13,7 @@ datasets that ship crops can use it directly.
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import cv2
@@ -55,12 +56,11 @@ def _affine_inverse(angle_rad: float, center_px: tuple[float, float], side_px: f
                     out_size: int, target_rad: float) -> NDArray[np.float64]:
     """2x3 map from normalised-patch pixel (x', y') to crop pixel (x, y)."""
     a = angle_rad - target_rad
-    c, s = np.cos(a), np.sin(a)
     scale = side_px / out_size
-    r = scale * np.array([[c, -s], [s, c]])
-    co = (out_size - 1) / 2.0
-    offset = np.asarray(center_px, dtype=np.float64) - r @ np.array([co, co])
-    return np.hstack([r, offset[:, None]])
+    c, s = scale * math.cos(a), scale * math.sin(a)
+    co = (out_size - 1) / 2.0        # the patch centre maps to center_px
+    return np.array([[c, -s, center_px[0] - (c - s) * co],
+                     [s, c, center_px[1] - (s + c) * co]])
 
 
 def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,

@@ -30,6 +30,7 @@ Handling of missing data (the paper says nothing about it):
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator, Sequence
 from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any, Literal
@@ -443,12 +444,13 @@ def blob_axis(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np.floa
     if m["m00"] < 3:
         return None
     g = crop.geometry
-    centre = np.array([m["m10"] / m["m00"] + g.col0, m["m01"] / m["m00"] + g.row0])
-    theta = 0.5 * np.arctan2(2 * m["mu11"], m["mu20"] - m["mu02"])
-    axis = np.array([np.cos(theta), np.sin(theta)])
-    if np.all(np.isfinite(elbow_px)) and np.dot(axis, centre - elbow_px) < 0:
-        axis = -axis
-    return centre, axis
+    cu, cv = m["m10"] / m["m00"] + g.col0, m["m01"] / m["m00"] + g.row0
+    theta = 0.5 * math.atan2(2 * m["mu11"], m["mu20"] - m["mu02"])
+    au, av = math.cos(theta), math.sin(theta)
+    eu, ev = float(elbow_px[0]), float(elbow_px[1])
+    if math.isfinite(eu) and math.isfinite(ev) and au * (cu - eu) + av * (cv - ev) < 0:
+        au, av = -au, -av
+    return np.array([cu, cv]), np.array([au, av])
 
 
 def _tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.float64],
@@ -474,10 +476,19 @@ def _tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np
     hi = min(lo + 1, along.size - 1)
     part = np.partition(along, (lo, hi))
     reach = part[lo] + (part[hi] - part[lo]) * (k - lo)
-    z_mm = float(np.median(crop.depth_mm[mask]))
+    z_mm = _median(crop.depth_mm[mask])
     key = centre + axis * (reach - cfg.tip_offset_mm * intr.fx / z_mm)
     z_m = z_mm / 1000.0
     return np.array([(key[0] - intr.cx) * z_m / intr.fx, (intr.cy - key[1]) * z_m / intr.fy, z_m])
+
+
+def _median(values: NDArray[np.generic]) -> float:
+    """``np.median`` of a non-empty 1-D array, by partition (a fraction of its cost)."""
+    k = values.size // 2
+    if values.size % 2:
+        return float(np.partition(values, k)[k])
+    part = np.partition(values, (k - 1, k))
+    return (float(part[k - 1]) + float(part[k])) / 2.0
 
 
 def arm_validity(valid: NDArray[np.bool_]) -> NDArray[np.bool_]:
