@@ -255,9 +255,10 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
     rotated ``angle_rad`` changes nothing up to resampling; the crop's scale is removed
     by resampling the 250 mm window.
 
-    Departures from the paper: the background rule, the central-difference gradient
-    (SURF: Haar wavelets), the optional L2 normalisation, and the fixed target
-    direction (see :func:`normalize_hand` and :func:`gradient_blocks`).
+    Departures from the paper: the background rule, the optional smoothing of the
+    hand's depth (``sigma_px``), the central-difference gradient (SURF: Haar
+    wavelets), the optional L2 normalisation, and the fixed target direction (see
+    :func:`normalize_hand` and :func:`gradient_blocks`).
     """
     patch, pmask = normalize_hand(crop_mm, angle_rad, mask=mask, out_size=out_size,
                                   center_px=center_px, side_px=side_px,

@@ -47,7 +47,7 @@ PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
 #: 1.5 px smoothing of the hand's depth in the descriptor, 16 PCA components per hand
 #: instead of 8, and separate arm and hand HMM streams whose log-likelihoods are summed
 #: with the arm weighted 0.35, its Gaussians widened 3x for scoring (chosen on the paper
-#: preset, seeds 0 and 1, checked on seed 2; see the README). HMM topology, states and
+#: preset, seeds 0 and 1, checked on seeds 2 and 3; see the README). HMM topology, states and
 #: mixtures stay the paper's.
 IMPROVED: dict[str, Any] = {"arm_variant": "atan2", "hand_position": True, "smooth_frames": 5,
                             "keypoint": "tip", "orientation": "blob",
