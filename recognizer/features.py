@@ -403,9 +403,7 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
     mask = search_mask[r:r + k, c:c + k]
     if cfg.max_behind_joint_mm is not None:     # now behind the keypoint, not the joint
         mask = mask & (crop.depth_mm <= g.joint_depth_mm + cfg.max_behind_joint_mm)
-    if np.count_nonzero(mask) < cfg.min_hand_px:
-        return None
-    return crop, mask
+    return _usable(crop, mask, cfg)
 
 
 def _crop_and_segment(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.float64],
@@ -428,9 +426,13 @@ def _segment(crop: HandCrop, cfg: FeatureConfig) -> tuple[HandCrop, NDArray[np.b
                         min_gap_mm=cfg.min_gap_mm)
     if cfg.component == "nearest":
         mask = nearest_component(mask, crop.geometry.center_in_crop_px)
-    if np.count_nonzero(mask) < cfg.min_hand_px:
-        return None
-    return crop, mask
+    return _usable(crop, mask, cfg)
+
+
+def _usable(crop: HandCrop, mask: NDArray[np.bool_], cfg: FeatureConfig,
+            ) -> tuple[HandCrop, NDArray[np.bool_]] | None:
+    """``(crop, mask)``, or None with fewer than ``cfg.min_hand_px`` hand pixels."""
+    return (crop, mask) if np.count_nonzero(mask) >= cfg.min_hand_px else None
 
 
 def blob_axis(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np.float64]
