@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from recognizer.dataset import write_json_atomic
+from jsl.core.dataset import write_json_atomic
 
 
 def report(out: dict[str, Any], json_path: str | None, *, digits: int = 1) -> None:

@@ -6,7 +6,7 @@ caches, no GL context shared) into a fresh temporary directory (removed after):
 
 - ``pool:N``  ``generate(..., workers=N)``: the local ``spawn`` process pool;
 - ``local:N`` ``generate(..., cluster="local:N")``: a dask ``LocalCluster`` of N worker
-  processes with one thread each (:mod:`sim.distributed`).
+  processes with one thread each (:mod:`jsl.sim.distributed`).
 
 The clock starts right before ``generate()`` (after ``import sim``) and stops when it
 returns, so ``fps total`` includes all start-up: the pool's or the cluster's worker
@@ -69,10 +69,10 @@ def _process_tree_cpu_s() -> float:
 
 def child(p: dict[str, Any]) -> dict[str, Any]:
     """One run of one mode in this (fresh) process."""
-    import sim  # noqa: F401  (chooses the GL backend; exported to the workers)
-    from recognizer.dataset import read_manifest
-    from sim.dataset import generate, preset_config
-    from sim.distributed import connect
+    import jsl.sim  # noqa: F401  (chooses the GL backend; exported to the workers)
+    from jsl.core.dataset import read_manifest
+    from jsl.sim.dataset import generate, preset_config
+    from jsl.sim.distributed import connect
 
     config = preset_config("quick", signs=tuple(p["signs"]), subjects=tuple(p["subjects"]),
                            distances_mm=tuple(p["distances_mm"]), repetitions=p["reps"],

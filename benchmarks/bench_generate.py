@@ -1,10 +1,10 @@
 #!/usr/bin/env python
-"""Throughput of dataset generation: frames/s of ``sim.dataset.generate``, end to end.
+"""Throughput of dataset generation: frames/s of ``jsl.sim.dataset.generate``, end to end.
 
 What is measured
 ----------------
 1. **Throughput.** For every resolution (default 320x240 and 640x480) and every
-   worker count (default 1 and all cores), :func:`sim.dataset.generate` renders a
+   worker count (default 1 and all cores), :func:`jsl.sim.dataset.generate` renders a
    fixed set of sequences (signs x subjects x distances x repetitions) into a
    fresh temporary directory, which is removed afterwards. That is the whole path:
    performance/IK, rendering, depth noise, skeleton noise, compression and the
@@ -40,8 +40,8 @@ What is measured
 2. **Stage breakdown** of one process's per-frame cost, on one sequence (after an
    untimed warm-up run of the same sequence, ``--stage-repeats`` timed passes, each
    stage's minimum over the passes, so the total is a best case): the steps of
-   :func:`sim.sequence.simulate` replicated here with timers (nothing in ``sim/``
-   is modified), then :func:`recognizer.recording.save_recording`. The replicated
+   :func:`jsl.sim.sequence.simulate` replicated here with timers (nothing in ``sim/``
+   is modified), then :func:`jsl.core.recording.save_recording`. The replicated
    run is checked to produce exactly the arrays ``simulate()`` produces, so the
    breakdown cannot drift silently from the real code.
 
@@ -109,7 +109,7 @@ def _rusage_cpu_s() -> float:
 
 
 def _config(p: dict[str, Any]):
-    from sim.dataset import preset_config
+    from jsl.sim.dataset import preset_config
     return preset_config("paper", signs=tuple(p["signs"]), subjects=tuple(p["subjects"]),
                          distances_mm=tuple(p["distances_mm"]), repetitions=p["repetitions"],
                          resolution=p["resolution"], seed=p["seed"])
@@ -117,9 +117,9 @@ def _config(p: dict[str, Any]):
 
 def child_generate(p: dict[str, Any]) -> dict[str, Any]:
     """One ``generate()`` run in a fresh directory; returns timings and the completion log."""
-    import sim  # noqa: F401  (chooses the GL backend; exported to the workers)
-    from recognizer.dataset import read_manifest
-    from sim.dataset import generate
+    import jsl.sim  # noqa: F401  (chooses the GL backend; exported to the workers)
+    from jsl.core.dataset import read_manifest
+    from jsl.sim.dataset import generate
 
     config = _config(p)
     tmp = Path(tempfile.mkdtemp(prefix=f"jsl-bench-{p['resolution']}-w{p['workers']}-",
@@ -182,7 +182,7 @@ def summarize_generate(run: dict[str, Any], workers: int) -> dict[str, Any]:
 
 
 class _OneModelCache:
-    """Stands in for sim.sequence's worker cache: hands ``simulate`` our model/renderer."""
+    """Stands in for jsl.sim.sequence's worker cache: hands ``simulate`` our model/renderer."""
 
     def __init__(self, sm, renderer) -> None:
         self._entry = (sm, renderer)
@@ -224,20 +224,20 @@ def _stage_order(names: list[str]) -> list[str]:
 
 
 def child_stages(p: dict[str, Any]) -> dict[str, Any]:
-    """Per-frame stage costs of one sequence, replicating sim.sequence.simulate with timers."""
-    import sim  # noqa: F401  (first: it picks MUJOCO_GL, which mujoco reads at import)
+    """Per-frame stage costs of one sequence, replicating jsl.sim.sequence.simulate with timers."""
+    import jsl.sim  # noqa: F401  (first: it picks MUJOCO_GL, which mujoco reads at import)
 
     import mujoco
     import numpy as np
-    from recognizer.recording import Recording, save_recording
-    from sim.build import build_model
-    from sim.dataset import spec_from_row
-    from sim.noise import to_depth_mm
-    from sim.perform import neutral_point_world, perform
-    from sim.render import DepthRenderer
-    from sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, simulate
-    from sim.signs import get_sign
-    from sim.skeleton import camera_pose, joint_visibility, set_camera, world_to_sdk
+    from jsl.core.recording import Recording, save_recording
+    from jsl.sim.build import build_model
+    from jsl.sim.dataset import spec_from_row
+    from jsl.sim.noise import to_depth_mm
+    from jsl.sim.perform import neutral_point_world, perform
+    from jsl.sim.render import DepthRenderer
+    from jsl.sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, simulate
+    from jsl.sim.signs import get_sign
+    from jsl.sim.skeleton import camera_pose, joint_visibility, set_camera, world_to_sdk
 
     pc = time.perf_counter
     config = _config(p)
@@ -253,7 +253,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     gl = _gl_info()
 
     def staged(T: dict[str, float]) -> dict[str, Any]:
-        """sim.sequence.simulate, step for step, with a timer around each step."""
+        """jsl.sim.sequence.simulate, step for step, with a timer around each step."""
         m = sm.model
         sensor = spec.sensor
         intr = sensor.intrinsics
@@ -468,7 +468,7 @@ def _run_child(mode: str, params: dict[str, Any], env: dict[str, str]) -> dict[s
 
 
 def _expected_frames_per_rep(signs, n_subjects: int, n_distances: int, fps: float = 30.0) -> int:
-    from sim.signs import get_sign
+    from jsl.sim.signs import get_sign
     per = sum(max(int(round(get_sign(s).duration_s * _MEAN_DURATION_SCALE * fps)), 1) + 1
               for s in signs)
     return per * n_subjects * n_distances
@@ -630,8 +630,8 @@ def main(argv: list[str] | None = None) -> int:
 
     import numpy as np
 
-    import sim  # noqa: F401  (chooses MUJOCO_GL in the environment the children inherit)
-    from sim.signs import SIGN_NAMES
+    import jsl.sim  # noqa: F401  (chooses MUJOCO_GL in the environment the children inherit)
+    from jsl.sim.signs import SIGN_NAMES
 
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     workers = [int(w) for w in args.workers.split(",")] if args.workers else \

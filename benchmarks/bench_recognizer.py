@@ -27,10 +27,10 @@ os.environ.setdefault("OPENCV_FOR_THREADS_NUM", "1")   # OpenCV's own pool: one 
 
 import numpy as np  # noqa: E402
 
-from recognizer.dataset import Dataset  # noqa: E402
-from recognizer.experiment import SYSTEMS  # noqa: E402
-from recognizer.features import extract_frames  # noqa: E402
-from recognizer.pipeline import SignRecognizer  # noqa: E402
+from jsl.core.dataset import Dataset  # noqa: E402
+from jsl.recognizer.experiment import SYSTEMS  # noqa: E402
+from jsl.recognizer.features import extract_frames  # noqa: E402
+from jsl.recognizer.pipeline import SignRecognizer  # noqa: E402
 
 from _table import report  # noqa: E402  (beside this script)
 

@@ -7,7 +7,7 @@ Usage::
 
 MODEL is a ``jsl train`` model (proposed method), SENTENCE_DATASET a
 ``jsl generate --sentences`` dataset. Every frame of the first N sentences (default
-all) is pushed into :class:`recognizer.stream.StreamRecognizer` as a sensor would
+all) is pushed into :class:`jsl.recognizer.stream.StreamRecognizer` as a sensor would
 deliver it, recordings already loaded in memory; the clock covers one ``push`` call:
 per-frame feature extraction (hand crop, segmentation, descriptor, activity) and,
 on the frames that close a movement, the decoding (arm features, PCA, Viterbi split,
@@ -33,9 +33,9 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 import numpy as np
 
-from recognizer.dataset import Dataset
-from recognizer.model_io import load_model
-from recognizer.stream import SpotterConfig, StreamRecognizer
+from jsl.core.dataset import Dataset
+from jsl.recognizer.model_io import load_model
+from jsl.recognizer.stream import SpotterConfig, StreamRecognizer
 
 from _table import report  # beside this script
 

@@ -1,15 +1,15 @@
 """Depth-based Japanese Sign Language recognizer (Takimoto, Lee & Kanagawa, IJMLC 2013).
 
-Stages (one module each): :mod:`~recognizer.crop` (1, hand crop),
-:mod:`~recognizer.segment` (2, Otsu segmentation), :mod:`~recognizer.arm` (3, arm
-angles), :mod:`~recognizer.descriptor` (4, gradient descriptor),
-:mod:`~recognizer.features` (per-recording extraction, PCA),
-:mod:`~recognizer.conventional` (the Sato et al. baseline), :mod:`~recognizer.hmm`
-(one left-right GMM-HMM per sign), :mod:`~recognizer.pipeline` (the whole recognizer),
-:mod:`~recognizer.model_io` (pickle-free model files), :mod:`~recognizer.stream` and
-:mod:`~recognizer.stream_eval` (continuous recognition in a stream, and its evaluation).
+Stages (one module each): :mod:`~jsl.recognizer.crop` (1, hand crop),
+:mod:`~jsl.recognizer.segment` (2, Otsu segmentation), :mod:`~jsl.recognizer.arm` (3, arm
+angles), :mod:`~jsl.recognizer.descriptor` (4, gradient descriptor),
+:mod:`~jsl.recognizer.features` (per-recording extraction, PCA),
+:mod:`~jsl.recognizer.conventional` (the Sato et al. baseline), :mod:`~jsl.recognizer.hmm`
+(one left-right GMM-HMM per sign), :mod:`~jsl.recognizer.pipeline` (the whole recognizer),
+:mod:`~jsl.recognizer.model_io` (pickle-free model files), :mod:`~jsl.recognizer.stream` and
+:mod:`~jsl.recognizer.stream_eval` (continuous recognition in a stream, and its evaluation).
 
-Only :mod:`~recognizer.recording` and :mod:`~recognizer.dataset` are imported eagerly;
+Only :mod:`~jsl.core.recording` and :mod:`~jsl.core.dataset` are imported eagerly;
 the other names load their module (OpenCV, scikit-learn, hmmlearn) on first use.
 This package never imports ``sim`` or ``mujoco``.
 """
@@ -19,8 +19,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from .dataset import Dataset, DatasetError
-from .recording import JOINTS, Intrinsics, Recording, RecordingError, load_recording
+from jsl.core.dataset import Dataset, DatasetError
+from jsl.core.recording import JOINTS, Intrinsics, Recording, RecordingError, load_recording
 
 __all__ = [
     "Recording", "load_recording", "Intrinsics", "JOINTS", "RecordingError",

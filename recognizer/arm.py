@@ -16,7 +16,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from .recording import JOINT_INDEX
+from jsl.core.recording import JOINT_INDEX
 
 __all__ = ["ARMS", "ARM_JOINTS", "ArmVariant", "arm_angles_rad", "angular_velocity",
            "arm_features", "arm_feature_names", "n_arm_features"]
@@ -148,7 +148,7 @@ def arm_features(skeleton_m: NDArray[np.floating], *, variant: ArmVariant = "pap
     ----------
     skeleton_m : ndarray of shape (T, 20, 3)
         Joints in skeleton space, metres, SDK order (missing joints must already be
-        filled, see :func:`recognizer.features.fill_joints`).
+        filled, see :func:`jsl.recognizer.features.fill_joints`).
     variant : {"paper", "atan2", "unit"}
         See :func:`arm_angles_rad`. Velocities of ``"atan2"`` angles are wrapped to
         (−π, π]; those of ``"paper"`` are not (the reference behaviour).

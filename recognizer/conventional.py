@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 
 from .features import (HANDS, FeatureConfig, FrameFeatures, _HAND_IDX, arm_validity,
                        _segmented_hands, fill_invalid, fill_joints)
-from .recording import Recording
+from jsl.core.recording import Recording
 
 __all__ = ["SHAPE_FEATURES", "MOVEMENT_FEATURES", "hand_shape_features", "hand_centroid_px",
            "conventional_frames", "n_conventional_features"]
@@ -140,7 +140,7 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
     -----
     Without depth, the centroid is replaced by the projected hand joint (needs
     intrinsics; else ValueError); hand-shape features are then unavailable. Invalid
-    frames are filled as in :mod:`recognizer.features`; a hand never valid gets zeros.
+    frames are filled as in :mod:`jsl.recognizer.features`; a hand never valid gets zeros.
 
     Departures from the paper: hands are found and segmented with the proposed
     method's stages 1-2 (Sato et al. used a time-of-flight camera and their own hand

@@ -1,7 +1,7 @@
 """Stage 1 of the paper (§III-B, eqs. 1-2): a distance-scaled square crop around a hand joint.
 
 The hand joint (skeleton space, metres) is projected into the mirrored depth image
-with the camera's intrinsics (:meth:`recognizer.recording.Intrinsics.project`), and a
+with the camera's intrinsics (:meth:`jsl.core.recording.Intrinsics.project`), and a
 square window whose side covers ``hand_size_mm`` (250 mm in the paper) on a
 fronto-parallel plane at the joint's depth is cut out around it.
 
@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .recording import NOT_TRACKED, Intrinsics
+from jsl.core.recording import NOT_TRACKED, Intrinsics
 
 __all__ = ["CropGeometry", "HandCrop", "hand_window", "crop_hand", "HAND_SIZE_MM"]
 
@@ -32,7 +32,7 @@ class CropGeometry:
     """Where a hand crop lies in the depth image.
 
     All pixel quantities use the pixel-centre convention of
-    :mod:`recognizer.recording` (pixel index ``i`` is centred on coordinate ``i``).
+    :mod:`jsl.core.recording` (pixel index ``i`` is centred on coordinate ``i``).
 
     Attributes
     ----------

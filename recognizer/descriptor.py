@@ -43,7 +43,7 @@ def hand_orientation_rad(elbow_px: NDArray[np.floating],
         ``atan2(v_hand − v_elbow, u_hand − u_elbow)`` in radians, (−π, π]; −π/2 means
         the forearm points straight up in the image. A zero-length vector gives 0;
         callers that care should test the length first (see
-        :func:`recognizer.features.extract_frames`).
+        :func:`jsl.recognizer.features.extract_frames`).
     """
     e = np.asarray(elbow_px, dtype=np.float64)
     h = np.asarray(hand_px, dtype=np.float64)
@@ -97,7 +97,7 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
     edge_step_mm : float, default 0
         With the default background rule, put the background this much farther than
         the far-most hand pixel (departure, see
-        :class:`recognizer.features.FeatureConfig`); ignored with ``background_mm``.
+        :class:`jsl.recognizer.features.FeatureConfig`); ignored with ``background_mm``.
     sigma_px : float, default 0
         Departure (0 = off): smooth the hand's depth in the patch with a Gaussian of
         this standard deviation (patch pixels), over hand pixels only (normalised

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from .dataset import Dataset, DatasetError
+from jsl.core.dataset import Dataset, DatasetError
 from .features import FrameFeatures, extract_frames
 from .pipeline import SignRecognizer
 
@@ -37,8 +37,8 @@ PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
                   "conventional": {"case1": 0.776, "case2": 0.684}}
 
 #: The proposed method with this project's departures from the paper, each documented
-#: where it is implemented (recognizer.features.FeatureConfig, recognizer.segment,
-#: recognizer.pipeline.SignRecognizer): atan2 arm angles, hand positions relative to the
+#: where it is implemented (jsl.recognizer.features.FeatureConfig, jsl.recognizer.segment,
+#: jsl.recognizer.pipeline.SignRecognizer): atan2 arm angles, hand positions relative to the
 #: shoulders, a 5-frame skeleton smoothing, a hand keypoint and orientation measured on
 #: the depth image instead of taken from the noisy skeleton (searched in a 400 mm window,
 #: and also the arm features' hand point), Otsu restricted to 400 mm
@@ -102,7 +102,7 @@ def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...], dict[str, Any
 
 
 #: ``mapper(func, items) -> list`` in order: how evaluation can run its tasks elsewhere,
-#: e.g. ``functools.partial(sim.distributed.map_on_cluster, scheduler=client)``.
+#: e.g. ``functools.partial(jsl.sim.distributed.map_on_cluster, scheduler=client)``.
 Mapper = Callable[[Callable, list], list]
 
 
@@ -380,7 +380,7 @@ def plot_confusions(results: dict[str, Any], plots_dir: str | os.PathLike[str]) 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ._atomic import atomic_path
+    from jsl.core.atomic import atomic_path
 
     out_dir = Path(plots_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,6 @@
 """Per-recording feature extraction (stages 1-4 wired per frame) and the PCA of stage 4.
 
-:func:`extract_frames` turns one :class:`~recognizer.recording.Recording` into
+:func:`extract_frames` turns one :class:`~jsl.core.recording.Recording` into
 :class:`FrameFeatures`: per-frame arm features, raw per-hand features and per-frame
 validity. :func:`extract_features` does it for a list (extract once, reuse across
 folds). :class:`HandPCA` is the PCA 256 → 8 per hand of §III-C-2, an sklearn
@@ -45,14 +45,14 @@ from sklearn.utils.validation import check_is_fitted
 from .arm import ARM_JOINTS, ARMS, ArmVariant, arm_features, n_arm_features
 from .crop import HAND_SIZE_MM, HandCrop, crop_hand
 from .descriptor import UP_RAD, hand_descriptor, n_descriptor_features
-from .recording import INFERRED, JOINT_INDEX, Intrinsics, Recording
+from jsl.core.recording import INFERRED, JOINT_INDEX, Intrinsics, Recording
 from .segment import nearest_component, segment_hand
 
 __all__ = ["FeatureConfig", "FrameFeatures", "HandPCA", "joint_validity", "fill_invalid",
            "fill_joints", "extract_frames", "extract_features", "hand_frame", "arm_block",
            "HANDS"]
 
-#: Hand order of every (T, 2, ...) array (same as :data:`recognizer.arm.ARMS`).
+#: Hand order of every (T, 2, ...) array (same as :data:`jsl.recognizer.arm.ARMS`).
 HANDS: tuple[str, ...] = ARMS
 _HAND_IDX = tuple(JOINT_INDEX[f"HAND_{s.upper()}"] for s in HANDS)
 _ELBOW_IDX = tuple(JOINT_INDEX[f"ELBOW_{s.upper()}"] for s in HANDS)
@@ -69,17 +69,17 @@ class FeatureConfig:
     Attributes
     ----------
     method : {"proposed", "conventional"}
-        The paper's features or the Sato et al. baseline (:mod:`recognizer.conventional`).
+        The paper's features or the Sato et al. baseline (:mod:`jsl.recognizer.conventional`).
     arm_variant : {"paper", "atan2", "unit"}
-        Stage 3 variant (:func:`recognizer.arm.arm_angles_rad`).
+        Stage 3 variant (:func:`jsl.recognizer.arm.arm_angles_rad`).
     hand_size_mm : float
         Stage 1 window side in the world (250 mm).
     bin_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm
-        Stage 2 options (:func:`recognizer.segment.segment_hand`).
+        Stage 2 options (:func:`jsl.recognizer.segment.segment_hand`).
     use_user_mask : bool
         Restrict segmentation to the recording's user mask when it has one.
     out_size, n_blocks, gradient_on, normalize
-        Stage 4 options (:func:`recognizer.descriptor.hand_descriptor`).
+        Stage 4 options (:func:`jsl.recognizer.descriptor.hand_descriptor`).
     min_hand_px : int
         Fewer segmented pixels than this marks the hand invalid in that frame.
     min_forearm_px : float
@@ -134,18 +134,18 @@ class FeatureConfig:
     patch_sigma_px : float
         Departure (0 = off): Gaussian smoothing of the hand's depth in the normalised
         patch, over hand pixels only (``sigma_px`` of
-        :func:`~recognizer.descriptor.normalize_hand`), against the steps of the
+        :func:`~jsl.recognizer.descriptor.normalize_hand`), against the steps of the
         disparity quantization.
     edge_step_mm : float
         Departure (0 = off, the paper's rule): the background of the normalised patch is
         put this far behind the hand's far-most pixel
-        (:func:`~recognizer.descriptor.normalize_hand`), so the silhouette, which the
+        (:func:`~jsl.recognizer.descriptor.normalize_hand`), so the silhouette, which the
         segmentation measures more reliably than the hand's depth relief (a few
         disparity steps at 3 m), gives the descriptor's edge gradients a fixed weight.
     component : {"all", "nearest"}
         Stage 2: keep Otsu's whole near class (the paper) or, departure, only its
         connected part nearest to the keypoint
-        (:func:`~recognizer.segment.nearest_component`), which drops the other hand when
+        (:func:`~jsl.recognizer.segment.nearest_component`), which drops the other hand when
         the hands are side by side or one above the other.
     axes_unit : {"px", "crop"}
         Conventional method: ellipse axes in image pixels (2-D, as the baseline) or as a
@@ -650,15 +650,15 @@ def extract_frames(recording: Recording, config: FeatureConfig | None = None,
     FrameFeatures
         Proposed: ``arm`` (T, 16) (``"unit"``: (T, 24)), ``hand`` (T, 2, 256) raw
         descriptors or None without depth, validity masks. Conventional: see
-        :func:`recognizer.conventional.conventional_frames`.
+        :func:`jsl.recognizer.conventional.conventional_frames`.
 
     Notes
     -----
-    Per frame and hand: stage 1 :func:`~recognizer.crop.crop_hand` (§III-B, eqs. 1-2),
-    stage 2 :func:`~recognizer.segment.segment_hand` (§III-B), orientation from the
+    Per frame and hand: stage 1 :func:`~jsl.recognizer.crop.crop_hand` (§III-B, eqs. 1-2),
+    stage 2 :func:`~jsl.recognizer.segment.segment_hand` (§III-B), orientation from the
     projected elbow and hand joints (§III-C-2, Fig. 6), stage 4
-    :func:`~recognizer.descriptor.hand_descriptor` (eqs. 8-11); per recording, stage 3
-    :func:`~recognizer.arm.arm_features` (eqs. 3-7). Missing data never raises: see the
+    :func:`~jsl.recognizer.descriptor.hand_descriptor` (eqs. 8-11); per recording, stage 3
+    :func:`~jsl.recognizer.arm.arm_features` (eqs. 3-7). Missing data never raises: see the
     module docstring for what each case gives.
 
     Departures from the paper: (I) missing joints and hands are filled over time and

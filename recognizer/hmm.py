@@ -111,7 +111,7 @@ def check_sequences(sequences: Sequence[NDArray[np.floating]], *, name: str = "s
 class HmmNetwork:
     """The fitted sign HMMs as one state space: emissions, forward scores, Viterbi, threshold.
 
-    Built from a fitted :class:`~recognizer.hmm.HmmSignClassifier` (``models_`` of
+    Built from a fitted :class:`~jsl.recognizer.hmm.HmmSignClassifier` (``models_`` of
     hmmlearn GMMHMMs with diagonal covariances; spherical ones are expanded). All
     computations are in the classifier's standardised feature space.
     """

@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._atomic import atomic_path
+from jsl.core.atomic import atomic_path
 from .features import HandPCA
 from .hmm import HmmSignClassifier
 from .pipeline import SignRecognizer
@@ -105,7 +105,7 @@ def save_model(path: str | os.PathLike[str], recognizer: SignRecognizer | HmmSig
         Destination; ``.npz`` is the conventional suffix (not added).
     recognizer : SignRecognizer or HmmSignClassifier, fitted
     manifest_hash : str, optional
-        :meth:`recognizer.dataset.Dataset.manifest_hash` of the training data.
+        :meth:`jsl.core.dataset.Dataset.manifest_hash` of the training data.
     extra : dict, optional
         Any JSON-serialisable metadata (seeds, fold, accuracy, ...).
 

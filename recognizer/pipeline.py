@@ -1,9 +1,9 @@
 """The whole recognizer (Fig. 1): recordings → per-frame features → PCA → one HMM per sign.
 
 :class:`SignRecognizer` wires the stages and nothing else. Its methods accept either
-:class:`~recognizer.recording.Recording` objects (features are extracted on the fly)
-or :class:`~recognizer.features.FrameFeatures` made by
-:func:`~recognizer.features.extract_features` with the same settings
+:class:`~jsl.core.recording.Recording` objects (features are extracted on the fly)
+or :class:`~jsl.recognizer.features.FrameFeatures` made by
+:func:`~jsl.recognizer.features.extract_features` with the same settings
 (:meth:`SignRecognizer.feature_config`), so experiment code can extract once and reuse
 the features across folds. Nothing is cached on disk.
 
@@ -30,7 +30,7 @@ from sklearn.utils.validation import check_is_fitted
 
 from .features import FeatureConfig, FrameFeatures, HandPCA, extract_features
 from .hmm import HmmSignClassifier, log_posterior
-from .recording import Recording
+from jsl.core.recording import Recording
 
 __all__ = ["SignRecognizer"]
 
@@ -44,7 +44,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     ----------
     method : {"proposed", "conventional"}, default "proposed"
         The paper's depth features (arm angles + gradient descriptor + PCA) or the 2-D
-        appearance baseline (:mod:`recognizer.conventional`).
+        appearance baseline (:mod:`jsl.recognizer.conventional`).
     features : {"both", "arm", "hand"}, default "both"
         Which feature groups feed the HMM (see the module table). ``"arm"`` works on
         skeleton-only recordings (proposed; conventional needs intrinsics).
@@ -53,22 +53,22 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     n_pca : int, default 8
         PCA components per hand (proposed method; the paper's 8).
     arm_variant : {"paper", "atan2", "unit"}, default "paper"
-        Stage 3 variant (:func:`recognizer.arm.arm_angles_rad`).
+        Stage 3 variant (:func:`jsl.recognizer.arm.arm_angles_rad`).
     pca_shared : bool, default False
         One PCA for both hands instead of one per hand.
     standardize, n_restarts, n_iter, tol, min_covar, covars_weight, transmat_prior
-        Passed to :class:`~recognizer.hmm.HmmSignClassifier`.
+        Passed to :class:`~jsl.recognizer.hmm.HmmSignClassifier`.
     arm_covar_scale, hand_covar_scale : float, default 1
         Departure (1 = off): the HMMs score with the variances of the arm features and
         of the hand features widened by these factors (``covar_scale`` of
-        :class:`~recognizer.hmm.HmmSignClassifier`, per column, so also in the one HMM
+        :class:`~jsl.recognizer.hmm.HmmSignClassifier`, per column, so also in the one HMM
         on both).
     hand_size_mm, gate_behind_joint_mm, max_behind_joint_mm, min_gap_mm, descriptor_size,
     n_blocks, descriptor_normalize, gradient_on, hand_fill, joint_fill, min_state, min_hand_px,
     axes_unit, centroid_velocity, hand_position, smooth_frames, keypoint, orientation,
     tip_offset_mm, tip_search_mm, hand_smooth_frames, edge_step_mm, component, hand_point,
     patch_sigma_px
-        Feature options (:class:`~recognizer.features.FeatureConfig`;
+        Feature options (:class:`~jsl.recognizer.features.FeatureConfig`;
         ``descriptor_size`` is ``out_size``, ``descriptor_normalize`` is ``normalize``).
     arm_weight : float or None, default None
         None: one HMM per sign on the concatenated per-frame vector (the paper). A
@@ -101,9 +101,9 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     (§III-C; 32 values with the paper's settings, not the 36 its text states).
 
     Departures from the paper: per-feature standardisation before the HMMs, the HMM
-    priors, floor and restarts (:class:`~recognizer.hmm.HmmSignClassifier`); one PCA
-    per hand fitted on valid training frames only (:class:`~recognizer.features.HandPCA`);
-    filling of missing joints and hands (:mod:`recognizer.features`). Where the paper
+    priors, floor and restarts (:class:`~jsl.recognizer.hmm.HmmSignClassifier`); one PCA
+    per hand fitted on valid training frames only (:class:`~jsl.recognizer.features.HandPCA`);
+    filling of missing joints and hands (:mod:`jsl.recognizer.features`). Where the paper
     gives a setting it is the default (3 states, 5 mixtures, 8 components per hand,
     250 mm window, atan of ratios); the departures are parameters (e.g.
     ``standardize=False``, ``n_restarts=1``, ``max_behind_joint_mm``, ``arm_variant``).

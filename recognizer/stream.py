@@ -2,7 +2,7 @@
 
 :class:`StreamRecognizer` is fed frames as a sensor delivers them (:meth:`~StreamRecognizer.push`)
 and returns a :class:`SignEvent` as soon as a sign is decided; :meth:`~StreamRecognizer.run`
-does the same for a whole :class:`~recognizer.recording.Recording` (it pushes every frame,
+does the same for a whole :class:`~jsl.core.recording.Recording` (it pushes every frame,
 so the output is identical by construction, and a test checks it).
 
 Method (gesture spotting in three steps):
@@ -39,10 +39,10 @@ Method (gesture spotting in three steps):
    other states. ``split_penalty`` = 400 was chosen on the same development set
    (100-800 tried).
 
-Features: a piece's features are those :func:`~recognizer.features.extract_frames`
+Features: a piece's features are those :func:`~jsl.recognizer.features.extract_frames`
 gives for the piece cut out as its own recording (what the HMMs were trained on), so
 spotting on clean, rest-delimited signs reproduces isolated recognition. The expensive
-per-frame part (hand crop, segmentation, descriptor: :func:`~recognizer.features.hand_frame`)
+per-frame part (hand crop, segmentation, descriptor: :func:`~jsl.recognizer.features.hand_frame`)
 is computed once per frame as it arrives; the arm features, fills, PCA and HMM scores
 are computed when a candidate closes. Where the causal stream differs from
 ``extract_frames`` on the cut-out piece: in a frame whose elbow joint is invalid (not
@@ -88,7 +88,7 @@ from .features import (
 )
 from .hmm import HmmNetwork
 from .pipeline import SignRecognizer
-from .recording import JOINT_INDEX, Intrinsics, Recording
+from jsl.core.recording import JOINT_INDEX, Intrinsics, Recording
 
 __all__ = ["SignEvent", "SpotterConfig", "StreamNetworks", "StreamRecognizer"]
 
@@ -190,7 +190,7 @@ class StreamNetworks:
     One stream (the paper's single HMM per sign) or two (``arm_weight``: arm and hand
     HMMs, each on its columns of the per-frame vector). Class and threshold-model
     log-likelihoods are the streams' forward scores summed with the model's weights,
-    exactly :meth:`~recognizer.pipeline.SignRecognizer.score_sequences`. The Viterbi split
+    exactly :meth:`~jsl.recognizer.pipeline.SignRecognizer.score_sequences`. The Viterbi split
     needs one state space: there the streams' states are paired by index (both are
     left-right with the same number of states per sign, trained on the same clips), the
     weighted emissions summed and the first stream's transitions used; a departure that

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from .dataset import Dataset, DatasetError
+from jsl.core.dataset import Dataset, DatasetError
 from .stream import SignEvent, SpotterConfig, StreamRecognizer
 
 __all__ = [

@@ -42,8 +42,14 @@ def _works(backend: str) -> bool:
     return proc.returncode == 0
 
 
-def ensure_gl_backend(candidates: tuple[str, ...] = CANDIDATES) -> str:
-    """Return the backend in use, choosing and exporting one if ``MUJOCO_GL`` is unset."""
+def ensure_gl_backend(candidates: tuple[str, ...] = CANDIDATES, *,
+                      required: bool = True) -> str | None:
+    """Return the backend in use, choosing and exporting one if ``MUJOCO_GL`` is unset.
+
+    ``required=False`` (what importing :mod:`jsl.sim` does) returns None instead of
+    raising when none works, so that the parts that never render (sign scripts, bodies)
+    stay usable; :class:`~jsl.sim.render.DepthRenderer` raises the error then.
+    """
     chosen = os.environ.get("MUJOCO_GL", "").strip()
     if chosen:
         return chosen
@@ -52,6 +58,8 @@ def ensure_gl_backend(candidates: tuple[str, ...] = CANDIDATES) -> str:
             os.environ["MUJOCO_GL"] = backend
             os.environ.setdefault("PYOPENGL_PLATFORM", backend)
             return backend
+    if not required:
+        return None
     raise GLBackendError(
         f"no offscreen OpenGL backend works (tried {', '.join(candidates)}): install Mesa's EGL "
         "(libegl1) or OSMesa (apt-get install libosmesa6), or set MUJOCO_GL yourself")

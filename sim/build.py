@@ -10,9 +10,9 @@ wall, light, clip planes) with :class:`mujoco.MjSpec` and adds:
 - per hand 20 joints: four fingers with MCP flexion + abduction, PIP and DIP, and a
   thumb with CMC abduction + opposition, MCP and IP,
 - legs (no joints: the signer stands still),
-- a site per Kinect v1 skeleton joint, named as in :data:`recognizer.recording.JOINTS`,
+- a site per Kinect v1 skeleton joint, named as in :data:`jsl.core.recording.JOINTS`,
   and a ``{r,l}_palm`` site per hand, the inverse-kinematics target,
-- the sensor camera :data:`sim.render.CAMERA_NAME` with the sensor's field of view.
+- the sensor camera :data:`jsl.sim.render.CAMERA_NAME` with the sensor's field of view.
 
 Body frame (zero pose): x forward, y to the signer's left, z up; arms hang down with
 the palms facing the thighs. All signer geoms are in geom group 1, the room in group
@@ -28,7 +28,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from recognizer.recording import JOINTS
+from jsl.core.recording import JOINTS
 
 from ._paths import data_path
 from .body import Anthropometry

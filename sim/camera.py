@@ -8,7 +8,7 @@ Camera frames. MuJoCo cameras look along their -z axis with +y up and +x to the
 image right. The SDK's skeleton space has +y up, +z away from the sensor and +x to
 the sensor's left, and its depth image is mirrored. So ``X_sdk = -x_cam``,
 ``Y_sdk = y_cam``, ``Z_sdk = -z_cam``, and the SDK image is MuJoCo's image flipped
-left-right; :mod:`sim.render` does both.
+left-right; :mod:`jsl.sim.render` does both.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from recognizer.recording import Intrinsics
+from jsl.core.recording import Intrinsics
 
 __all__ = ["DepthSensor", "KINECT_V1", "KINECT_V2", "sensor_preset"]
 
@@ -59,7 +59,7 @@ class DepthSensor:
 
     @property
     def intrinsics(self) -> Intrinsics:
-        """Centred principal point in the pixel-centre convention (see recognizer.recording)."""
+        """Centred principal point in the pixel-centre convention (see jsl.core.recording)."""
         return Intrinsics(self.width, self.height, self.focal_px, self.focal_px,
                           (self.width - 1) / 2, (self.height - 1) / 2)
 

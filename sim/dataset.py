@@ -3,7 +3,7 @@
 A :class:`DatasetConfig` names the signs, subjects, distances and repetitions and
 the sensor/noise settings. :func:`generate` renders every sequence it lacks into
 ``DIR/sequences/`` (one ``.npz`` each, written to a temporary name and renamed) and
-writes ``DIR/manifest.json`` last (the format: :mod:`recognizer.dataset`).
+writes ``DIR/manifest.json`` last (the format: :mod:`jsl.core.dataset`).
 
 Determinism: sequence seeds derive from ``(seed, sign, subject, distance,
 repetition)`` through ``numpy.random.SeedSequence``, so the arrays do not depend
@@ -18,7 +18,7 @@ dead writers (a killed worker or client) left for this dataset's sequences are d
 and the manifest is written (by this process only).
 
 Parallel work: ``workers`` processes on this machine, or one task per sequence on a
-dask.distributed cluster (``scheduler=`` / ``cluster=``, :mod:`sim.distributed`). A task
+dask.distributed cluster (``scheduler=`` / ``cluster=``, :mod:`jsl.sim.distributed`). A task
 may run twice (retries, lost workers); that is harmless, as each file's content is
 deterministic and files are replaced atomically, so a dataset never holds a corrupt
 or duplicate sequence.
@@ -38,9 +38,9 @@ from typing import Any
 
 import numpy as np
 
-from recognizer.dataset import MANIFEST_NAME, DatasetError, read_manifest, write_json_atomic, \
+from jsl.core.dataset import MANIFEST_NAME, DatasetError, read_manifest, write_json_atomic, \
     write_manifest
-from recognizer.recording import save_recording
+from jsl.core.recording import save_recording
 
 from .body import SUBJECTS, Anthropometry, sample_subject
 from .camera import DepthSensor, sensor_preset
@@ -79,7 +79,7 @@ class DatasetConfig:
     noise_scale: float = 1.0
     skeleton_noise: float = 1.0
     variation: bool = True
-    #: Sentences instead of single signs (:mod:`sim.sentence`): ``count`` per subject,
+    #: Sentences instead of single signs (:mod:`jsl.sim.sentence`): ``count`` per subject,
     #: each rendered at every distance; ``repetitions`` is then unused.
     sentences: SentenceSettings | None = None
 
@@ -154,7 +154,7 @@ PRESETS: dict[str, dict[str, Any]] = {
 def resolve_subjects(spec: str | Sequence[str], *, seed: int) -> tuple[Anthropometry, ...]:
     """Subjects from built-in names, a count N (the first N built-ins) or ``random:K``.
 
-    ``random:K`` draws K new subjects (:func:`sim.body.sample_subject`) from ``seed``.
+    ``random:K`` draws K new subjects (:func:`jsl.sim.body.sample_subject`) from ``seed``.
     """
     items = [spec] if isinstance(spec, str) else list(spec)
     out: list[Anthropometry] = []
@@ -263,7 +263,7 @@ def _row(file: str, spec: Spec, n_frames: int, ik_error_mm: float,
 def _run(root: str, file: str, spec: Spec, cache: Any = None) -> dict[str, Any]:
     """Worker task: simulate one sequence and write it atomically; returns its row.
 
-    ``cache``: the model/renderer cache to use (default :data:`sim.sequence.worker_cache`).
+    ``cache``: the model/renderer cache to use (default :data:`jsl.sim.sequence.worker_cache`).
     Safe to run twice for one sequence: the file's content is deterministic and it is
     replaced atomically.
     """
@@ -297,7 +297,7 @@ def _remove_dead_temporaries(root: Path, files: Sequence[str]) -> None:
     """Delete temporary files that dead writers left for ``files`` (all written by now).
 
     Only temporaries named after one of ``files`` (``.STEM.XXXX.tmp.npz``, see
-    :func:`recognizer._atomic.atomic_path`) are touched; anything else is left alone.
+    :func:`jsl.core.atomic.atomic_path`) are touched; anything else is left alone.
     """
     stems = {"." + Path(f).stem + "." for f in files}
     try:
@@ -369,7 +369,7 @@ def generate(root: str | os.PathLike[str], config: DatasetConfig, *, workers: in
     fork); each worker process keeps one signer model and renderer per subject.
     ``scheduler`` (``"tcp://HOST:8786"`` or a ``distributed.Client``) or ``cluster``
     (``"local:N"``) runs one task per sequence on a dask cluster instead (``workers`` is
-    then ignored; see :mod:`sim.distributed`): every worker must see ``root`` at the same
+    then ignored; see :mod:`jsl.sim.distributed`): every worker must see ``root`` at the same
     path, and this process renders nothing. The output is the same in every case.
     ``progress``: True for a tqdm bar, False for none, or a callback ``(done, total)``.
     """

@@ -1,6 +1,6 @@
 """Spread simulator work over a dask.distributed cluster, or over a local process pool.
 
-Two ways to name a cluster, shared by :func:`sim.dataset.generate` and
+Two ways to name a cluster, shared by :func:`jsl.sim.dataset.generate` and
 :func:`map_on_cluster`:
 
 ``scheduler="tcp://HOST:8786"``
@@ -20,7 +20,7 @@ starts, for their whole life, so restarted workers are spawned too), so no worke
 forked from a process that holds a GL context.
 
 Per-worker models. A worker process keeps its signer models and renderers in
-:data:`sim.sequence.worker_cache` and reuses them for every task it runs (built on the
+:data:`jsl.sim.sequence.worker_cache` and reuses them for every task it runs (built on the
 first task of each subject; a restarted worker builds them again). A worker started
 with several threads gives each further thread a cache of its own
 (:func:`thread_cache`), as a GL context must not be used by two threads at once;
@@ -287,7 +287,7 @@ def worker_info(_item: Any = None) -> dict[str, Any]:
 
     ``client.run(worker_info)`` (or ``map_on_cluster(worker_info, range(n), ...)``):
     host, pid, whether the process was spawned (not forked), its ``MUJOCO_GL`` and how
-    many signer models it holds in :data:`sim.sequence.worker_cache`.
+    many signer models it holds in :data:`jsl.sim.sequence.worker_cache`.
     """
     import socket
     from .sequence import worker_cache
@@ -348,7 +348,7 @@ _thread_local = threading.local()
 def thread_cache():
     """The model/renderer cache for the calling thread of a worker process.
 
-    The first thread to ask gets the process-wide :data:`sim.sequence.worker_cache`
+    The first thread to ask gets the process-wide :data:`jsl.sim.sequence.worker_cache`
     (the only one with ``--nthreads 1``); any other thread gets a cache of its own.
     """
     global _owner_thread
@@ -376,7 +376,7 @@ def _fault_point(target: Path) -> None:
         return
     os.write(fd, f"{os.getpid()} {target.name}\n".encode())
     os.close(fd)
-    from recognizer._atomic import atomic_path
+    from jsl.core.atomic import atomic_path
     with atomic_path(target) as tmp:
         tmp.write_bytes(b"PK\x03\x04" + bytes(4096))     # a zip cut off after its header
         os.kill(os.getpid(), signal.SIGKILL)

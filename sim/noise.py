@@ -1,7 +1,7 @@
 """Depth-sensor noise: turns a clean rendered depth map into a Kinect-like one.
 
 Every step takes a depth map ``depth_m``: float32 (H, W), planar z in metres, in
-the SDK's mirrored image orientation (:mod:`sim.render`), ``np.inf`` where there is
+the SDK's mirrored image orientation (:mod:`jsl.sim.render`), ``np.inf`` where there is
 no reading. It returns a new array of the same kind and never modifies its input.
 Steps are frozen dataclasses; :class:`DepthNoise` chains them and
 :func:`noise_preset` names the usual chains. All randomness comes from the

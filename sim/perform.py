@@ -1,9 +1,9 @@
 """A performance: one sign by one signer, with its variation, as joint angles per frame.
 
-The sign script (:mod:`sim.signs`) gives palm targets in the body frame in units of
+The sign script (:mod:`jsl.sim.signs`) gives palm targets in the body frame in units of
 the signer's reach L; this module retargets them to the signer, applies the
 performance's variation, solves the arms' inverse kinematics frame by frame
-(warm-started, :mod:`sim.ik`) and sets the finger joints from the handshape.
+(warm-started, :mod:`jsl.sim.ik`) and sets the finger joints from the handshape.
 
 Variation (each drawn from the sequence's ``numpy.random.Generator``; ranges after
 ``shared/reference/jsl_signs.md`` §3.3, the room and camera ones are ours):
@@ -43,7 +43,7 @@ __all__ = ["Variation", "Performance", "perform", "place_signer", "neutral_point
 _DEG = np.pi / 180
 _SIDES = ("l", "r")
 _SIDE_KEYS = {"l": "L", "r": "R"}
-#: Arm joints (sim.build.ARM_JOINTS order) the IK starts from: a relaxed, bent arm.
+#: Arm joints (jsl.sim.build.ARM_JOINTS order) the IK starts from: a relaxed, bent arm.
 _ARM_START_RAD = np.radians([10.0, 5.0, 0.0, 40.0, 0.0, 0.0, 0.0])
 
 
@@ -128,11 +128,11 @@ def _shoulder_frame(sm: SignerModel, data: mujoco.MjData) -> tuple[NDArray, NDAr
 
 
 def hand_qpos(handshape: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Hand joint angles (..., 20) in :data:`sim.build.HAND_JOINTS` order.
+    """Hand joint angles (..., 20) in :data:`jsl.sim.build.HAND_JOINTS` order.
 
-    From :func:`sim.signs.finger_joint_angles` (jsl_signs.md §3.5); the thumb's CMC
+    From :func:`jsl.sim.signs.finger_joint_angles` (jsl_signs.md §3.5); the thumb's CMC
     abduction is measured from alongside the index, where the model's thumb points
-    :data:`sim.build.THUMB_TILT_RAD` outwards at zero angle.
+    :data:`jsl.sim.build.THUMB_TILT_RAD` outwards at zero angle.
     """
     angles = finger_joint_angles(handshape)
     angles["thumb_cmc_abd"] = angles["thumb_cmc_abd"] - THUMB_TILT_RAD

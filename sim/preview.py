@@ -15,8 +15,8 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from recognizer._atomic import atomic_path
-from recognizer.recording import BONES, INFERRED, TRACKED, Recording
+from jsl.core.atomic import atomic_path
+from jsl.core.recording import BONES, INFERRED, TRACKED, Recording
 
 __all__ = ["depth_image", "draw_skeleton", "write_animation", "write_contact_sheet",
            "export_point_cloud"]

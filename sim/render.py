@@ -3,7 +3,7 @@
 MuJoCo's ``Renderer`` in depth mode returns float32 planar z in metres (distance
 along the optical axis, the Kinect's definition; ``shared/reference/rendering-notes.md``).
 This module flips it into the SDK's mirrored image and marks pixels that hit
-nothing as ``inf``. Noise and quantization come afterwards (:mod:`sim.noise`).
+nothing as ``inf``. Noise and quantization come afterwards (:mod:`jsl.sim.noise`).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from ._gl import ensure_gl_backend
 from .camera import DepthSensor
 
 __all__ = ["DepthRenderer", "CAMERA_NAME", "SIGNER_GROUP"]
@@ -26,10 +27,11 @@ class DepthRenderer:
     """Renders the camera :data:`CAMERA_NAME` of ``model`` at the sensor's resolution.
 
     The model's camera must already have the sensor's field of view (``fovy``);
-    :func:`sim.build.build_scene` sets it. Create one per process: it owns a GL context.
+    :func:`jsl.sim.build.build_scene` sets it. Create one per process: it owns a GL context.
     """
 
     def __init__(self, model: mujoco.MjModel, sensor: DepthSensor) -> None:
+        ensure_gl_backend()                 # a clear GLBackendError where none works
         cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, CAMERA_NAME)
         if cam_id < 0:
             raise ValueError(f"model has no camera named {CAMERA_NAME!r}")

@@ -1,13 +1,13 @@
 """Sentences: several signs in a row, with transitions, rest, idle and out-of-vocabulary movement.
 
-A sentence is composed as one long keyframe script (a :class:`sim.signs.Sign`) and then
-performed, rendered and noised exactly like a single sign (:func:`sim.sequence.render_performance`).
+A sentence is composed as one long keyframe script (a :class:`jsl.sim.signs.Sign`) and then
+performed, rendered and noised exactly like a single sign (:func:`jsl.sim.sequence.render_performance`).
 
 Composition (:func:`compose_script`, all draws from an explicit generator):
 
 - The sentence opens and closes with the hands at rest (REST held ``lead_s``).
 - Each word is the sign's own keyframe script with per-sign variation (the ranges of
-  :class:`sim.perform.Variation`): duration x U(0.85, 1.2), time warp (of the key times),
+  :class:`jsl.sim.perform.Variation`): duration x U(0.85, 1.2), time warp (of the key times),
   amplitude about the sign's mean palm position and a palm offset per hand.
 - Between two words, with probability ``p_direct`` a *direct* transition (the hands go from
   the last keyframe of one sign to the first keyframe of the next in
@@ -32,7 +32,7 @@ the boundary is the middle of the transition.
 Random streams: the script comes from ``(seed, subject, sentence index)`` only, so the same
 sentence is performed at every distance; the sentence's rendering seed
 ``(seed, subject, distance, index)`` drives the performance, depth noise and skeleton
-noise as for a sign (:mod:`sim.sequence`).
+noise as for a sign (:mod:`jsl.sim.sequence`).
 """
 
 from __future__ import annotations
@@ -179,7 +179,7 @@ def _oov_scratch() -> tuple[float, dict[str, list]]:
 
 
 #: Movements outside the 14 signs: name -> (duration_s, per-arm keys (t, p, n, f, handshape)).
-#: p, n, f in the per-arm frame of :mod:`sim.signs`; None means the REST pose.
+#: p, n, f in the per-arm frame of :mod:`jsl.sim.signs`; None means the REST pose.
 OOV_MOVEMENTS = MappingProxyType({"wave": _oov_wave(), "scratch_chin": _oov_scratch()})
 
 
@@ -348,7 +348,7 @@ def compose_script(words: tuple[str, ...], settings: SentenceSettings, *,
 
 @dataclass(frozen=True)
 class SentenceSpec:
-    """Everything that determines one simulated sentence (cf. :class:`sim.sequence.SequenceSpec`)."""
+    """Everything that determines one simulated sentence (cf. :class:`jsl.sim.sequence.SequenceSpec`)."""
 
     words: tuple[str, ...]
     oov: str | None

@@ -1,6 +1,6 @@
 """One simulated recording: perform, render, add sensor noise, read the skeleton.
 
-:func:`simulate` turns a :class:`SequenceSpec` into a :class:`recognizer.Recording`
+:func:`simulate` turns a :class:`SequenceSpec` into a :class:`jsl.core.recording.Recording`
 with everything the recognizer and a person checking the data need: noisy depth,
 the user mask, the noisy and the clean skeleton (3D and pixel) with tracking states,
 intrinsics, frame rate and every parameter in ``meta``.
@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from recognizer.recording import Recording
+from jsl.core.recording import Recording
 
 from .body import Anthropometry
 from .build import SignerModel, build_model
@@ -121,7 +121,7 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
 
     ``spec`` supplies ``subject``, ``distance_mm``, ``sensor``, ``noise``,
     ``skeleton_noise`` and ``variation`` (a :class:`SequenceSpec` or a
-    :class:`sim.sentence.SentenceSpec`); ``t_norm`` the frames' normalised times
+    :class:`jsl.sim.sentence.SentenceSpec`); ``t_norm`` the frames' normalised times
     (default: the performance's duration at the sensor's frame rate). ``meta`` gives the
     recording's labels; the parameters every recording carries are added to it.
     """

@@ -123,7 +123,7 @@ REACH_LIMIT = 1.0     # |p| > 1 L is beyond a straight arm: rejected at load tim
 #: Neutral signing-space centre, per-arm frame [fwd, out, up], L units (§3.4).
 NEUTRAL_SPACE = _ro([0.50, -0.15, -0.25])
 #: poses.REST of _vocabulary.yaml (checked against the file by the tests); the loaded
-#: :class:`Pose` is :func:`rest_pose` (also available as ``sim.signs.REST``).
+#: :class:`Pose` is :func:`rest_pose` (also available as ``jsl.sim.signs.REST``).
 REST_POSITION = _ro([0.05, 0.05, -0.92])
 REST_NORMAL = _ro([0.0, -1.0, 0.0])
 REST_FINGER = _ro([0.0, 0.0, -1.0])

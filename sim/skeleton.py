@@ -1,9 +1,9 @@
 """Ground-truth Kinect skeletons: the 20 joint sites seen from the sensor.
 
-The signer carries a site per SDK v1 joint (:data:`recognizer.recording.JOINTS`) at
+The signer carries a site per SDK v1 joint (:data:`jsl.core.recording.JOINTS`) at
 the joint centre. This module places the sensor camera in the room and maps world
 points into the SDK's skeleton space (metres, +y up, +z away from the sensor, +x to
-the sensor's left; see :mod:`sim.camera`). Noise is :mod:`sim.skeleton_noise`'s job.
+the sensor's left; see :mod:`jsl.sim.camera`). Noise is :mod:`jsl.sim.skeleton_noise`'s job.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from recognizer.recording import Intrinsics
+from jsl.core.recording import Intrinsics
 
 from .camera import DepthSensor
 from .render import CAMERA_NAME

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from recognizer.recording import INFERRED, JOINTS, NOT_TRACKED, TRACKED
+from jsl.core.recording import INFERRED, JOINTS, NOT_TRACKED, TRACKED
 
 __all__ = ["SkeletonNoise", "SWAP_PAIRS"]
 
@@ -96,7 +96,7 @@ class SkeletonNoise:
     """Kinect v1 skeleton-tracking error model (see the module docstring).
 
     Per-joint tuples have 20 entries in the order of
-    :data:`recognizer.recording.JOINTS`.
+    :data:`jsl.core.recording.JOINTS`.
 
     Parameters
     ----------

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 # Importing sim chooses MUJOCO_GL when it is unset; do it once, before any test imports mujoco.
-import sim  # noqa: F401
+import jsl.sim  # noqa: F401
 
 
 @pytest.fixture(autouse=True)

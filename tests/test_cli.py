@@ -2,7 +2,7 @@
 
 import argparse
 
-from sim.cli import build_parser
+from jsl.cli import build_parser
 
 
 def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:

@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from recognizer.dataset import Dataset, write_manifest
-from sim.cli import main
-from sim.dataset import generate, preset_config
+from jsl.core.dataset import Dataset, write_manifest
+from jsl.cli import main
+from jsl.sim.dataset import generate, preset_config
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
@@ -22,7 +22,7 @@ def tiny(tmp_path_factory):
 
 
 def test_evaluate_reports_both_cases_for_every_system(tiny, tmp_path):
-    from recognizer.experiment import evaluate, format_table
+    from jsl.recognizer.experiment import evaluate, format_table
     results = evaluate(tiny, features=("both", "arm"), params=FAST, plots_dir=tmp_path,
                        progress=False)
     for system in ("proposed", "proposed_paper", "conventional"):
@@ -94,8 +94,8 @@ def test_evaluation_on_a_dask_cluster_matches_local(tiny):
     """Issue 6: evaluation tasks spread over a LocalCluster give the local results."""
     from functools import partial
 
-    from recognizer.experiment import evaluate
-    from sim.distributed import connect, map_on_cluster
+    from jsl.recognizer.experiment import evaluate
+    from jsl.sim.distributed import connect, map_on_cluster
 
     kwargs = dict(methods=("proposed",), features=("arm",), params=FAST, progress=False)
     local = evaluate(tiny, **kwargs)

@@ -5,10 +5,10 @@ import json
 
 import pytest
 
-from recognizer.capture import write_capture
-from recognizer.dataset import Dataset
-from sim.cli import main
-from sim.dataset import generate, preset_config
+from jsl.core.readers.capture import write_capture
+from jsl.core.dataset import Dataset
+from jsl.cli import main
+from jsl.sim.dataset import generate, preset_config
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 

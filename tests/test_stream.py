@@ -8,19 +8,19 @@ import json
 import numpy as np
 import pytest
 
-from recognizer.features import extract_frames
-from recognizer.model_io import load_model
-from recognizer.recording import load_recording, save_recording
-from recognizer.stream import SpotterConfig, StreamRecognizer
-from recognizer.stream_eval import sentence_scores
-from sim.body import SUBJECTS
-from sim.camera import sensor_preset
-from sim.cli import main
-from sim.dataset import generate, preset_config
-from sim.noise import noise_preset
-from sim.perform import Variation
-from sim.sentence import SentenceSettings, sentence_spec, simulate_sentence
-from sim.skeleton_noise import SkeletonNoise
+from jsl.recognizer.features import extract_frames
+from jsl.recognizer.model_io import load_model
+from jsl.core.recording import load_recording, save_recording
+from jsl.recognizer.stream import SpotterConfig, StreamRecognizer
+from jsl.recognizer.stream_eval import sentence_scores
+from jsl.sim.body import SUBJECTS
+from jsl.sim.camera import sensor_preset
+from jsl.cli import main
+from jsl.sim.dataset import generate, preset_config
+from jsl.sim.noise import noise_preset
+from jsl.sim.perform import Variation
+from jsl.sim.sentence import SentenceSettings, sentence_spec, simulate_sentence
+from jsl.sim.skeleton_noise import SkeletonNoise
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
@@ -35,7 +35,7 @@ ACCEPT_ALL = SpotterConfig(margin_per_frame=-np.inf)
 @pytest.fixture(scope="module")
 def clean_model(tmp_path_factory):
     """The proposed recognizer trained on clean single signs (aiko, 2000 mm, 3 repetitions)."""
-    from recognizer.experiment import train_model
+    from jsl.recognizer.experiment import train_model
     root = tmp_path_factory.mktemp("stream")
     config = preset_config("quick", signs=WORDS, subjects=("aiko",), distances_mm=(2000.0,),
                            repetitions=3, seed=2, noise="ideal", skeleton_noise=0.0)

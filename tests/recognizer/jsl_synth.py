@@ -1,6 +1,6 @@
 """Hand-built synthetic inputs for the recognizer tests (no simulator, no files).
 
-Skeletons follow the SDK conventions of ``recognizer.recording``: metres, +x the
+Skeletons follow the SDK conventions of ``jsl.core.recording``: metres, +x the
 subject's right, +y up, +z away from the sensor; depth images are mirrored
 (``u = cx + fx X / Z``) with planar z in millimetres, 0 = no reading.
 """
@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from recognizer import JOINTS, Intrinsics, Recording
-from recognizer.recording import JOINT_INDEX, TRACKED
+from jsl.recognizer import JOINTS, Intrinsics, Recording
+from jsl.core.recording import JOINT_INDEX, TRACKED
 
 FX = 285.63
 INTR = Intrinsics(320, 240, FX, FX, 159.5, 119.5)

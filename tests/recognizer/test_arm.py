@@ -1,4 +1,4 @@
-"""Stage 3: arm angles and angular velocities (recognizer.arm)."""
+"""Stage 3: arm angles and angular velocities (jsl.recognizer.arm)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from jsl_synth import J, rest_skeleton
-from recognizer import angular_velocity, arm_angles_rad, arm_features
-from recognizer.arm import arm_feature_names, n_arm_features
+from jsl.recognizer import angular_velocity, arm_angles_rad, arm_features
+from jsl.recognizer.arm import arm_feature_names, n_arm_features
 
 
 def one_arm(shoulder, elbow, hand):

@@ -1,4 +1,4 @@
-"""The capture folder format (recognizer.capture): fixtures written by hand from the spec,
+"""The capture folder format (jsl.core.readers.capture): fixtures written by hand from the spec,
 write -> read round trips (plain and packed depth), and the defects it must report."""
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from jsl_synth import make_recording
 
-from recognizer.capture import read_capture, sensor_intrinsics, write_capture
-from recognizer.importers import RealDataError
-from recognizer.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED, Recording
+from jsl.core.readers.capture import read_capture, sensor_intrinsics, write_capture
+from jsl.core.readers.importers import RealDataError
+from jsl.core.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED, Recording
 
 FIX = Path(__file__).resolve().parents[1] / "fixtures" / "realdata"
 J = JOINT_INDEX

@@ -1,4 +1,4 @@
-"""The Sato et al. baseline's 2-D features (recognizer.conventional)."""
+"""The Sato et al. baseline's 2-D features (jsl.recognizer.conventional)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from jsl_synth import make_recording
-from recognizer import extract_frames, hand_shape_features
-from recognizer.conventional import (SHAPE_FEATURES, hand_centroid_px,
+from jsl.recognizer import extract_frames, hand_shape_features
+from jsl.recognizer.conventional import (SHAPE_FEATURES, hand_centroid_px,
                                      n_conventional_features)
 
 

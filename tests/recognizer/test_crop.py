@@ -1,4 +1,4 @@
-"""Stage 1: distance-scaled hand crop (recognizer.crop)."""
+"""Stage 1: distance-scaled hand crop (jsl.recognizer.crop)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from jsl_synth import FX, INTR
-from recognizer import Intrinsics, crop_hand, hand_window
-from recognizer.crop import HAND_SIZE_MM
+from jsl.recognizer import Intrinsics, crop_hand, hand_window
+from jsl.recognizer.crop import HAND_SIZE_MM
 
 
 def index_image(intr: Intrinsics = INTR) -> np.ndarray:

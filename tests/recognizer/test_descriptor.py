@@ -1,4 +1,4 @@
-"""Stage 4: the SURF-like depth-gradient descriptor (recognizer.descriptor)."""
+"""Stage 4: the SURF-like depth-gradient descriptor (jsl.recognizer.descriptor)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from jsl_synth import blob_crop, shaped_hand_crop
-from recognizer import hand_descriptor, hand_orientation_rad
-from recognizer.descriptor import UP_RAD, gradient_blocks, n_descriptor_features, normalize_hand
+from jsl.recognizer import hand_descriptor, hand_orientation_rad
+from jsl.recognizer.descriptor import UP_RAD, gradient_blocks, n_descriptor_features, normalize_hand
 
 
 def render_hand(side: int, beta: float, base_mm: float = 1800.0) -> np.ndarray:

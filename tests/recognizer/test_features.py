@@ -1,4 +1,4 @@
-"""Per-recording extraction, missing-data handling and the hand PCA (recognizer.features)."""
+"""Per-recording extraction, missing-data handling and the hand PCA (jsl.recognizer.features)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from jsl_synth import INTR, J, make_recording
-from recognizer import FeatureConfig, HandPCA, Recording, extract_features, extract_frames
-from recognizer.features import fill_invalid, fill_joints, joint_validity
-from recognizer.recording import NOT_TRACKED
+from jsl.recognizer import FeatureConfig, HandPCA, Recording, extract_features, extract_frames
+from jsl.recognizer.features import fill_invalid, fill_joints, joint_validity
+from jsl.core.recording import NOT_TRACKED
 
 
 def with_changes(rec: Recording, **kw) -> Recording:
@@ -165,7 +165,7 @@ def test_hand_pca_edge_cases():
 
 def test_intrinsics_used_for_projection(rec):
     """Changing the focal length changes the crops (features), not the arm angles."""
-    from recognizer import Intrinsics
+    from jsl.recognizer import Intrinsics
     other = Intrinsics(320, 240, INTR.fx * 1.2, INTR.fy * 1.2, INTR.cx, INTR.cy)
     ff = extract_frames(with_changes(rec, intrinsics=other))
     np.testing.assert_array_equal(ff.arm, extract_frames(rec).arm)
@@ -224,7 +224,7 @@ def test_search_window_segments_once_and_agrees_with_segmenting_twice(rec):
     """With ``tip_search_mm`` the final mask is cut out of the search window's
     segmentation; on a clean frame it is the mask a second segmentation at the keypoint
     finds."""
-    from recognizer.features import _crop_and_segment, _segmented_hands
+    from jsl.recognizer.features import _crop_and_segment, _segmented_hands
     cfg = FeatureConfig(keypoint="tip", orientation="blob", component="nearest",
                         max_behind_joint_mm=150.0, gate_behind_joint_mm=400.0,
                         tip_search_mm=400.0)
@@ -243,7 +243,7 @@ def test_search_window_segments_once_and_agrees_with_segmenting_twice(rec):
 def test_hand_positions_split_moving_together_from_moving_against():
     """Mean and half difference of the hands: hands lowered together move only the mean,
     hands moved like the pans of a balance only the half difference; in shoulder widths."""
-    from recognizer.features import hand_positions
+    from jsl.recognizer.features import hand_positions
     t = np.linspace(0, 2 * np.pi, 30)
     sk = np.zeros((30, 20, 3))
     sk[:, J["SHOULDER_LEFT"], 0], sk[:, J["SHOULDER_RIGHT"], 0] = -0.2, 0.2   # width 0.4 m

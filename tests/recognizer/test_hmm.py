@@ -1,4 +1,4 @@
-"""One left-right GMM-HMM per class (recognizer.hmm)."""
+"""One left-right GMM-HMM per class (jsl.recognizer.hmm)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from sklearn.base import clone
 
-from recognizer import HmmSignClassifier
-from recognizer.hmm import left_right_transmat
+from jsl.recognizer import HmmSignClassifier
+from jsl.recognizer.hmm import left_right_transmat
 
 ML_PRIORS = dict(transmat_prior=1.0, weights_prior=1.0, means_weight=0.0, covars_prior=-1.5,
                  covars_weight=0.0)

@@ -1,4 +1,4 @@
-"""Real-data readers (recognizer.importers) on small hand-written fixtures in each format
+"""Real-data readers (jsl.core.readers.importers) on small hand-written fixtures in each format
 (tests/fixtures/realdata, made by make_fixtures.py from the format descriptions), the
 Kinect v2 -> v1 mapping, every real-data defect, and import_dataset round trips."""
 
@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from recognizer.dataset import Dataset
-from recognizer.importers import (
+from jsl.core.dataset import Dataset
+from jsl.core.readers.importers import (
     FORMATS, V2_JOINTS, V2_TO_V1, RealDataError, action_point_windows, import_dataset,
     joint_mapping, map_to_v1, msrc12_tick_to_us, parse_msrc12_name, parse_ntu_name, read_any,
     read_msrc12, read_ntu, read_text, v1_joint_name)
-from recognizer.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED, \
+from jsl.core.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED, \
     RecordingError
 
 FIX = Path(__file__).resolve().parents[1] / "fixtures" / "realdata"
@@ -361,8 +361,8 @@ def test_import_needs_a_sign(tmp_path):
 
 
 def test_imported_skeletons_feed_the_recognizer(tmp_path):
-    from recognizer.features import extract_frames
-    from recognizer.pipeline import SignRecognizer
+    from jsl.recognizer.features import extract_frames
+    from jsl.recognizer.pipeline import SignRecognizer
     out = import_dataset(FIX / "msrc12", tmp_path / "ds", format="msrc12", missing_tags="whole")
     ds, recs = _load_all(out)
     frames = extract_frames(recs[1])
@@ -373,7 +373,7 @@ def test_imported_skeletons_feed_the_recognizer(tmp_path):
 
 
 def test_recognizer_never_imports_the_simulator():
-    code = ("import sys, recognizer.importers, recognizer.capture; "
+    code = ("import sys, jsl.core.readers.importers, jsl.core.readers.capture; "
             "bad = [m for m in ('sim', 'mujoco') if m in sys.modules]; "
             "sys.exit(f'imported {bad}' if bad else 0)")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

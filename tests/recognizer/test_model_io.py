@@ -1,4 +1,4 @@
-"""Pickle-free model files (recognizer.model_io)."""
+"""Pickle-free model files (jsl.recognizer.model_io)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from jsl_synth import make_recording
-from recognizer import HmmSignClassifier, SignRecognizer, load_model, save_model
-from recognizer.model_io import ModelFileError, read_model_header
+from jsl.recognizer import HmmSignClassifier, SignRecognizer, load_model, save_model
+from jsl.recognizer.model_io import ModelFileError, read_model_header
 
 FAST = dict(n_mix=2, n_restarts=1, n_iter=20)
 

@@ -1,4 +1,4 @@
-"""The whole recognizer (recognizer.pipeline)."""
+"""The whole recognizer (jsl.recognizer.pipeline)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from sklearn.base import clone
 
 from jsl_synth import make_recording
-from recognizer import SignRecognizer, extract_features
+from jsl.recognizer import SignRecognizer, extract_features
 
 KINDS = [("circle", "disc"), ("circle", "bar"), ("updown", "disc"), ("updown", "bar")]
 FAST = dict(n_mix=2, n_restarts=1, n_iter=30)

@@ -1,4 +1,4 @@
-"""Stage 2: Otsu segmentation on depth (recognizer.segment)."""
+"""Stage 2: Otsu segmentation on depth (jsl.recognizer.segment)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from jsl_synth import blob_crop
-from recognizer import otsu_threshold_mm, segment_hand
-from recognizer.segment import nearest_component
+from jsl.recognizer import otsu_threshold_mm, segment_hand
+from jsl.recognizer.segment import nearest_component
 
 
 def brute_force_otsu(values: np.ndarray) -> float:

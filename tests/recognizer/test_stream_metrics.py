@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from recognizer.hmm import HmmSignClassifier
-from recognizer.hmm import HmmNetwork
-from recognizer.stream import SignEvent, SpotterConfig
-from recognizer.stream_eval import (
+from jsl.recognizer.hmm import HmmSignClassifier
+from jsl.recognizer.hmm import HmmNetwork
+from jsl.recognizer.stream import SignEvent, SpotterConfig
+from jsl.recognizer.stream_eval import (
     levenshtein,
     match_segments,
     sentence_scores,
@@ -118,8 +118,8 @@ def test_spotter_config_is_checked():
 def test_two_stream_networks_score_as_the_recognizer():
     """StreamNetworks: the weighted arm + hand forward scores are the model's own scores."""
     from jsl_synth import make_recording
-    from recognizer import SignRecognizer
-    from recognizer.stream import StreamNetworks
+    from jsl.recognizer import SignRecognizer
+    from jsl.recognizer.stream import StreamNetworks
     train = [make_recording(k, 14, seed=s, hand_shape=h)
              for k, h in (("circle", "disc"), ("updown", "bar")) for s in range(3)]
     rec = SignRecognizer(arm_weight=0.35, n_mix=2, n_restarts=1, n_iter=20).fit(train)

@@ -2,8 +2,8 @@
 
 import pytest
 
-from sim.ablate import plan, run_sweep
-from sim.dataset import preset_config
+from jsl.ablate import plan, run_sweep
+from jsl.sim.dataset import preset_config
 
 #: 2 signs x 2 subjects x 2 distances x 2 repetitions = 16 sequences per level.
 TINY = {"signs": ("meet", "come"), "subjects": ("aiko", "daichi"),

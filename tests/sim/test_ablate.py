@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from recognizer.dataset import Dataset
-from sim.ablate import (
+from jsl.core.dataset import Dataset
+from jsl.ablate import (
     LINES,
     AblationError,
     data_key,
@@ -16,9 +16,9 @@ from sim.ablate import (
     run_sweep,
     subject_of_stature,
 )
-from sim.body import SUBJECTS
-from sim.cli import main
-from sim.dataset import preset_config
+from jsl.sim.body import SUBJECTS
+from jsl.cli import main
+from jsl.sim.dataset import preset_config
 
 from .conftest import FAST, LEVELS, METHODS, QUIET, TINY
 

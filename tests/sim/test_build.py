@@ -4,10 +4,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from recognizer.recording import JOINTS
-from sim.body import SUBJECTS, Anthropometry, get_subject, sample_subject
-from sim.build import ARM_JOINTS, HAND_JOINTS, N_HINGES, build_model
-from sim.camera import KINECT_V1
+from jsl.core.recording import JOINTS
+from jsl.sim.body import SUBJECTS, Anthropometry, get_subject, sample_subject
+from jsl.sim.build import ARM_JOINTS, HAND_JOINTS, N_HINGES, build_model
+from jsl.sim.camera import KINECT_V1
 
 
 @pytest.fixture(scope="module", params=list(SUBJECTS))

@@ -4,9 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim.camera import KINECT_V1, KINECT_V2, sensor_preset
-from sim.render import CAMERA_NAME, DepthRenderer
-from sim.skeleton import camera_pose, set_camera, world_to_sdk
+from jsl.sim.camera import KINECT_V1, KINECT_V2, sensor_preset
+from jsl.sim.render import CAMERA_NAME, DepthRenderer
+from jsl.sim.skeleton import camera_pose, set_camera, world_to_sdk
 
 
 def _sphere_scene(sensor, centre, radius):

@@ -1,5 +1,5 @@
 """The simulator's skeletons are in the Kinect SDK's conventions, so a real skeleton and a
-simulated one of the same pose give the same arm features (recognizer.arm).
+simulated one of the same pose give the same arm features (jsl.recognizer.arm).
 
 SDK skeleton space (shared/reference/kinect-formats.md): metres, origin at the sensor,
 +x towards the sensor's left = the subject's right when facing it, +y up, +z away from
@@ -16,14 +16,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from recognizer.arm import arm_angles_rad, arm_features
-from recognizer.recording import JOINT_INDEX
-from sim.body import SUBJECTS
-from sim.build import build_model
-from sim.camera import KINECT_V1
-from sim.perform import NOMINAL, place_signer
-from sim.render import DepthRenderer
-from sim.skeleton import camera_pose, set_camera, world_to_sdk
+from jsl.recognizer.arm import arm_angles_rad, arm_features
+from jsl.core.recording import JOINT_INDEX
+from jsl.sim.body import SUBJECTS
+from jsl.sim.build import build_model
+from jsl.sim.camera import KINECT_V1
+from jsl.sim.perform import NOMINAL, place_signer
+from jsl.sim.render import DepthRenderer
+from jsl.sim.skeleton import camera_pose, set_camera, world_to_sdk
 
 J = JOINT_INDEX
 DISTANCE_M = 2.0

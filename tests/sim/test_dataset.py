@@ -4,11 +4,11 @@
 import numpy as np
 import pytest
 
-from recognizer.dataset import Dataset
-from recognizer.recording import load_recording
-from sim.cli import main
-from sim.dataset import GenerationError, generate, preset_config, sequence_seed, spec_from_row
-from sim.sequence import simulate
+from jsl.core.dataset import Dataset
+from jsl.core.recording import load_recording
+from jsl.cli import main
+from jsl.sim.dataset import GenerationError, generate, preset_config, sequence_seed, spec_from_row
+from jsl.sim.sequence import simulate
 
 pytestmark = pytest.mark.render
 
@@ -170,7 +170,7 @@ def test_preview_writes_gif_sheet_and_point_cloud(tmp_path):
 
 
 def test_gl_backend_error_is_clear(monkeypatch):
-    from sim import _gl
+    from jsl.sim import _gl
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     with pytest.raises(_gl.GLBackendError, match="no offscreen OpenGL backend works"):
         _gl.ensure_gl_backend(candidates=("no-such-backend",))

@@ -14,11 +14,11 @@ import pytest
 
 pytest.importorskip("distributed")
 
-import sim.dataset  # noqa: E402
-from recognizer.dataset import Dataset  # noqa: E402
-from sim import distributed as simdist  # noqa: E402
-from sim.dataset import GenerationError, generate, preset_config  # noqa: E402
-from sim.distributed import ClusterError, connect, map_on_cluster, parse_cluster  # noqa: E402
+import jsl.sim.dataset as sim_dataset  # noqa: E402
+from jsl.core.dataset import Dataset  # noqa: E402
+from jsl.sim import distributed as simdist  # noqa: E402
+from jsl.sim.dataset import GenerationError, generate, preset_config  # noqa: E402
+from jsl.sim.distributed import ClusterError, connect, map_on_cluster, parse_cluster  # noqa: E402
 
 TINY = dict(signs=("meet", "place"), subjects=("aiko",), distances_mm=(2000.0,),
             repetitions=2, seed=5)
@@ -83,9 +83,9 @@ def test_unreachable_scheduler_is_one_line_and_writes_nothing(config, tmp_path, 
 
 
 def test_worker_refuses_an_output_directory_it_cannot_see(config, tmp_path):
-    file, spec = sim.dataset._specs(config)[0]
+    file, spec = sim_dataset._specs(config)[0]
     with pytest.raises(FileNotFoundError, match="same path"):
-        sim.dataset._run_on_worker(str(tmp_path / "elsewhere"), file, spec)
+        sim_dataset._run_on_worker(str(tmp_path / "elsewhere"), file, spec)
     assert not (tmp_path / "elsewhere").exists()
 
 
@@ -117,7 +117,7 @@ def test_map_on_cluster_order_errors_and_spawned_workers(scheduler):
 def test_cluster_equals_local(config, reference, scheduler, tmp_path, monkeypatch):
     def no_rendering_in_the_client(*args, **kwargs):
         raise AssertionError("the client rendered")
-    monkeypatch.setattr(sim.dataset, "simulate", no_rendering_in_the_client)
+    monkeypatch.setattr(sim_dataset, "simulate", no_rendering_in_the_client)
     out = generate(tmp_path / "data", config, scheduler=scheduler, progress=False)
     assert_same_dataset(reference, out)
     # Each worker process kept its model for the next task.
@@ -148,7 +148,7 @@ def test_client_killed_then_rerun_completes_only_what_is_missing(config, referen
     out = tmp_path / "data"
     script = textwrap.dedent(f"""
         import json, os, signal, sys
-        from sim.dataset import DatasetConfig, generate
+        from jsl.sim.dataset import DatasetConfig, generate
         config = DatasetConfig.from_dict(json.loads(sys.argv[1]))
         def die(done, total):
             os.kill(os.getpid(), signal.SIGKILL)          # the client dies after one sequence

@@ -4,12 +4,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim.body import SUBJECTS
-from sim.build import build_model
-from sim.camera import KINECT_V1
-from sim.ik import solve_palm
-from sim.perform import NOMINAL, Variation, perform
-from sim.signs import load_signs
+from jsl.sim.body import SUBJECTS
+from jsl.sim.build import build_model
+from jsl.sim.camera import KINECT_V1
+from jsl.sim.ik import solve_palm
+from jsl.sim.perform import NOMINAL, Variation, perform
+from jsl.sim.signs import load_signs
 
 SIGNS = load_signs()
 

@@ -1,4 +1,4 @@
-"""Tests of sim.noise: rendered walls and boxes against the published Kinect numbers
+"""Tests of jsl.sim.noise: rendered walls and boxes against the published Kinect numbers
 (shared/reference/kinect_models.md §1.3, §2.1, §2.5), plus properties of every step."""
 
 from __future__ import annotations
@@ -7,14 +7,14 @@ import dataclasses
 import json
 from collections.abc import Iterator
 
-import sim  # noqa: F401  (chooses MUJOCO_GL before mujoco is imported)
+import jsl.sim  # noqa: F401  (chooses MUJOCO_GL before mujoco is imported)
 
 import mujoco
 import numpy as np
 import pytest
 
-from sim.camera import KINECT_V1, KINECT_V2, DepthSensor
-from sim.noise import (
+from jsl.sim.camera import KINECT_V1, KINECT_V2, DepthSensor
+from jsl.sim.noise import (
     NOISE_PRESETS,
     DepthNoise,
     DisparityNoise,
@@ -28,7 +28,7 @@ from sim.noise import (
     noise_preset,
     to_depth_mm,
 )
-from sim.render import CAMERA_NAME, DepthRenderer
+from jsl.sim.render import CAMERA_NAME, DepthRenderer
 
 SENSOR = KINECT_V1
 #: 8·b·f of Kinect v1 (§1.3): one raw disparity unit is z²/K metres of depth.

@@ -12,9 +12,9 @@ import cv2
 import numpy as np
 import pytest
 
-from recognizer.dataset import Dataset
-from sim.cli import main
-from sim.report import ReportError, build_report, example_panels
+from jsl.core.dataset import Dataset
+from jsl.cli import main
+from jsl.report import ReportError, build_report, example_panels
 
 from .conftest import FAST
 

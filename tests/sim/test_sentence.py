@@ -9,20 +9,20 @@ from itertools import pairwise
 import numpy as np
 import pytest
 
-from recognizer.dataset import Dataset
-from recognizer.recording import JOINT_INDEX as J
-from sim.body import SUBJECTS
-from sim.camera import sensor_preset
-from sim.cli import main
-from sim.noise import noise_preset
-from sim.perform import Variation
-from sim.sentence import (
+from jsl.core.dataset import Dataset
+from jsl.core.recording import JOINT_INDEX as J
+from jsl.sim.body import SUBJECTS
+from jsl.sim.camera import sensor_preset
+from jsl.cli import main
+from jsl.sim.noise import noise_preset
+from jsl.sim.perform import Variation
+from jsl.sim.sentence import (
     SentenceSettings,
     compose_script,
     sentence_spec,
     simulate_sentence,
 )
-from sim.skeleton_noise import SkeletonNoise
+from jsl.sim.skeleton_noise import SkeletonNoise
 
 WORDS = ("meet", "come", "heavy", "west")
 

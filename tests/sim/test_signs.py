@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-from sim import signs as S
+from jsl.sim import signs as S
 
 SPEC_MD = Path("/work/shared/reference/jsl_signs.md")
 PAIRS = [("meet", "marry"), ("size", "compare"), ("tanabata", "shougatsu")]

@@ -1,4 +1,4 @@
-"""Tests of sim.skeleton_noise against the model of shared/reference/kinect_models.md §4.5."""
+"""Tests of jsl.sim.skeleton_noise against the model of shared/reference/kinect_models.md §4.5."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from recognizer.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED
-from sim.skeleton_noise import SWAP_PAIRS, SkeletonNoise
+from jsl.core.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED
+from jsl.sim.skeleton_noise import SWAP_PAIRS, SkeletonNoise
 
 FPS = 30.0
 HAND_L, HAND_R = JOINT_INDEX["HAND_LEFT"], JOINT_INDEX["HAND_RIGHT"]

@@ -1,7 +1,7 @@
 """Real Kinect data in: readers of public skeleton formats, and the dataset importer.
 
-Every reader returns :class:`~recognizer.recording.Recording` objects in the SDK v1
-conventions of :mod:`recognizer.recording` (metres, +x = the subject's right when
+Every reader returns :class:`~jsl.core.recording.Recording` objects in the SDK v1
+conventions of :mod:`jsl.core.recording` (metres, +x = the subject's right when
 facing the sensor, +y up, +z away from the sensor; 20 joints in :data:`JOINTS`
 order; tracking states 0 / 1 / 2). Skeleton-only formats give ``depth_mm=None`` and
 ``intrinsics=None``; the recognizer then uses arm features only.
@@ -12,7 +12,7 @@ Formats (``format=`` of :func:`read_any` and :func:`import_dataset`)
 ``"capture"``
     A folder written by a person from a real Kinect / OpenNI / libfreenect session
     (depth PNGs, optional masks, a skeleton file, a ``recording.json`` sidecar); see
-    :mod:`recognizer.capture`. A source folder is either one capture folder or a tree
+    :mod:`jsl.core.readers.capture`. A source folder is either one capture folder or a tree
     holding several (every folder with a ``recording.json``).
 ``"msrc12"``
     MSRC-12 gestures (Kinect v1): ``*.csv`` (timestamp + 20 joints x 4 per line) and
@@ -83,8 +83,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .dataset import MANIFEST_NAME, DatasetError, read_manifest, write_manifest
-from .recording import JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED, Recording, RecordingError, \
+from ..dataset import MANIFEST_NAME, DatasetError, read_manifest, write_manifest
+from ..recording import JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED, Recording, RecordingError, \
     save_recording
 
 __all__ = [
@@ -107,7 +107,7 @@ UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 class RealDataError(RecordingError):
     """Real data that cannot be read as given; the one-line message names the file (and
-    line). A :class:`~recognizer.recording.RecordingError`, hence a ``ValueError``."""
+    line). A :class:`~jsl.core.recording.RecordingError`, hence a ``ValueError``."""
 
 
 # --------------------------------------------------------------------------- joint names
@@ -933,7 +933,7 @@ def read_any(path: str | os.PathLike[str], format: str, **options: Any) -> list[
     for ``"capture"`` one capture folder or a tree of them), in sorted file order.
 
     ``options`` are the keyword options of the format's reader (:func:`read_msrc12`,
-    :func:`read_ntu`, :func:`read_text`, :func:`recognizer.capture.read_capture`);
+    :func:`read_ntu`, :func:`read_text`, :func:`jsl.core.readers.capture.read_capture`);
     ``glob`` selects the text files of a folder. Raises :class:`RealDataError` on the
     first unreadable file, or when there is no input at all.
     """
@@ -1013,7 +1013,7 @@ def import_dataset(source: str | os.PathLike[str], out_dir: str | os.PathLike[st
                    format: str, on_error: str = "raise", overwrite: bool = False,
                    progress: Callable[[int, int], None] | None = None,
                    **options: Any) -> Path:
-    """Convert real data at ``source`` into a dataset directory (:mod:`recognizer.dataset`).
+    """Convert real data at ``source`` into a dataset directory (:mod:`jsl.core.dataset`).
 
     Writes ``out_dir/sequences/NNNNN_<source name>[...].npz`` (:func:`save_recording`)
     and ``out_dir/manifest.json`` (:func:`write_manifest`) with one row per recording:

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ._atomic import atomic_path
+from .atomic import atomic_path
 
 __all__ = [
     "JOINTS",

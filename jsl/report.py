@@ -5,9 +5,9 @@ The page holds, each where the directory has it:
 - Table IV beside the paper's and the feature-subset table, from ``results.json``
   (written by ``jsl reproduce`` or ``jsl evaluate --json``);
 - the confusion matrices (the PNGs in ``plots/``, or redrawn from the JSON with
-  :func:`recognizer.experiment.plot_confusions`);
+  :func:`jsl.recognizer.experiment.plot_confusions`);
 - every sweep found (``*.json`` of format ``jsl-ablation`` written by ``jsl ablate``):
-  its plot (redrawn with :func:`sim.ablate.plot_sweep` when the PNG is missing) and a
+  its plot (redrawn with :func:`jsl.ablate.plot_sweep` when the PNG is missing) and a
   table of its points;
 - example frames from a dataset (``--dataset``, else the one ``results.json`` names,
   else a sweep's):
@@ -36,11 +36,11 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from recognizer._atomic import atomic_path
-from recognizer.dataset import Dataset, DatasetError
-from recognizer.recording import Recording
+from jsl.core.atomic import atomic_path
+from jsl.core.dataset import Dataset, DatasetError
+from jsl.core.recording import Recording
 
-from .preview import depth_image, draw_skeleton
+from jsl.sim.preview import depth_image, draw_skeleton
 
 __all__ = ["EXAMPLE_SIGNS", "ReportError", "build_report", "example_panels"]
 
@@ -83,21 +83,21 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
     pixels in colour over the crop in grey, stage 2) and ``"<h>_patch"`` (the rotated,
     normalised depth patch the descriptor's gradients are taken on, stage 4).
     Stages 1-2 and the orientation are the pipeline's own functions
-    (:func:`recognizer.features._segmented_hands`, :func:`~recognizer.features.blob_axis`,
-    :func:`~recognizer.descriptor.normalize_hand`); one difference: where the blob is
+    (:func:`jsl.recognizer.features._segmented_hands`, :func:`~jsl.recognizer.features.blob_axis`,
+    :func:`~jsl.recognizer.descriptor.normalize_hand`); one difference: where the blob is
     degenerate, the pipeline keeps the previous frame's orientation, this single frame
     takes the elbow-to-hand direction.
     """
-    from recognizer.descriptor import normalize_hand
-    from recognizer.experiment import SYSTEMS
-    from recognizer.features import (
+    from jsl.recognizer.descriptor import normalize_hand
+    from jsl.recognizer.experiment import SYSTEMS
+    from jsl.recognizer.features import (
         _ELBOW_IDX,
         HANDS,
         _segmented_hands,
         blob_axis,
         fill_joints,
     )
-    from recognizer.pipeline import SignRecognizer
+    from jsl.recognizer.pipeline import SignRecognizer
 
     if rec.depth_mm is None or rec.intrinsics is None:
         raise ValueError(f"{rec.source}: has no depth frames to draw")
@@ -149,7 +149,7 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
 
 def _example_frame(rec: Recording) -> int:
     """The frame where the hands are furthest from the hips: mid-sign, both hands up."""
-    from recognizer.recording import JOINT_INDEX
+    from jsl.core.recording import JOINT_INDEX
     sk = np.asarray(rec.skeleton_m, np.float64)
     hip = sk[:, JOINT_INDEX["HIP_CENTER"], 1]
     lift = np.maximum(sk[:, JOINT_INDEX["HAND_LEFT"], 1], sk[:, JOINT_INDEX["HAND_RIGHT"], 1]) - hip
@@ -184,7 +184,7 @@ def _img(uri: str, alt: str, width: int | None = None) -> str:
 
 
 def _table_iv(results: dict[str, Any]) -> str:
-    from recognizer.experiment import METHODS, PAPER_TABLE_IV
+    from jsl.recognizer.experiment import METHODS, PAPER_TABLE_IV
     rows = [("<table><tr><th>method</th><th>Case 1</th><th>Case 2</th>"
             "<th>paper Case 1</th><th>paper Case 2</th></tr>")]
     for m in METHODS:
@@ -221,7 +221,7 @@ def _confusions(results: dict[str, Any], root: Path) -> str:
     figures = []
     with tempfile.TemporaryDirectory() as tmp:
         if not pngs:
-            from recognizer.experiment import plot_confusions
+            from jsl.recognizer.experiment import plot_confusions
             pngs = [Path(p) for p in plot_confusions(results, tmp)]
         for path in pngs:
             figures.append(f"<figure>{_img(_file_uri(path), path.stem, 390)}"
@@ -244,7 +244,7 @@ def _find_sweeps(root: Path) -> list[tuple[Path, dict[str, Any]]]:
 
 
 def _sweep_section(path: Path, doc: dict[str, Any]) -> str:
-    from .ablate import LINES, plot_sweep
+    from jsl.ablate import LINES, plot_sweep
     png = path.with_suffix(".png")
     with tempfile.TemporaryDirectory() as tmp:
         if not png.is_file():

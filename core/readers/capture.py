@@ -1,7 +1,7 @@
 """A capture folder: the on-disk form of one real Kinect recording that a person can write.
 
 Any Kinect v1 / v2, OpenNI or libfreenect capture tool can produce it with a few lines
-of code; :func:`read_capture` turns it into a :class:`~recognizer.recording.Recording`
+of code; :func:`read_capture` turns it into a :class:`~jsl.core.recording.Recording`
 and :func:`write_capture` writes one (e.g. from a simulated recording).
 
 Layout::
@@ -40,7 +40,7 @@ Skeleton, ``skeleton.csv``
     ``<NAME>_y``, ``<NAME>_z`` and optionally ``<NAME>_state`` (0 not tracked,
     1 inferred, 2 tracked; default 2), in any order. ``<NAME>`` is a Kinect v1 name
     (``HIP_CENTER`` ...) or a v2 name (``SpineBase`` ...; 25 joints), mapped to v1 by
-    :data:`recognizer.importers.V2_TO_V1`. Positions are in SDK skeleton space
+    :data:`jsl.core.readers.importers.V2_TO_V1`. Positions are in SDK skeleton space
     (+x the subject's right when facing the sensor, +y up, +z away from the sensor)
     in the sidecar's ``"units"`` (default metres).
 Skeleton, ``skeleton.json``
@@ -68,7 +68,7 @@ Sidecar ``recording.json``::
     }
 
     ``intrinsics`` (pixels, the pixel-centre convention of
-    :class:`~recognizer.recording.Intrinsics`, i.e. OpenCV's, in the mirrored image)
+    :class:`~jsl.core.recording.Intrinsics`, i.e. OpenCV's, in the mirrored image)
     may be left out for ``kinect_v1`` / ``kinect_v2``: the SDK's nominal focal length
     at the depth frames' resolution (285.63 px at 320 wide for v1, 365.456 px at 512
     wide for v2, scaled by the width) and a centred principal point are used. Another
@@ -76,7 +76,7 @@ Sidecar ``recording.json``::
     import it into a dataset), ``subject``, ``repetition`` and ``distance_mm`` are the
     ones the dataset manifest uses; all of it becomes ``Recording.meta``.
 
-Reading also applies the defect handling of :mod:`recognizer.importers`: leading and
+Reading also applies the defect handling of :mod:`jsl.core.readers.importers`: leading and
 trailing frames without a tracked joint are trimmed (depth and mask frames with
 them) unless ``trim_untracked=False``; a capture with no tracked skeleton at all, a
 missing skeleton file, a bad CSV line (named ``file:line``), gaps in the frame
@@ -100,7 +100,7 @@ from numpy.typing import NDArray
 
 from .importers import UNITS, RealDataError, check_handedness, fps_from_step, joint_mapping, \
     map_to_v1, select_bodies, trim_untracked_frames
-from .recording import JOINTS, Intrinsics, Recording
+from ..recording import JOINTS, Intrinsics, Recording
 
 __all__ = ["CAPTURE_FORMAT", "CAPTURE_VERSION", "SIDECAR_NAME", "SENSOR_FOCAL",
            "sensor_intrinsics", "is_capture", "read_capture", "write_capture"]
@@ -350,7 +350,7 @@ def read_capture(folder: str | os.PathLike[str], *, with_depth: bool = True,
     ``with_depth=False`` skips the depth and mask PNGs (a skeleton-only recording).
     ``trim_untracked`` drops leading and trailing frames without a tracked joint
     (``meta["trimmed_frames"]``); ``check_mirror`` rejects a skeleton whose right
-    shoulder is left of its left one (:func:`recognizer.importers.check_handedness`).
+    shoulder is left of its left one (:func:`jsl.core.readers.importers.check_handedness`).
     Raises :class:`RealDataError` naming the file (and line) for anything malformed.
     """
     folder = Path(folder)

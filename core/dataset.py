@@ -7,7 +7,7 @@ Layout::
                                 "sequences": [{"file": "sequences/....npz",
                                                "sign": ..., "subject": ..., "distance_mm": ...,
                                                "repetition": ..., "seed": ..., ...}, ...]}
-    DIR/sequences/*.npz        see :mod:`recognizer.recording`
+    DIR/sequences/*.npz        see :mod:`jsl.core.recording`
 
 The manifest is written atomically (temporary file, then rename). Rows carry at least
 ``file`` and ``sign``; the simulator adds ``subject``, ``distance_mm``, ``repetition``,
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ._atomic import atomic_path
+from .atomic import atomic_path
 from .recording import Recording, RecordingError, load_recording
 
 __all__ = ["MANIFEST_NAME", "Dataset", "DatasetError", "write_manifest", "write_json_atomic"]

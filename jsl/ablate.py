@@ -1,8 +1,8 @@
 """Ablations: how much does each nuisance hurt recognition? One sweep per nuisance.
 
 A sweep varies one generation setting over ``levels`` and, for each, generates a
-dataset (:func:`sim.dataset.generate`) and runs the experiment on it
-(:func:`recognizer.experiment.evaluate`: Case 1 and Case 2) for the four lines of
+dataset (:func:`jsl.sim.dataset.generate`) and runs the experiment on it
+(:func:`jsl.recognizer.experiment.evaluate`: Case 1 and Case 2) for the four lines of
 :data:`LINES`: the proposed method with arm + hand, arm-only and hand-only features,
 and the conventional baseline.
 
@@ -56,17 +56,16 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from recognizer._atomic import atomic_path
-from recognizer.dataset import write_json_atomic
+from jsl.core.atomic import atomic_path
+from jsl.core.dataset import write_json_atomic
 
-from .body import SUBJECTS, Anthropometry, sample_subject
-from .dataset import DatasetConfig, GenerationError, generate
-from .noise import NOISE_PRESETS
-from .sequence import GENERATOR_VERSION
+if TYPE_CHECKING:           # the simulator is imported where a sweep runs, not to plan one
+    from jsl.sim.body import Anthropometry
+    from jsl.sim.dataset import DatasetConfig
 
 __all__ = ["DEFAULT_LEVELS", "LINES", "SWEEPS", "AblationError", "Run", "data_key", "plan",
            "plot_sweep", "run_sweep", "subject_of_stature"]
@@ -133,7 +132,7 @@ class Run:
 
     def settings(self, params: dict[str, Any] | None = None) -> dict[str, Any]:
         """What determines this run's results (compared when resuming); ``params``: the
-        recognizer parameter overrides given to :func:`recognizer.experiment.evaluate`."""
+        recognizer parameter overrides given to :func:`jsl.recognizer.experiment.evaluate`."""
         return {"data_key": data_key(self.config), "seed": self.seed, "params": params or {},
                 "train_distance_mm": self.train_distance_mm,
                 "train_subjects": None if self.train_subjects is None else list(self.train_subjects),
@@ -147,14 +146,16 @@ class Run:
 
 def data_key(config: DatasetConfig) -> str:
     """The cache key of a dataset: a hash of its full config and the generator version."""
+    from jsl.sim.sequence import GENERATOR_VERSION
     text = json.dumps({"config": config.to_dict(), "generator_version": GENERATOR_VERSION},
                       sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def subject_of_stature(name: str, stature_m: float, *, rng: np.random.Generator) -> Anthropometry:
-    """A new signer of exactly ``stature_m``: :func:`sim.body.sample_subject`'s random
+    """A new signer of exactly ``stature_m``: :func:`jsl.sim.body.sample_subject`'s random
     proportions, every length rescaled to the given stature."""
+    from jsl.sim.body import sample_subject
     drawn = sample_subject(name, rng=rng)
     k = stature_m / drawn.stature_m
     return replace(drawn, **{f.name: getattr(drawn, f.name) * k
@@ -165,6 +166,7 @@ def subject_of_stature(name: str, stature_m: float, *, rng: np.random.Generator)
 
 def _parse_levels(sweep: str, levels: Sequence[str]) -> list[tuple[str, Any]]:
     """(label, value) per level, checked; raises :class:`AblationError` naming the level."""
+    from jsl.sim.noise import NOISE_PRESETS
     items = [str(v).strip() for v in levels if str(v).strip()]
     if not items:
         raise AblationError(f"{sweep}: no levels given")
@@ -208,6 +210,7 @@ def plan(sweep: str, levels: Sequence[str], base: DatasetConfig, *,
     ``seeds``: dataset (and training) seeds, one dataset per seed and level; default
     ``base.seed``. ``methods``: which lines, by their :data:`LINE_NAMES`.
     """
+    from jsl.sim.dataset import GenerationError
     if sweep not in SWEEPS:
         raise AblationError(f"unknown sweep {sweep!r}; choose from {', '.join(SWEEPS)}")
     unknown = [m for m in methods if m not in LINE_NAMES]
@@ -258,6 +261,7 @@ def plan(sweep: str, levels: Sequence[str], base: DatasetConfig, *,
 def _body_size_run(cfg: DatasetConfig, parsed: list[tuple[str, Any]], seed: int,
                    train_distance_mm: float, train_subjects: tuple[str, ...],
                    per_level: int) -> Run:
+    from jsl.sim.body import SUBJECTS
     unknown = [s for s in train_subjects if s not in SUBJECTS]
     if unknown or not train_subjects:
         raise AblationError(f"body-size: training subjects must be built-in ones "
@@ -287,7 +291,7 @@ def _safe(label: str) -> str:
 
 def _evaluate(data_dir: Path, run: Run, workers: int, params: dict[str, Any] | None
               ) -> dict[str, Any]:
-    from recognizer.experiment import evaluate
+    from jsl.recognizer.experiment import evaluate
     features: dict[str, list[str]] = {}
     for system, feats in run.lines:
         features.setdefault(system, []).append(feats)
@@ -319,6 +323,7 @@ def run_sweep(sweep: str, runs: Sequence[Run], out_dir: str | os.PathLike[str], 
     Returns ``{"json", "csv", "png"}`` (paths), ``"computed"`` and ``"reused"`` (run
     names) and ``"rendered"`` (sequences generated in this call).
     """
+    from jsl.sim.dataset import GenerationError, generate
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise AblationError(f"{out}: exists and is not a directory")

@@ -52,7 +52,7 @@ def _workers(value: str) -> int:
 # ---------------------------------------------------------------------------- simulator
 
 def _cmd_signs(args: argparse.Namespace) -> None:
-    from sim.signs import load_signs
+    from jsl.sim.signs import load_signs
     signs = load_signs()
     width = max(map(len, signs))
     for name, sign in signs.items():
@@ -61,7 +61,7 @@ def _cmd_signs(args: argparse.Namespace) -> None:
 
 
 def _dataset_config(args: argparse.Namespace):
-    from sim.dataset import preset_config, resolve_subjects
+    from jsl.sim.dataset import preset_config, resolve_subjects
     overrides = {
         "signs": tuple(_csv(args.signs)) if args.signs else None,
         "distances_mm": tuple(args.distances) if args.distances else None,
@@ -107,7 +107,7 @@ def _add_cluster_options(p: argparse.ArgumentParser) -> None:
 
 
 def _add_sentence_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("sentences (continuous signing, sim.sentence)")
+    g = p.add_argument_group("sentences (continuous signing, jsl.sim.sentence)")
     g.add_argument("--sentences", type=_non_negative_int, help="render N sentences per subject "
                    "(each at every distance) instead of single signs")
     g.add_argument("--sentence-length", default="2-4", help="words per sentence, MIN-MAX "
@@ -121,7 +121,7 @@ def _add_sentence_options(p: argparse.ArgumentParser) -> None:
 
 
 def _sentence_settings(args: argparse.Namespace):
-    from sim.sentence import SentenceSettings
+    from jsl.sim.sentence import SentenceSettings
     lo, _, hi = args.sentence_length.partition("-")
     try:
         length = (int(lo), int(hi or lo))
@@ -137,7 +137,7 @@ def _sentence_settings(args: argparse.Namespace):
 def _cmd_generate(args: argparse.Namespace) -> None:
     from dataclasses import replace
 
-    from sim.dataset import generate
+    from jsl.sim.dataset import generate
     config = _dataset_config(args)
     if args.sentences is not None:
         config = replace(config, sentences=_sentence_settings(args))
@@ -148,15 +148,15 @@ def _cmd_generate(args: argparse.Namespace) -> None:
 
 
 def _cmd_preview(args: argparse.Namespace) -> None:
-    from sim.body import get_subject
-    from sim.camera import sensor_preset
-    from sim.dataset import sequence_seed
-    from sim.noise import noise_preset
-    from sim.perform import Variation
-    from sim.preview import export_point_cloud, write_animation, write_contact_sheet
-    from sim.sequence import SequenceSpec, simulate
-    from sim.signs import get_sign
-    from sim.skeleton_noise import SkeletonNoise
+    from jsl.sim.body import get_subject
+    from jsl.sim.camera import sensor_preset
+    from jsl.sim.dataset import sequence_seed
+    from jsl.sim.noise import noise_preset
+    from jsl.sim.perform import Variation
+    from jsl.sim.preview import export_point_cloud, write_animation, write_contact_sheet
+    from jsl.sim.sequence import SequenceSpec, simulate
+    from jsl.sim.signs import get_sign
+    from jsl.sim.skeleton_noise import SkeletonNoise
 
     get_sign(args.sign)
     subject = get_subject(args.subject)
@@ -181,7 +181,7 @@ def _cmd_preview(args: argparse.Namespace) -> None:
 # ---------------------------------------------------------------------------- real data
 
 def _cmd_import(args: argparse.Namespace) -> None:
-    from recognizer.importers import import_dataset
+    from jsl.core.readers.importers import import_dataset
     options = {}
     if args.format == "text":
         if not args.joints:
@@ -204,27 +204,27 @@ def _cmd_import(args: argparse.Namespace) -> None:
 # ---------------------------------------------------------------------------- recognizer
 
 def _cmd_train(args: argparse.Namespace) -> None:
-    from recognizer.experiment import train_model
+    from jsl.recognizer.experiment import train_model
     path = train_model(args.dataset, args.out, method=args.method, features=args.features,
                        distance_mm=args.distance, seed=args.seed)
     print(f"wrote {path}")
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
-    from recognizer.experiment import evaluate, format_table
+    from jsl.recognizer.experiment import evaluate, format_table
     results = evaluate(args.dataset, methods=args.method, features=args.features,
                        protocol=args.protocol, train_distance_mm=args.distance, seed=args.seed,
                        plots_dir=args.plots, workers=args.workers)
     print(format_table(results))
     if args.json:
-        from recognizer.dataset import write_json_atomic
+        from jsl.core.dataset import write_json_atomic
         write_json_atomic(args.json, results)
         print(f"wrote {args.json}")
 
 
 def _cmd_recognize(args: argparse.Namespace) -> None:
-    from recognizer.model_io import load_model
-    from recognizer.recording import load_recording
+    from jsl.recognizer.model_io import load_model
+    from jsl.core.recording import load_recording
     model = load_model(args.model)
     rec = load_recording(args.sequence)
     if args.stream:
@@ -240,14 +240,14 @@ def _cmd_recognize(args: argparse.Namespace) -> None:
 # ---------------------------------------------------------------------------- continuous
 
 def _spotter_config(args: argparse.Namespace):
-    from recognizer.stream import SpotterConfig
+    from jsl.recognizer.stream import SpotterConfig
     overrides = {"split": not args.no_split, "margin_per_frame": args.margin,
                  "split_penalty": args.split_penalty, "early_frames": args.early_frames}
     return SpotterConfig(**{k: v for k, v in overrides.items() if v is not None})
 
 
 def _add_spotter_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("spotting (recognizer.stream)")
+    g = p.add_argument_group("spotting (jsl.recognizer.stream)")
     g.add_argument("--margin", type=float, help="accept a sign when its HMM beats the "
                    "threshold model by this much log-likelihood per frame (default -10)")
     g.add_argument("--split-penalty", type=float, help="log-likelihood cost of a new sign "
@@ -261,8 +261,8 @@ def _add_spotter_options(p: argparse.ArgumentParser) -> None:
 
 def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
     """``jsl recognize --stream``: push the frames one at a time, print each decided sign."""
-    from recognizer.pipeline import SignRecognizer
-    from recognizer.stream import StreamRecognizer
+    from jsl.recognizer.pipeline import SignRecognizer
+    from jsl.recognizer.stream import StreamRecognizer
     if not isinstance(model, SignRecognizer):
         raise CLIError(f"{args.model}: a bare HMM classifier cannot read recordings")
     if model.features != "arm" and rec.depth_mm is None:
@@ -297,8 +297,8 @@ def _one_thread() -> Iterator[None]:
 
 
 def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
-    from recognizer.dataset import write_json_atomic
-    from recognizer.stream_eval import evaluate_stream, format_stream_table
+    from jsl.core.dataset import write_json_atomic
+    from jsl.recognizer.stream_eval import evaluate_stream, format_stream_table
     with _one_thread():
         results = evaluate_stream(args.model, args.dataset, config=_spotter_config(args))
     print(format_stream_table(results))
@@ -311,16 +311,16 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
     from contextlib import nullcontext
     from functools import partial
 
-    from recognizer.dataset import write_json_atomic
-    from recognizer.experiment import evaluate, format_table
-    from sim.dataset import generate, preset_config
+    from jsl.core.dataset import write_json_atomic
+    from jsl.recognizer.experiment import evaluate, format_table
+    from jsl.sim.dataset import generate, preset_config
 
     out = Path(args.out)
     config = preset_config("quick" if args.quick else "paper", seed=args.seed)
     data = out / ("data-quick" if args.quick else "data-paper")
     on_cluster = bool(args.scheduler or args.cluster)
     if on_cluster:
-        from sim.distributed import connect, map_on_cluster
+        from jsl.sim.distributed import connect, map_on_cluster
         session = connect(scheduler=args.scheduler, cluster=args.cluster)
     else:
         session = nullcontext()
@@ -340,7 +340,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
 # ---------------------------------------------------------------------------- ablations, report
 
 def _cmd_ablate(args: argparse.Namespace) -> None:
-    from sim.ablate import DEFAULT_LEVELS, SWEEPS, SWEPT_FIELD, plan, run_sweep
+    from jsl.ablate import DEFAULT_LEVELS, SWEEPS, SWEPT_FIELD, plan, run_sweep
     if args.sweep not in SWEEPS:
         raise CLIError(f"unknown sweep {args.sweep!r}; choose from {', '.join(SWEEPS)}")
     option = {"skeleton_noise": "skeleton_noise", "noise": "noise", "resolution": "resolution",
@@ -368,13 +368,13 @@ def _cmd_ablate(args: argparse.Namespace) -> None:
 
 
 def _cmd_report(args: argparse.Namespace) -> None:
-    from sim.report import build_report
+    from jsl.report import build_report
     path = build_report(args.results_dir, dataset=args.dataset, out=args.out)
     print(f"wrote {path}")
 
 
 def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
-    from sim.ablate import DEFAULT_LEVELS, SWEEPS
+    from jsl.ablate import DEFAULT_LEVELS, SWEEPS
 
     p = sub.add_parser("ablate", help="sweep one nuisance, train and test at each level, plot",
                        description="Sweeps: " + "; ".join(f"{k} (default levels {v})"
@@ -531,7 +531,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("jsl: interrupted", file=sys.stderr)
         return 130
-    except (CLIError, ValueError, OSError, KeyError) as exc:
+    except (CLIError, ValueError, OSError, KeyError, RuntimeError) as exc:
         message = exc.args[0] if isinstance(exc, KeyError) and exc.args else str(exc)
         print(f"jsl: error: {' '.join(str(message).split())}", file=sys.stderr)
         return 2

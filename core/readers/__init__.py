@@ -1,0 +1,1 @@
+"""Readers of real Kinect recordings into :mod:`jsl.core` datasets (``jsl import``)."""
