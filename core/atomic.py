@@ -1,20 +1,61 @@
-"""Atomic file writes: write a temporary file beside the target, then rename it."""
+"""Atomic file writes: write a temporary file beside the target, then rename it.
+
+Only regular files are replaced: a target that is a directory, a device (``/dev/null``,
+``/dev/full``), a FIFO or a socket is refused before anything is written. A symbolic link
+is written through: its target file is replaced and the link stays.
+"""
 
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path"]
+__all__ = ["atomic_path", "check_writable_target", "NotARegularFileError"]
+
+_umask_lock = threading.Lock()
+
+
+class NotARegularFileError(OSError):
+    """The target of a write exists and is not a regular file."""
 
 
 def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
+    """The process's umask, read without changing it where the system can tell."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    with _umask_lock:                     # elsewhere: set and restore, once at a time
+        mask = os.umask(0o022)
+        os.umask(mask)
     return mask
+
+
+def check_writable_target(path: str | os.PathLike[str]) -> Path:
+    """The file a write to ``path`` replaces (a link's target); refuse what is no file.
+
+    Raises :class:`NotARegularFileError` naming ``path`` when it exists as something
+    other than a regular file (or a link to one).
+    """
+    path = Path(path)
+    real = Path(os.path.realpath(path)) if path.is_symlink() else path
+    try:
+        mode = real.stat().st_mode
+    except FileNotFoundError:
+        return real
+    except OSError as exc:
+        raise OSError(exc.errno, f"{path}: {exc.strerror}") from None
+    if not stat.S_ISREG(mode):
+        kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file"
+        raise NotARegularFileError(f"{path}: {kind}; refusing to replace it")
+    return real
 
 
 @contextmanager
@@ -23,17 +64,25 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
 
     On an exception the temporary file is removed and ``path`` is left untouched, so a
     reader never sees a half-written file. The result gets the usual permissions
-    (0666 less the umask), not the private ones of a temporary file.
+    (0666 less the umask), not the private ones of a temporary file. An error of the
+    file system (disk full, no permission) names ``path``.
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}",
-                               dir=path.parent)
+    shown = Path(path)
+    path = check_writable_target(shown)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}",
+                                   dir=path.parent)
+    except OSError as exc:
+        raise OSError(exc.errno, f"{shown}: cannot write ({exc.strerror})") from None
     os.close(fd)
     try:
         yield Path(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError) and not isinstance(exc, NotARegularFileError) \
+                and exc.errno is not None and exc.filename in (None, tmp, str(tmp)):
+            raise OSError(exc.errno, f"{shown}: cannot write ({exc.strerror})") from None
         raise

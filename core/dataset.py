@@ -27,7 +27,8 @@ from typing import Any
 from .atomic import atomic_path
 from .recording import Recording, RecordingError, load_recording
 
-__all__ = ["MANIFEST_NAME", "Dataset", "DatasetError", "write_manifest", "write_json_atomic"]
+__all__ = ["MANIFEST_NAME", "Dataset", "DatasetError", "check_rows", "write_manifest",
+           "write_json_atomic"]
 
 MANIFEST_NAME = "manifest.json"
 _FORMAT = "jsl-dataset"
@@ -46,12 +47,40 @@ def write_json_atomic(path: str | os.PathLike[str], obj: Any) -> Path:
     return path
 
 
+def check_rows(where: str | os.PathLike[str], rows: Any) -> None:
+    """Refuse manifest rows a dataset cannot hold; the message names ``where``.
+
+    Every row is an object with a ``file`` and a ``sign`` string. ``file`` is a relative
+    path inside the dataset (no absolute path, no ``..``, no backslash) and no two rows
+    name the same file, so that reading a dataset never opens a file outside it and never
+    counts one recording twice.
+    """
+    if not isinstance(rows, list):
+        raise DatasetError(f"{where}: corrupt manifest ('sequences' must be a list of rows)")
+    seen: set[str] = set()
+    for i, row in enumerate(rows):
+        if not isinstance(row, dict) or "file" not in row or "sign" not in row:
+            raise DatasetError(f"{where}: manifest row {i} has no 'file' or 'sign'")
+        file, sign = row["file"], row["sign"]
+        if not isinstance(file, str) or not file:
+            raise DatasetError(f"{where}: manifest row {i}: 'file' must be a path string, "
+                               f"got {file!r}")
+        if not isinstance(sign, str) or not sign:
+            raise DatasetError(f"{where}: manifest row {i}: 'sign' must be a non-empty string, "
+                               f"got {sign!r}")
+        parts = Path(file).parts
+        if Path(file).is_absolute() or "\\" in file or ".." in parts or file.startswith("~"):
+            raise DatasetError(f"{where}: manifest row {i}: file {file!r} is not a path inside "
+                               "the dataset")
+        if file in seen:
+            raise DatasetError(f"{where}: manifest row {i}: file {file!r} is listed twice")
+        seen.add(file)
+
+
 def write_manifest(root: str | os.PathLike[str], rows: list[dict[str, Any]], *,
                    generator: dict[str, Any], config: dict[str, Any]) -> Path:
-    """Write ``root/manifest.json`` atomically; ``rows`` must each name their ``file``."""
-    for row in rows:
-        if "file" not in row or "sign" not in row:
-            raise DatasetError(f"{root}: manifest row without 'file' or 'sign': {row}")
+    """Write ``root/manifest.json`` atomically; rows as :func:`check_rows` requires."""
+    check_rows(Path(root) / MANIFEST_NAME, rows)
     doc = {"format": _FORMAT, "format_version": _FORMAT_VERSION, "generator": generator,
            "config": config, "sequences": rows}
     return write_json_atomic(Path(root) / MANIFEST_NAME, doc)
@@ -72,14 +101,17 @@ def read_manifest(root: str | os.PathLike[str]) -> dict[str, Any]:
         raise DatasetError(f"{path}: corrupt manifest (invalid JSON at line {exc.lineno})") from None
     if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
         raise DatasetError(f"{path}: not a {_FORMAT} manifest")
-    if doc.get("format_version", 0) > _FORMAT_VERSION:
-        raise DatasetError(f"{path}: manifest version {doc['format_version']} is newer than "
+    version = doc.get("format_version", 0)
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise DatasetError(f"{path}: manifest format_version must be a whole number, "
+                           f"got {version!r}")
+    if version > _FORMAT_VERSION:
+        raise DatasetError(f"{path}: manifest version {version} is newer than "
                            f"this reader ({_FORMAT_VERSION})")
-    rows = doc.get("sequences")
-    if not isinstance(rows, list) or not all(isinstance(r, dict) and "file" in r and "sign" in r
-                                             for r in rows):
-        raise DatasetError(f"{path}: corrupt manifest ('sequences' must be a list of rows "
-                           "with 'file' and 'sign')")
+    check_rows(path, doc.get("sequences"))
+    for key in ("generator", "config"):
+        if not isinstance(doc.get(key, {}), dict):
+            raise DatasetError(f"{path}: corrupt manifest ({key!r} must be an object)")
     return doc
 
 

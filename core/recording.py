@@ -37,8 +37,11 @@ key                    shape               dtype     meaning
 from __future__ import annotations
 
 import json
+import math
 import os
 import zipfile
+import struct
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -87,6 +90,9 @@ NOT_TRACKED, INFERRED, TRACKED = 0, 1, 2
 
 #: Version of the ``.npz`` layout above; bump it when a key changes meaning.
 FORMAT_VERSION = 1
+#: Farther than any Kinect measures (v1 and v2 read to about 8 m): a joint or depth value
+#: beyond this is a broken file, not a far subject.
+MAX_RANGE_MM = 20_000
 
 
 class RecordingError(ValueError):
@@ -108,6 +114,10 @@ class Intrinsics:
     cy: float
 
     def __post_init__(self) -> None:
+        values = (self.width, self.height, self.fx, self.fy, self.cx, self.cy)
+        if not all(isinstance(v, (int, float, np.integer, np.floating)) and math.isfinite(v)
+                   for v in values):
+            raise ValueError(f"intrinsics must be finite numbers, got {values}")
         if self.width <= 0 or self.height <= 0:
             raise ValueError(f"image size must be positive, got {self.width}x{self.height}")
         if not (self.fx > 0 and self.fy > 0):
@@ -168,14 +178,27 @@ class Recording:
             fail(f"tracking_state must have shape ({n}, 20), got {getattr(ts, 'shape', type(ts))}")
         if ts.size and (ts.min() < 0 or ts.max() > TRACKED):
             fail("tracking_state values must be 0, 1 or 2")
-        if not (np.isfinite(self.fps) and self.fps > 0):
-            fail(f"fps must be positive, got {self.fps}")
+        if not (isinstance(self.fps, (int, float, np.integer, np.floating))
+                and math.isfinite(self.fps) and self.fps > 0):
+            fail(f"fps must be a positive number, got {self.fps!r}")
+        seen = ts > NOT_TRACKED
+        joints = sk[seen]
+        joints = joints[np.isfinite(joints).all(axis=-1)]   # NaN: a joint the reader lost
+        if joints.size:
+            if np.abs(joints).max() * 1000.0 > MAX_RANGE_MM:
+                fail(f"skeleton_m has tracked joints {np.abs(joints).max():.3g} m from the "
+                     f"sensor (beyond any Kinect's {MAX_RANGE_MM / 1000:g} m)")
+            if not (joints[:, 2] > 0).any():
+                fail("every tracked joint is behind the sensor (z <= 0); is z flipped?")
         if self.depth_mm is not None:
             d = self.depth_mm
             if d.dtype != np.uint16 or d.ndim != 3 or d.shape[0] != n:
                 fail(f"depth_mm must be uint16 of shape ({n}, H, W), got {d.dtype} {d.shape}")
             if self.intrinsics is None:
                 fail("depth_mm needs intrinsics")
+            if d.size and int(d.max()) > MAX_RANGE_MM:
+                fail(f"depth_mm reaches {int(d.max())} mm, beyond any Kinect's range "
+                     f"({MAX_RANGE_MM} mm; 0 marks 'no reading')")
             if d.shape[1:] != (self.intrinsics.height, self.intrinsics.width):
                 fail(f"depth_mm frames are {d.shape[2]}x{d.shape[1]} but intrinsics say "
                      f"{self.intrinsics.width}x{self.intrinsics.height}")
@@ -239,6 +262,15 @@ def save_recording(path: str | os.PathLike[str], rec: Recording, *,
 
 
 _REQUIRED = ("skeleton_m", "tracking_state", "fps", "meta")
+#: What a damaged archive raises while it is read (zlib: a corrupt deflate stream;
+#: MemoryError: a header that declares an absurd array shape; RuntimeError: an
+#: unsupported or encrypted zip member).
+_BROKEN = (zipfile.BadZipFile, zlib.error, struct.error, ValueError, OSError, EOFError,
+           MemoryError, RuntimeError)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 def load_recording(path: str | os.PathLike[str], *, with_depth: bool = True) -> Recording:
@@ -254,8 +286,10 @@ def load_recording(path: str | os.PathLike[str], *, with_depth: bool = True) -> 
         npz = np.load(path, allow_pickle=False)
     except FileNotFoundError:
         raise RecordingError(f"{src}: no such file") from None
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as exc:
-        raise RecordingError(f"{src}: not a readable sequence file ({exc})") from None
+    except _BROKEN as exc:
+        raise RecordingError(f"{src}: not a readable sequence file ({_one_line(exc)})") from None
+    if not isinstance(npz, np.lib.npyio.NpzFile):
+        raise RecordingError(f"{src}: not a sequence file (a single array, not an .npz archive)")
     with npz:
         missing = [k for k in _REQUIRED if k not in npz.files]
         if missing:
@@ -267,9 +301,17 @@ def load_recording(path: str | os.PathLike[str], *, with_depth: bool = True) -> 
             meta = json.loads(str(npz["meta"][()]))
             if not isinstance(meta, dict):
                 raise RecordingError(f"{src}: meta is not a JSON object")
-            if meta.get("format_version", FORMAT_VERSION) > FORMAT_VERSION:
-                raise RecordingError(f"{src}: format version {meta['format_version']} is newer "
+            version = meta.get("format_version", FORMAT_VERSION)
+            if not isinstance(version, int) or isinstance(version, bool):
+                raise RecordingError(f"{src}: meta.format_version must be a whole number, got "
+                                     f"{version!r}")
+            if version > FORMAT_VERSION:
+                raise RecordingError(f"{src}: format version {version} is newer "
                                      f"than this reader ({FORMAT_VERSION})")
+            fps = npz["fps"]
+            if fps.shape != () or not np.issubdtype(fps.dtype, np.number):
+                raise RecordingError(f"{src}: fps must be one number, got shape {fps.shape} "
+                                     f"{fps.dtype}")
             intr = get("intrinsics")
             skeleton = npz["skeleton_m"]
             if np.issubdtype(skeleton.dtype, np.floating) and not np.isfinite(skeleton).all():
@@ -277,7 +319,7 @@ def load_recording(path: str | os.PathLike[str], *, with_depth: bool = True) -> 
             return Recording(
                 skeleton_m=skeleton,
                 tracking_state=npz["tracking_state"],
-                fps=float(npz["fps"][()]),
+                fps=float(fps[()]),
                 meta=meta,
                 intrinsics=None if intr is None else Intrinsics.from_array(intr),
                 depth_mm=get("depth_mm") if with_depth else None,
@@ -287,6 +329,5 @@ def load_recording(path: str | os.PathLike[str], *, with_depth: bool = True) -> 
             )
         except RecordingError:
             raise
-        except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError,
-                json.JSONDecodeError) as exc:
-            raise RecordingError(f"{src}: corrupt sequence file ({exc})") from None
+        except (*_BROKEN, KeyError, TypeError) as exc:
+            raise RecordingError(f"{src}: corrupt sequence file ({_one_line(exc)})") from None
