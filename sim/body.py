@@ -8,6 +8,12 @@ shoulder height 0.818 H, hip height 0.530 H, knee 0.285 H, ankle 0.039 H,
 head height 0.130 H. Hand breadth 0.046 H and torso depth 0.12 H follow adult
 anthropometric surveys (a 1.75 m adult: 8.1 cm and 21 cm).
 
+The body's outline (:mod:`jsl.sim.build`) adds derived widths from the same figure:
+hip breadth 0.191 H and chest breadth 0.174 H (the latter scaled with the subject's own
+shoulder width), and the hip joint centres 0.10 H apart (Bell, Pedersen & Brand 1990:
+each 14 % of the pelvic width medial of the anterior superior iliac spine; a pelvic
+width of 0.14 H).
+
 A sampled subject draws its stature from N(1.70 m, 0.09 m) clipped to
 [1.45 m, 2.05 m] and then every proportion independently from N(ratio, 3 % of it),
 all from the caller's ``numpy.random.Generator``.
@@ -86,6 +92,21 @@ class Anthropometry:
     @property
     def ankle_height_m(self) -> float:
         return 0.039 * self.stature_m
+
+    @property
+    def hip_breadth_m(self) -> float:
+        """Maximum breadth across the hips (the outline, not the joints)."""
+        return 0.191 * self.stature_m
+
+    @property
+    def chest_breadth_m(self) -> float:
+        """Breadth of the chest at nipple height, in proportion to the shoulders."""
+        return 0.174 / PROPORTIONS["shoulder_width_m"] * self.shoulder_width_m
+
+    @property
+    def hip_joint_spacing_m(self) -> float:
+        """Distance between the two hip joint centres, where the legs hinge."""
+        return 0.10 * self.stature_m
 
     @property
     def palm_length_m(self) -> float:

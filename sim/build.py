@@ -9,14 +9,21 @@ wall, light, clip planes) with :class:`mujoco.MjSpec` and adds:
   abduction, rotation), elbow, forearm pronation, wrist (flexion, deviation),
 - per hand 20 joints: four fingers with MCP flexion + abduction, PIP and DIP, and a
   thumb with CMC abduction + opposition, MCP and IP,
-- legs (no joints: the signer stands still),
+- legs (no joints: the signer stands still), hanging from the hip joint centres,
 - a site per Kinect v1 skeleton joint, named as in :data:`jsl.core.recording.JOINTS`,
   and a ``{r,l}_palm`` site per hand, the inverse-kinematics target,
 - the sensor camera :data:`jsl.sim.render.CAMERA_NAME` with the sensor's field of view.
 
 Body frame (zero pose): x forward, y to the signer's left, z up; arms hang down with
 the palms facing the thighs. All signer geoms are in geom group 1, the room in group
-0, so a renderer can show either alone. Geometry is capsules and ellipsoids.
+0, so a renderer can show either alone.
+
+Geometry (``docs/body.md``): the trunk is two lofted meshes (pelvis, and chest with
+rounded shoulders) through super-elliptic cross-sections at anthropometric widths and
+depths; arms and legs are tapered capsules (convex hulls of two spheres) from
+:mod:`jsl.sim.meshes`; the palm is the hull of spheres at its corners and thenar
+eminence; fingers, neck, deltoids, head and feet are capsules and ellipsoids. Every
+geom is visual only (no contacts: the playback is kinematic).
 """
 
 from __future__ import annotations
@@ -33,7 +40,8 @@ from jsl.core.recording import JOINTS
 from ._paths import data_path
 from .body import Anthropometry
 from .camera import DepthSensor
-from .render import CAMERA_NAME
+from .meshes import Section, add_mesh_geom, loft, rounded_hull, tapered_capsule
+from .render import CAMERA_NAME, SIGNER_GROUP
 
 __all__ = ["build_spec", "build_model", "SignerModel", "ARM_JOINTS", "FINGERS", "HAND_JOINTS",
            "template_path", "N_HINGES", "THUMB_TILT_RAD"]
@@ -66,6 +74,19 @@ N_HINGES = 3 + 2 + 2 * (len(ARM_JOINTS) + len(HAND_JOINTS))
 _PHALANGES = (0.45, 0.30, 0.25)
 _FINGER_SCALE = {"index": 0.94, "middle": 1.0, "ring": 0.95, "little": 0.78}
 _FINGER_X = {"index": 0.375, "middle": 0.125, "ring": -0.125, "little": -0.375}
+# Finger radius at the base as a fraction of hand breadth; each phalanx 9 % thinner.
+_FINGER_RADIUS = {"index": 0.110, "middle": 0.112, "ring": 0.104, "little": 0.094}
+# Limb radii (fractions of stature) at the proximal and distal end of each tapered
+# segment, clothing included: upper-arm, forearm, wrist, thigh, knee, calf and ankle
+# girths of adult surveys divided by 2 pi (a 1.76 m adult: 5.1 cm at the upper arm,
+# 2.7 cm at the wrist, 7.4 cm at the top of the thigh, 3.0 cm above the ankle).
+_LIMB_RADIUS = {
+    "upper_arm": (0.029, 0.022),
+    "forearm": (0.024, 0.0155),
+    "thigh": (0.042, 0.029),
+    "knee_calf": (0.029, 0.031),
+    "calf_ankle": (0.031, 0.017),
+}
 
 
 def template_path() -> Path:
@@ -81,12 +102,20 @@ def _quat_from_matrix(mat: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def _capsule(body: mujoco.MjsBody, name: str, start, end, radius: float, rgba=_SKIN) -> None:
     body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[radius, 0, 0],
-                  fromto=[*start, *end], group=1, contype=0, conaffinity=0, rgba=list(rgba))
+                  fromto=[*start, *end], group=SIGNER_GROUP, contype=0, conaffinity=0,
+                  rgba=list(rgba))
 
 
 def _ellipsoid(body: mujoco.MjsBody, name: str, pos, radii, rgba=_SKIN) -> None:
     body.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_ELLIPSOID, size=list(radii), pos=list(pos),
-                  group=1, contype=0, conaffinity=0, rgba=list(rgba))
+                  group=SIGNER_GROUP, contype=0, conaffinity=0, rgba=list(rgba))
+
+
+def _tapered(spec: mujoco.MjSpec, body: mujoco.MjsBody, name: str, start, end,
+             radii: tuple[float, float], stature_m: float, rgba=_CLOTH) -> None:
+    """A tapered capsule with radii given as fractions of stature."""
+    mesh = tapered_capsule(start, end, radii[0] * stature_m, radii[1] * stature_m)
+    add_mesh_geom(spec, body, name, mesh, rgba, SIGNER_GROUP)
 
 
 def _hinge(body: mujoco.MjsBody, name: str, axis, range_deg: tuple[float, float]) -> None:
@@ -99,28 +128,34 @@ def _site(body: mujoco.MjsBody, name: str, pos, quat=None) -> None:
     body.add_site(name=name, pos=list(pos), size=[0.01, 0, 0], group=4, **kwargs)
 
 
-def _add_hand(forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
+def _add_hand(spec: mujoco.MjSpec, forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
     """Wrist, palm, four fingers and a thumb, hanging down (fingers along -z)."""
     s = 1.0 if side == "l" else -1.0              # +y is the signer's left
     f = np.array([0.0, 0.0, -1.0])                # finger direction
     n = np.array([0.0, -s, 0.0])                  # palm normal: medial
     flex_axis = np.cross(f, n)                    # positive flexion curls towards the palm
     palm_len, breadth = a.palm_length_m, a.hand_breadth_m
-    thick = 0.3 * breadth
+    thick = 0.32 * breadth
     finger_len = a.hand_length_m - palm_len
 
     hand = forearm.add_body(name=f"{side}_hand", pos=[0, 0, -a.forearm_m])
     _hinge(hand, f"{side}_wrist_flex", flex_axis, ARM_JOINTS["wrist_flex"])
     _hinge(hand, f"{side}_wrist_dev", n, ARM_JOINTS["wrist_dev"])
-    _ellipsoid(hand, f"{side}_palm", [0, 0, -0.5 * palm_len],
-               [0.5 * breadth, 0.5 * thick, 0.55 * palm_len])
+    # Palm: a rounded slab over the knuckles, narrowing to the wrist, with the thenar
+    # eminence (the thumb's ball) bulging on the palm side.
+    r = 0.5 * thick
+    corners = [[0.5 * breadth - r, 0, -palm_len + 0.6 * r], [-(0.5 * breadth - r), 0, -palm_len + 0.6 * r],
+               [0.36 * breadth - r, 0, -0.6 * r], [-(0.36 * breadth - r), 0, -0.6 * r],
+               [0.22 * breadth, 0.25 * r * -s, -0.35 * palm_len]]
+    add_mesh_geom(spec, hand, f"{side}_palm",
+                  rounded_hull(corners, [r, r, r, r, 1.05 * r], n_around=12), _SKIN, SIGNER_GROUP)
     # The palm site's axes are (f, n, f x n): what the IK orientation target refers to.
     palm_frame = np.column_stack([f, n, np.cross(f, n)])
     _site(hand, f"{side}_palm", [0, 0, -a.palm_centre_m], _quat_from_matrix(palm_frame))
     _site(hand, "WRIST_LEFT" if side == "l" else "WRIST_RIGHT", [0, 0, 0])
     _site(hand, "HAND_LEFT" if side == "l" else "HAND_RIGHT", [0, 0, -a.palm_centre_m])
 
-    radius = 0.105 * breadth
+    radius = 0.105 * breadth          # the thumb's scale
     for finger in FINGERS:
         segments = [frac * finger_len * _FINGER_SCALE[finger] for frac in _PHALANGES]
         body = hand.add_body(name=f"{side}_{finger}_1",
@@ -132,7 +167,7 @@ def _add_hand(forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
                 body = body.add_body(name=f"{side}_{finger}_{k + 1}", pos=[0, 0, -segments[k - 1]])
                 _hinge(body, f"{side}_{finger}_{('pip', 'dip')[k - 1]}", flex_axis, (0, 110))
             _capsule(body, f"{side}_{finger}_{k + 1}", [0, 0, 0], [0, 0, -seg],
-                     radius * (1.0 - 0.08 * k))
+                     _FINGER_RADIUS[finger] * breadth * (1.0 - 0.09 * k))
 
     # Thumb: from the base of the palm on the thumb side (+x), alongside the index.
     tilt = THUMB_TILT_RAD
@@ -155,7 +190,8 @@ def _add_hand(forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
     _capsule(ip, f"{side}_thumb_3", [0, 0, 0], d * lengths[2], 0.95 * radius)
 
 
-def _add_arm(torso: mujoco.MjsBody, side: str, a: Anthropometry, shoulder_z: float) -> None:
+def _add_arm(spec: mujoco.MjSpec, torso: mujoco.MjsBody, side: str, a: Anthropometry,
+             shoulder_z: float) -> None:
     s = 1.0 if side == "l" else -1.0
     half_w = 0.5 * a.shoulder_width_m
     name = "SHOULDER_LEFT" if side == "l" else "SHOULDER_RIGHT"
@@ -164,27 +200,27 @@ def _add_arm(torso: mujoco.MjsBody, side: str, a: Anthropometry, shoulder_z: flo
     _hinge(upper, f"{side}_shoulder_abd", [s, 0, 0], ARM_JOINTS["shoulder_abd"])
     _hinge(upper, f"{side}_shoulder_rot", [0, 0, s], ARM_JOINTS["shoulder_rot"])
     _site(upper, name, [0, 0, 0])
-    r_upper = 0.026 * a.stature_m
-    _ellipsoid(upper, f"{side}_deltoid", [0, 0, -0.05 * a.upper_arm_m],
-               [1.15 * r_upper, 1.15 * r_upper, 1.4 * r_upper], _CLOTH)
-    _capsule(upper, f"{side}_upper_arm", [0, 0, -0.05 * a.upper_arm_m],
-             [0, 0, -0.95 * a.upper_arm_m], r_upper, _CLOTH)
+    H = a.stature_m
+    # The deltoid rounds the shoulder over the joint; the arm tapers to the elbow.
+    _ellipsoid(upper, f"{side}_deltoid", [0, 0, -0.12 * a.upper_arm_m],
+               [0.033 * H, 0.032 * H, 0.05 * H], _CLOTH)
+    _tapered(spec, upper, f"{side}_upper_arm", [0, 0, -0.15 * a.upper_arm_m],
+             [0, 0, -a.upper_arm_m], _LIMB_RADIUS["upper_arm"], H)
 
     fore = upper.add_body(name=f"{side}_forearm", pos=[0, 0, -a.upper_arm_m])
     _hinge(fore, f"{side}_elbow", [0, -1, 0], ARM_JOINTS["elbow"])
     _hinge(fore, f"{side}_forearm_pro", [0, 0, s], ARM_JOINTS["forearm_pro"])
     _site(fore, "ELBOW_LEFT" if side == "l" else "ELBOW_RIGHT", [0, 0, 0])
-    r_fore = 0.019 * a.stature_m
-    _capsule(fore, f"{side}_forearm", [0, 0, 0], [0, 0, -0.93 * a.forearm_m], r_fore, _CLOTH)
-    _capsule(fore, f"{side}_wrist", [0, 0, -0.8 * a.forearm_m], [0, 0, -a.forearm_m],
-             0.55 * r_fore)
-    _add_hand(fore, side, a)
+    _tapered(spec, fore, f"{side}_forearm", [0, 0, 0], [0, 0, -0.97 * a.forearm_m],
+             _LIMB_RADIUS["forearm"], H)
+    _add_hand(spec, fore, side, a)
 
 
-def _add_leg(pelvis: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
+def _add_leg(spec: mujoco.MjSpec, pelvis: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
     s = 1.0 if side == "l" else -1.0
     up = "LEFT" if side == "l" else "RIGHT"
-    hip_y = s * 0.085 * a.stature_m
+    H = a.stature_m
+    hip_y = s * 0.5 * a.hip_joint_spacing_m
     hip_to_knee = a.hip_height_m - a.knee_height_m
     knee_to_ankle = a.knee_height_m - a.ankle_height_m
     leg = pelvis.add_body(name=f"{side}_leg", pos=[0, hip_y, 0])
@@ -192,11 +228,45 @@ def _add_leg(pelvis: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
     _site(leg, f"KNEE_{up}", [0, 0, -hip_to_knee])
     _site(leg, f"ANKLE_{up}", [0, 0, -hip_to_knee - knee_to_ankle])
     _site(leg, f"FOOT_{up}", [0.1 * a.stature_m, 0, -a.hip_height_m + 0.01])
-    _capsule(leg, f"{side}_thigh", [0, 0, -0.02], [0, 0, -hip_to_knee], 0.04 * a.stature_m, _CLOTH)
-    _capsule(leg, f"{side}_shank", [0, 0, -hip_to_knee], [0, 0, -hip_to_knee - knee_to_ankle],
-             0.028 * a.stature_m, _CLOTH)
+    calf_z = -hip_to_knee - 0.3 * knee_to_ankle
+    _tapered(spec, leg, f"{side}_thigh", [0, 0, -0.01 * H], [0, 0, -hip_to_knee],
+             _LIMB_RADIUS["thigh"], H)
+    _tapered(spec, leg, f"{side}_knee", [0, 0, -hip_to_knee], [0, 0, calf_z],
+             _LIMB_RADIUS["knee_calf"], H)
+    _tapered(spec, leg, f"{side}_shank", [0, 0, calf_z], [0, 0, -hip_to_knee - knee_to_ankle],
+             _LIMB_RADIUS["calf_ankle"], H)
     _ellipsoid(leg, f"{side}_foot", [0.055 * a.stature_m, 0, -a.hip_height_m + 0.035],
                [0.075 * a.stature_m, 0.03 * a.stature_m, 0.02 * a.stature_m], (0.2, 0.2, 0.2, 1))
+
+
+def _pelvis_sections(a: Anthropometry) -> list[Section]:
+    """The pelvis from below the crotch to above the iliac crest (z from the hip joints)."""
+    H, d = a.stature_m, a.torso_depth_m
+    hip, waist = 0.5 * a.hip_breadth_m, 0.085 * H
+    return [Section(-0.075 * H, 0.82 * hip, 0.34 * d, 0.40 * d),
+            Section(-0.03 * H, hip, 0.42 * d, 0.52 * d),
+            Section(0.015 * H, 0.97 * hip, 0.43 * d, 0.50 * d),
+            Section(0.06 * H, 1.03 * waist, 0.45 * d, 0.44 * d),
+            Section(0.095 * H, waist, 0.45 * d, 0.42 * d)]
+
+
+def _chest_sections(a: Anthropometry, shoulder_z: float) -> list[Section]:
+    """Waist, chest and shoulders up to the base of the neck (z from the torso origin).
+
+    Widest over the shoulder joints, deepest at nipple height (chest depth
+    ``torso_depth_m``, more of it in front), sloping like the trapezius to the neck.
+    """
+    H, d = a.stature_m, a.torso_depth_m
+    chest, shoulder, waist = 0.5 * a.chest_breadth_m, 0.5 * a.shoulder_width_m, 0.085 * H
+    return [Section(-0.02 * H, waist, 0.45 * d, 0.42 * d),
+            Section(0.04 * H, 0.98 * waist, 0.46 * d, 0.42 * d),
+            Section(0.09 * H, 0.97 * chest, 0.52 * d, 0.45 * d, exponent=2.3),
+            Section(0.13 * H, chest, 0.56 * d, 0.45 * d, exponent=2.3),
+            Section(shoulder_z - 0.055 * H, 1.03 * chest, 0.52 * d, 0.45 * d, exponent=2.3),
+            Section(shoulder_z - 0.02 * H, 0.97 * shoulder, 0.40 * d, 0.38 * d),
+            Section(shoulder_z + 0.005 * H, 0.88 * shoulder, 0.28 * d, 0.30 * d, exponent=2.2),
+            Section(shoulder_z + 0.022 * H, 0.45 * shoulder, 0.20 * d, 0.22 * d, exponent=2.0),
+            Section(shoulder_z + 0.03 * H, 0.035 * H, 0.16 * d, 0.18 * d, exponent=2.0)]
 
 
 def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
@@ -207,27 +277,22 @@ def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
     H = a.stature_m
     pelvis = spec.worldbody.add_body(name="pelvis", pos=[0, 0, a.hip_height_m])
     pelvis.add_freejoint(name="root")
-    _ellipsoid(pelvis, "pelvis", [0, 0, 0.02 * H], [0.5 * a.torso_depth_m, 0.11 * H, 0.06 * H],
-               _CLOTH)
+    add_mesh_geom(spec, pelvis, "pelvis", loft(_pelvis_sections(a)), _CLOTH, SIGNER_GROUP)
     _site(pelvis, "HIP_CENTER", [0, 0, 0.03 * H])
     for side in ("l", "r"):
-        _add_leg(pelvis, side, a)
+        _add_leg(spec, pelvis, side, a)
 
     shoulder_z = a.shoulder_height_m - a.hip_height_m - 0.06 * H   # relative to the torso origin
     torso = pelvis.add_body(name="torso", pos=[0, 0, 0.06 * H])
     _hinge(torso, "spine_bend", [0, 1, 0], (-20, 30))
     _hinge(torso, "spine_side", [1, 0, 0], (-15, 15))
     _hinge(torso, "spine_twist", [0, 0, 1], (-30, 30))
-    _ellipsoid(torso, "abdomen", [0, 0, 0.07 * H],
-               [0.5 * a.torso_depth_m, 0.42 * a.shoulder_width_m, 0.1 * H], _CLOTH)
-    _ellipsoid(torso, "chest", [0, 0, shoulder_z - 0.09 * H],
-               [0.55 * a.torso_depth_m, 0.5 * a.shoulder_width_m, 0.11 * H], _CLOTH)
-    _capsule(torso, "shoulders", [0, -0.45 * a.shoulder_width_m, shoulder_z - 0.015 * H],
-             [0, 0.45 * a.shoulder_width_m, shoulder_z - 0.015 * H], 0.035 * H, _CLOTH)
+    add_mesh_geom(spec, torso, "chest", loft(_chest_sections(a, shoulder_z)), _CLOTH,
+                  SIGNER_GROUP)
     _site(torso, "SPINE", [0, 0, 0.5 * shoulder_z])
     _site(torso, "SHOULDER_CENTER", [0, 0, shoulder_z + 0.01 * H])
     for side in ("l", "r"):
-        _add_arm(torso, side, a, shoulder_z)
+        _add_arm(spec, torso, side, a, shoulder_z)
 
     neck = torso.add_body(name="neck", pos=[0, 0, shoulder_z + 0.01 * H])
     _hinge(neck, "neck_nod", [0, 1, 0], (-30, 40))
