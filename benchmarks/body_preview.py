@@ -42,9 +42,10 @@ from jsl.sim.camera import KINECT_V1
 from jsl.sim.perform import Performance, neutral_point_world, perform
 from jsl.sim.render import DepthRenderer
 from jsl.sim.signs import get_sign
-from jsl.sim.skeleton import camera_pose, set_camera
+from jsl.sim.skeleton import camera_pose, set_camera, world_to_sdk
 
 ROOT = Path(__file__).resolve().parent.parent
+SCALE, HAND_PX, HAND_SCALE = 2, 48, 10      # panel magnification, hand crop size and its zoom
 BEFORE_XML = ROOT / "benchmarks" / "data" / "signer_1.0.0_haruto.xml"
 
 
@@ -104,12 +105,32 @@ def main(argv: list[str] | None = None) -> int:
         renders[label] = (renderer, data, q)
         body = np.concatenate([d[m] for d, m in views])
         near, far = np.percentile(body, [0.5, 99.5])
-        rows.append(np.hstack([colour(d, m, near, far) for d, m in views]))
+        panels = [colour(d, m, near, far) for d, m in views]
+        # The right hand of the front view at the sensor's own pixels, magnified.
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        hand = data.site_xpos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "HAND_RIGHT")]
+        u, v = np.rint(sensor.intrinsics.project(world_to_sdk(hand, cam_pos, cam_axes))).astype(int)
+        d, m = views[0]
+        h = HAND_PX // 2
+        hand_near, hand_far = np.percentile(d[v - h:v + h, u - h:u + h][m[v - h:v + h, u - h:u + h]], [1, 99])
+        crop = colour(d, m, hand_near, hand_far + 0.05)[v - h:v + h, u - h:u + h]
+        panels = [cv2.resize(p, None, fx=SCALE, fy=SCALE, interpolation=cv2.INTER_NEAREST)
+                  for p in panels]
+        panels.append(cv2.resize(crop, (SCALE * sensor.height,) * 2, interpolation=cv2.INTER_NEAREST))
+        rows.append(np.hstack(panels))
     img = np.vstack(rows)
-    img = cv2.resize(img, None, fx=2, fy=2, interpolation=cv2.INTER_NEAREST)
-    for k, label in enumerate(("before (1.0.0: capsules, ellipsoids)", "after (meshes)")):
-        cv2.putText(img, label, (8, 22 + k * 2 * sensor.height), cv2.FONT_HERSHEY_SIMPLEX, 0.6,
-                    (255, 255, 255), 1, cv2.LINE_AA)
+    labels = ("before: 1.0.0, capsules and ellipsoids", "after: tapered limbs, lofted trunk, palms")
+    for k, label in enumerate(labels):
+        y = 24 + k * SCALE * sensor.height
+        cv2.putText(img, label, (8, y), cv2.FONT_HERSHEY_SIMPLEX, 0.7, (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(img, f"front, {args.distance_m:g} m from the right hand", (8, img.shape[0] - 12),
+                cv2.FONT_HERSHEY_SIMPLEX, 0.6, (220, 220, 220), 1, cv2.LINE_AA)
+    cv2.putText(img, f"turned {args.yaw_deg:g} deg", (SCALE * sensor.width + 8, img.shape[0] - 12),
+                cv2.FONT_HERSHEY_SIMPLEX, 0.6, (220, 220, 220), 1, cv2.LINE_AA)
+    cv2.putText(img, f"right hand, {HAND_PX}x{HAND_PX} px of {sensor.width}x{sensor.height}",
+                (2 * SCALE * sensor.width + 8, img.shape[0] - 12),
+                cv2.FONT_HERSHEY_SIMPLEX, 0.6, (220, 220, 220), 1, cv2.LINE_AA)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(args.out) as tmp:
         if not cv2.imwrite(str(tmp), img):

@@ -156,12 +156,13 @@ def _add_hand(spec: mujoco.MjSpec, forearm: mujoco.MjsBody, side: str, a: Anthro
     _site(hand, "HAND_LEFT" if side == "l" else "HAND_RIGHT", [0, 0, -a.palm_centre_m])
 
     radius = 0.105 * breadth          # the thumb's scale
+    spread_axis = np.cross(f, [1.0, 0.0, 0.0])    # positive abduction: towards the thumb (+x)
     for finger in FINGERS:
         segments = [frac * finger_len * _FINGER_SCALE[finger] for frac in _PHALANGES]
         body = hand.add_body(name=f"{side}_{finger}_1",
                              pos=[_FINGER_X[finger] * breadth, 0, -palm_len])
         _hinge(body, f"{side}_{finger}_mcp", flex_axis, (-20, 95))
-        _hinge(body, f"{side}_{finger}_abd", n, (-25, 25))
+        _hinge(body, f"{side}_{finger}_abd", spread_axis, (-25, 25))
         for k, seg in enumerate(segments):
             if k > 0:      # PIP, then DIP, at the end of the previous phalanx
                 body = body.add_body(name=f"{side}_{finger}_{k + 1}", pos=[0, 0, -segments[k - 1]])
