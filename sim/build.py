@@ -81,9 +81,9 @@ _FINGER_RADIUS = {"index": 0.110, "middle": 0.112, "ring": 0.104, "little": 0.09
 # girths of adult surveys divided by 2 pi (a 1.76 m adult: 5.1 cm at the upper arm,
 # 2.7 cm at the wrist, 7.4 cm at the top of the thigh, 3.0 cm above the ankle).
 _LIMB_RADIUS = {
-    "upper_arm": (0.029, 0.022),
+    "upper_arm": (0.027, 0.021),
     "forearm": (0.024, 0.0155),
-    "thigh": (0.042, 0.029),
+    "thigh": (0.047, 0.030),
     "knee_calf": (0.029, 0.031),
     "calf_ankle": (0.031, 0.017),
 }
@@ -203,8 +203,8 @@ def _add_arm(spec: mujoco.MjSpec, torso: mujoco.MjsBody, side: str, a: Anthropom
     _site(upper, name, [0, 0, 0])
     H = a.stature_m
     # The deltoid rounds the shoulder over the joint; the arm tapers to the elbow.
-    _ellipsoid(upper, f"{side}_deltoid", [0, 0, -0.12 * a.upper_arm_m],
-               [0.033 * H, 0.032 * H, 0.05 * H], _CLOTH)
+    _ellipsoid(upper, f"{side}_deltoid", [0, 0, -0.1 * a.upper_arm_m],
+               [0.031 * H, 0.029 * H, 0.045 * H], _CLOTH)
     _tapered(spec, upper, f"{side}_upper_arm", [0, 0, -0.15 * a.upper_arm_m],
              [0, 0, -a.upper_arm_m], _LIMB_RADIUS["upper_arm"], H)
 
@@ -255,7 +255,8 @@ def _chest_sections(a: Anthropometry, shoulder_z: float) -> list[Section]:
     """Waist, chest and shoulders up to the base of the neck (z from the torso origin).
 
     Widest over the shoulder joints, deepest at nipple height (chest depth
-    ``torso_depth_m``, more of it in front), sloping like the trapezius to the neck.
+    ``torso_depth_m``, more of it in front), sloping like the trapezius (about 20 degrees)
+    from the shoulders up to the neck.
     """
     H, d = a.stature_m, a.torso_depth_m
     chest, shoulder, waist = 0.5 * a.chest_breadth_m, 0.5 * a.shoulder_width_m, 0.085 * H
@@ -265,9 +266,11 @@ def _chest_sections(a: Anthropometry, shoulder_z: float) -> list[Section]:
             Section(0.13 * H, chest, 0.56 * d, 0.45 * d, exponent=2.3),
             Section(shoulder_z - 0.055 * H, 1.03 * chest, 0.52 * d, 0.45 * d, exponent=2.3),
             Section(shoulder_z - 0.02 * H, 0.97 * shoulder, 0.40 * d, 0.38 * d),
-            Section(shoulder_z + 0.005 * H, 0.88 * shoulder, 0.28 * d, 0.30 * d, exponent=2.2),
-            Section(shoulder_z + 0.022 * H, 0.45 * shoulder, 0.20 * d, 0.22 * d, exponent=2.0),
-            Section(shoulder_z + 0.03 * H, 0.035 * H, 0.16 * d, 0.18 * d, exponent=2.0)]
+            Section(shoulder_z, 0.96 * shoulder, 0.30 * d, 0.32 * d, exponent=2.2),
+            Section(shoulder_z + 0.015 * H, 0.82 * shoulder, 0.24 * d, 0.27 * d, exponent=2.2),
+            Section(shoulder_z + 0.028 * H, 0.58 * shoulder, 0.20 * d, 0.24 * d, exponent=2.0),
+            Section(shoulder_z + 0.04 * H, 0.36 * shoulder, 0.16 * d, 0.20 * d, exponent=2.0),
+            Section(shoulder_z + 0.05 * H, 0.032 * H, 0.14 * d, 0.17 * d, exponent=2.0)]
 
 
 def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
@@ -298,7 +301,7 @@ def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
     neck = torso.add_body(name="neck", pos=[0, 0, shoulder_z + 0.01 * H])
     _hinge(neck, "neck_nod", [0, 1, 0], (-30, 40))
     _hinge(neck, "neck_turn", [0, 0, 1], (-60, 60))
-    _capsule(neck, "neck", [0, 0, 0], [0.01 * H, 0, 0.06 * H], 0.03 * H)
+    _capsule(neck, "neck", [0, 0, 0], [0.01 * H, 0, 0.06 * H], 0.033 * H)
     hh = a.head_height_m
     _ellipsoid(neck, "head", [0.012 * H, 0, 0.06 * H + 0.5 * hh],
                [0.5 * 0.75 * hh, 0.5 * 0.66 * hh, 0.5 * hh])
