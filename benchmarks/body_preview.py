@@ -113,8 +113,9 @@ def main(argv: list[str] | None = None) -> int:
         u, v = np.rint(sensor.intrinsics.project(world_to_sdk(hand, cam_pos, cam_axes))).astype(int)
         d, m = views[0]
         h = HAND_PX // 2
-        hand_near, hand_far = np.percentile(d[v - h:v + h, u - h:u + h][m[v - h:v + h, u - h:u + h]], [1, 99])
-        crop = colour(d, m, hand_near, hand_far + 0.05)[v - h:v + h, u - h:u + h]
+        window = (slice(v - h, v + h), slice(u - h, u + h))
+        hand_near, hand_far = np.percentile(d[window][m[window]], [1, 99])
+        crop = colour(d, m, hand_near, hand_far + 0.05)[window]
         panels = [cv2.resize(p, None, fx=SCALE, fy=SCALE, interpolation=cv2.INTER_NEAREST)
                   for p in panels]
         panels.append(cv2.resize(crop, (SCALE * sensor.height,) * 2, interpolation=cv2.INTER_NEAREST))

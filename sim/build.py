@@ -78,8 +78,8 @@ _FINGER_X = {"index": 0.375, "middle": 0.125, "ring": -0.125, "little": -0.375}
 _FINGER_RADIUS = {"index": 0.110, "middle": 0.112, "ring": 0.104, "little": 0.094}
 # Limb radii (fractions of stature) at the proximal and distal end of each tapered
 # segment, clothing included: upper-arm, forearm, wrist, thigh, knee, calf and ankle
-# girths of adult surveys divided by 2 pi (a 1.76 m adult: 5.1 cm at the upper arm,
-# 2.7 cm at the wrist, 7.4 cm at the top of the thigh, 3.0 cm above the ankle).
+# girths of adult surveys divided by 2 pi (a 1.76 m adult: 4.8 cm at the upper arm,
+# 2.7 cm at the wrist, 8.3 cm at the top of the thigh, 3.0 cm above the ankle).
 _LIMB_RADIUS = {
     "upper_arm": (0.027, 0.021),
     "forearm": (0.024, 0.0155),
@@ -144,8 +144,9 @@ def _add_hand(spec: mujoco.MjSpec, forearm: mujoco.MjsBody, side: str, a: Anthro
     # Palm: a rounded slab over the knuckles, narrowing to the wrist, with the thenar
     # eminence (the thumb's ball) bulging on the palm side.
     r = 0.5 * thick
-    corners = [[0.5 * breadth - r, 0, -palm_len + 0.6 * r], [-(0.5 * breadth - r), 0, -palm_len + 0.6 * r],
-               [0.36 * breadth - r, 0, -0.6 * r], [-(0.36 * breadth - r), 0, -0.6 * r],
+    knuckle_x, wrist_x = 0.5 * breadth - r, 0.36 * breadth - r
+    corners = [[knuckle_x, 0, -palm_len + 0.6 * r], [-knuckle_x, 0, -palm_len + 0.6 * r],
+               [wrist_x, 0, -0.6 * r], [-wrist_x, 0, -0.6 * r],
                [0.22 * breadth, 0.25 * r * -s, -0.35 * palm_len]]
     add_mesh_geom(spec, hand, f"{side}_palm",
                   rounded_hull(corners, [r, r, r, r, 1.05 * r], n_around=12), _SKIN, SIGNER_GROUP)
