@@ -411,6 +411,94 @@ def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_report)
 
 
+# ---------------------------------------------------------------------------- export, show, model
+
+def _cmd_export(args: argparse.Namespace) -> None:
+    from jsl.export import export_dataset
+    out = export_dataset(args.dataset, args.out, format=args.format)
+    print(f"wrote {out}")
+
+
+def _cmd_show(args: argparse.Namespace) -> None:
+    from jsl.core.recording import load_recording
+    from jsl.sim.preview import render_frame, write_animation, write_contact_sheet
+    rec = load_recording(args.file)
+    if rec.depth_mm is None or rec.intrinsics is None:
+        raise CLIError(f"{args.file}: has no depth frames to show")
+    out = Path(args.out) if args.out else Path(Path(args.file).stem + ".gif")
+    suffix = out.suffix.lower()
+    if suffix not in (".gif", ".mp4", ".png"):
+        raise CLIError(f"{out}: --out must end in .gif, .mp4 or .png")
+    if args.frame is not None and suffix != ".png":
+        raise CLIError("--frame is for a .png picture of one frame")
+    if suffix != ".png":
+        write_animation(rec, out)
+    elif args.frame is None:
+        write_contact_sheet(rec, out, scale=2)
+    else:
+        import cv2
+
+        from jsl.core.atomic import atomic_path
+        img = render_frame(rec, args.frame, scale=2)
+        with atomic_path(out) as tmp:
+            if not cv2.imwrite(str(tmp), img):
+                raise CLIError(f"{out}: cannot write PNG")
+    print(f"wrote {out}")
+
+
+def _model_subject(name: str, seed: int):
+    import re
+
+    from jsl.sim.body import get_subject
+    from jsl.sim.dataset import resolve_subjects
+    sampled = re.fullmatch(r"sampled(\d+)", name)
+    if sampled:
+        return resolve_subjects(f"random:{int(sampled[1]) + 1}", seed=seed)[-1]
+    try:
+        return get_subject(name)
+    except ValueError as exc:
+        raise CLIError(f"{exc} (or sampledNNN, a signer of --subjects random:K)") from None
+
+
+def _cmd_model(args: argparse.Namespace) -> None:
+    from jsl.sim.camera import sensor_preset
+    from jsl.sim.mjcf import write_signer_mjcf
+    subject = _model_subject(args.subject, args.seed)
+    body, scene = write_signer_mjcf(subject, args.out, sensor=sensor_preset(args.sensor))
+    print(f"wrote {body} and {scene} (python -m mujoco.viewer --mjcf {scene})")
+
+
+def _add_export_commands(sub: argparse._SubParsersAction) -> None:
+    from jsl.export import FORMATS
+
+    p = sub.add_parser("export", help="write a dataset for other tools: pyskl / mmaction2 "
+                       "skeleton annotations, COCO keypoints, 16-bit PNG capture folders")
+    p.add_argument("dataset", help="dataset directory (jsl generate or jsl import)")
+    p.add_argument("--format", required=True, choices=FORMATS)
+    p.add_argument("--out", required=True, help="output folder (new or empty)")
+    p.set_defaults(func=_cmd_export)
+
+    p = sub.add_parser("show", help="draw a stored recording: depth over the body's own "
+                       "range with a colour bar, skeleton on top")
+    p.add_argument("file", metavar="FILE.npz", help="a sequence file")
+    p.add_argument("--out", help=".gif or .mp4 (every frame) or .png (a contact sheet, or "
+                   "one frame with --frame); default FILE.gif in the current folder")
+    p.add_argument("--frame", type=_non_negative_int, help="with a .png --out: this frame only")
+    p.set_defaults(func=_cmd_show)
+
+    p = sub.add_parser("model", help="write a signer as standalone MJCF (body file, "
+                       "scene.xml, assets/) for MuJoCo's viewer and tools")
+    p.add_argument("subject", help="a built-in subject (aiko, ken, haruto, daichi) or "
+                   "sampledNNN (the signers of --subjects random:K with --seed)")
+    p.add_argument("--out", required=True, help="body file, e.g. signer/signer.xml; "
+                   "scene.xml is written beside it")
+    p.add_argument("--seed", type=_non_negative_int, default=0, help="dataset seed of a "
+                   "sampled subject (default %(default)s)")
+    p.add_argument("--sensor", choices=("kinect_v1", "kinect_v2"), default="kinect_v1",
+                   help="the scene camera's field of view (default %(default)s)")
+    p.set_defaults(func=_cmd_model)
+
+
 # ---------------------------------------------------------------------------- parser
 
 def build_parser() -> argparse.ArgumentParser:
@@ -521,6 +609,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_reproduce)
 
     _add_ablation_commands(sub)
+    _add_export_commands(sub)
     return parser
 
 

@@ -1,9 +1,12 @@
 """Pictures of a recording a person can check: animated GIF, contact sheet, point cloud.
 
-Depth is drawn with a perceptual colour map (near = warm) over ``[near, far]``
-millimetres, no reading in black; the skeleton on top, joints coloured by tracking
-state (green tracked, yellow inferred, red not tracked), the clean skeleton (when
-the recording has one) as thin grey lines.
+Depth is drawn with a perceptual colour map (near = warm) over the body's own depth
+range (:func:`body_depth_range_mm`: percentiles of the user mask's depths over the
+whole recording), so the relief of the arms and hands in front of the torso shows; the
+rest of the scene in grey by its depth over 0.8-4 m, no reading in black, a colour
+bar in millimetres on the right. The skeleton on top, joints coloured by tracking
+state (green tracked, yellow inferred, red not tracked), the clean skeleton (when the
+recording has one) as thin grey lines.
 """
 
 from __future__ import annotations
@@ -18,8 +21,8 @@ from numpy.typing import NDArray
 from jsl.core.atomic import atomic_path
 from jsl.core.recording import BONES, INFERRED, TRACKED, Recording
 
-__all__ = ["depth_image", "draw_skeleton", "write_animation", "write_contact_sheet",
-           "export_point_cloud"]
+__all__ = ["depth_image", "relief_image", "body_depth_range_mm", "colour_bar", "draw_skeleton",
+           "render_frame", "write_animation", "write_contact_sheet", "export_point_cloud"]
 
 _STATE_BGR = {TRACKED: (60, 200, 60), INFERRED: (0, 220, 255)}
 _NOT_TRACKED_BGR = (40, 40, 230)
@@ -32,6 +35,61 @@ def depth_image(depth_mm: NDArray[np.uint16], *, near_mm: float = 800.0,
     img = cv2.applyColorMap((scaled * 255).astype(np.uint8), cv2.COLORMAP_TURBO)
     img[depth_mm == 0] = 0
     return img
+
+
+def body_depth_range_mm(rec: Recording, *, low_pct: float = 1.0, high_pct: float = 99.0,
+                        pad_mm: float = 40.0) -> tuple[float, float]:
+    """The depth range (near, far) in mm that the body fills, for :func:`relief_image`.
+
+    Percentiles ``low_pct`` and ``high_pct`` of the user mask's depths over every frame,
+    widened by ``pad_mm`` on each side. Without a user mask, the tracked joints' depths
+    (skeleton z) widened by 300 mm; without either, the sensor's 800-4000 mm.
+    """
+    if rec.depth_mm is not None and rec.user_mask is not None:
+        body = rec.depth_mm[rec.user_mask & (rec.depth_mm > 0)]
+        if body.size:
+            near, far = np.percentile(body, [low_pct, high_pct])
+            return float(near) - pad_mm, max(float(far), float(near) + 1.0) + pad_mm
+    z_mm = 1000.0 * rec.skeleton_m[..., 2][rec.tracking_state > 0]
+    z_mm = z_mm[z_mm > 0]
+    if z_mm.size:
+        return float(z_mm.min()) - 300.0, float(z_mm.max()) + 300.0
+    return 800.0, 4000.0
+
+
+def relief_image(depth_mm: NDArray[np.uint16], near_mm: float, far_mm: float,
+                 user_mask: NDArray[np.bool_] | None = None) -> NDArray[np.uint8]:
+    """(H, W) depth to (H, W, 3) BGR: the body in colour over ``[near_mm, far_mm]``.
+
+    Coloured are the ``user_mask`` pixels (without a mask: every pixel inside the
+    range); the rest is grey by depth over 0.8-4 m, darker further away; 0 is black.
+    """
+    grey = np.clip((4000.0 - depth_mm.astype(np.float32)) / 3200.0, 0, 1) * 110 + 30
+    img = cv2.cvtColor(grey.astype(np.uint8), cv2.COLOR_GRAY2BGR)
+    body = (depth_mm >= near_mm) & (depth_mm <= far_mm) if user_mask is None else user_mask
+    body = body & (depth_mm > 0)
+    colour = depth_image(depth_mm, near_mm=near_mm, far_mm=far_mm)
+    img[body] = colour[body]
+    img[depth_mm == 0] = 0
+    return img
+
+
+def colour_bar(height_px: int, near_mm: float, far_mm: float, *,
+               width_px: int = 64) -> NDArray[np.uint8]:
+    """A (height_px, width_px, 3) BGR strip: the colour map, near at the top, mm labels."""
+    bar = np.zeros((height_px, width_px, 3), np.uint8)
+    top, bottom = 10, height_px - 10
+    depths = np.linspace(near_mm, far_mm, max(bottom - top, 2))[:, None].astype(np.float32)
+    strip = depth_image(np.repeat(depths, 12, axis=1), near_mm=near_mm, far_mm=far_mm)
+    bar[top:top + len(strip), 4:16] = strip
+    for frac in (0.0, 0.5, 1.0):
+        y = int(round(top + frac * (len(strip) - 1)))
+        cv2.line(bar, (16, y), (20, y), (255, 255, 255), 1)
+        cv2.putText(bar, f"{near_mm + frac * (far_mm - near_mm):.0f}", (22, y + 4),
+                    cv2.FONT_HERSHEY_SIMPLEX, 0.33, (255, 255, 255), 1, cv2.LINE_AA)
+    cv2.putText(bar, "mm", (22, max(bottom - 14, 24)), cv2.FONT_HERSHEY_SIMPLEX, 0.33,
+                (200, 200, 200), 1, cv2.LINE_AA)
+    return bar
 
 
 def draw_skeleton(img: NDArray[np.uint8], joints_px: NDArray[np.floating],
@@ -52,10 +110,20 @@ def draw_skeleton(img: NDArray[np.uint8], joints_px: NDArray[np.floating],
                    _STATE_BGR.get(state, _NOT_TRACKED_BGR), -1, cv2.LINE_AA)
 
 
-def _frame(rec: Recording, k: int, scale: int) -> NDArray[np.uint8]:
+def render_frame(rec: Recording, k: int, *, scale: int = 1,
+                 depth_range_mm: tuple[float, float] | None = None) -> NDArray[np.uint8]:
+    """Frame ``k`` as BGR: :func:`relief_image`, the skeleton(s), the label, a colour bar.
+
+    ``depth_range_mm``: the colour map's (near, far), default :func:`body_depth_range_mm`
+    (give it once per recording when drawing many frames).
+    """
     if rec.depth_mm is None or rec.intrinsics is None:
-        raise ValueError(f"{rec.source}: has no depth frames to preview")
-    img = depth_image(rec.depth_mm[k])
+        raise ValueError(f"{rec.source}: has no depth frames to draw")
+    if not 0 <= k < rec.n_frames:
+        raise ValueError(f"{rec.source}: frame {k} is outside 0-{rec.n_frames - 1}")
+    near, far = depth_range_mm or body_depth_range_mm(rec)
+    img = relief_image(rec.depth_mm[k], near, far,
+                       None if rec.user_mask is None else rec.user_mask[k])
     img = cv2.resize(img, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
     if rec.skeleton_clean_m is not None:
         draw_skeleton(img, rec.intrinsics.project(rec.skeleton_clean_m[k]), scale=scale,
@@ -64,7 +132,7 @@ def _frame(rec: Recording, k: int, scale: int) -> NDArray[np.uint8]:
                   scale=scale, thickness=2)
     cv2.putText(img, f"{rec.meta.get('sign', '')} {k + 1}/{rec.n_frames}", (6, 18),
                 cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
-    return img
+    return np.hstack([img, colour_bar(img.shape[0], near, far)])
 
 
 def write_animation(rec: Recording, path: str | os.PathLike[str], *, scale: int = 2) -> Path:
@@ -74,7 +142,9 @@ def write_animation(rec: Recording, path: str | os.PathLike[str], *, scale: int 
     path = Path(path)
     if path.suffix.lower() not in (".gif", ".mp4"):
         raise ValueError(f"{path}: preview must be a .gif or .mp4 file")
-    frames = [cv2.cvtColor(_frame(rec, k, scale), cv2.COLOR_BGR2RGB) for k in range(rec.n_frames)]
+    span = body_depth_range_mm(rec) if rec.depth_mm is not None else None
+    frames = [cv2.cvtColor(render_frame(rec, k, scale=scale, depth_range_mm=span),
+                           cv2.COLOR_BGR2RGB) for k in range(rec.n_frames)]
     try:
         with atomic_path(path) as tmp:
             if path.suffix.lower() == ".gif":
@@ -94,7 +164,8 @@ def write_contact_sheet(rec: Recording, path: str | os.PathLike[str], *, n: int 
     """A PNG grid of ``n`` evenly spaced frames."""
     path = Path(path)
     picks = np.linspace(0, rec.n_frames - 1, min(n, rec.n_frames)).round().astype(int)
-    tiles = [_frame(rec, k, scale) for k in picks]
+    span = body_depth_range_mm(rec) if rec.depth_mm is not None else None
+    tiles = [render_frame(rec, k, scale=scale, depth_range_mm=span) for k in picks]
     while len(tiles) % columns:
         tiles.append(np.zeros_like(tiles[0]))
     rows = [np.hstack(tiles[i:i + columns]) for i in range(0, len(tiles), columns)]
