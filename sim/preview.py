@@ -21,9 +21,11 @@ from numpy.typing import NDArray
 from jsl.core.atomic import atomic_path
 from jsl.core.recording import BONES, INFERRED, TRACKED, Recording
 
-__all__ = ["depth_image", "relief_image", "body_depth_range_mm", "colour_bar", "draw_skeleton",
+__all__ = ["COLOUR_BAR_PX", "depth_image", "relief_image", "body_depth_range_mm", "colour_bar", "draw_skeleton",
            "render_frame", "write_animation", "write_contact_sheet", "export_point_cloud"]
 
+#: Width of the colour bar beside each drawn frame.
+COLOUR_BAR_PX = 64
 _STATE_BGR = {TRACKED: (60, 200, 60), INFERRED: (0, 220, 255)}
 _NOT_TRACKED_BGR = (40, 40, 230)
 
@@ -75,7 +77,7 @@ def relief_image(depth_mm: NDArray[np.uint16], near_mm: float, far_mm: float,
 
 
 def colour_bar(height_px: int, near_mm: float, far_mm: float, *,
-               width_px: int = 64) -> NDArray[np.uint8]:
+               width_px: int = COLOUR_BAR_PX) -> NDArray[np.uint8]:
     """A (height_px, width_px, 3) BGR strip: the colour map, near at the top, mm labels."""
     bar = np.zeros((height_px, width_px, 3), np.uint8)
     top, bottom = 10, height_px - 10
@@ -87,8 +89,8 @@ def colour_bar(height_px: int, near_mm: float, far_mm: float, *,
         cv2.line(bar, (16, y), (20, y), (255, 255, 255), 1)
         cv2.putText(bar, f"{near_mm + frac * (far_mm - near_mm):.0f}", (22, y + 4),
                     cv2.FONT_HERSHEY_SIMPLEX, 0.33, (255, 255, 255), 1, cv2.LINE_AA)
-    cv2.putText(bar, "mm", (22, max(bottom - 14, 24)), cv2.FONT_HERSHEY_SIMPLEX, 0.33,
-                (200, 200, 200), 1, cv2.LINE_AA)
+    cv2.putText(bar, "mm", (22, top + 18), cv2.FONT_HERSHEY_SIMPLEX, 0.33, (200, 200, 200),
+                1, cv2.LINE_AA)
     return bar
 
 

@@ -162,8 +162,10 @@ def test_preview_writes_gif_sheet_and_point_cloud(tmp_path):
     assert main(["preview", "meet", "--subject", "aiko", "--distance", "2000", "--out", str(out),
                  "--ply", str(tmp_path / "meet.ply")]) == 0
     frames = iio.imread(out)
-    assert frames.ndim == 4 and frames.shape[1:3] == (480, 640) and len(frames) > 30
-    assert iio.imread(tmp_path / "meet.png").shape[1] == 4 * 320
+    from jsl.sim.preview import COLOUR_BAR_PX
+    assert frames.ndim == 4 and frames.shape[1:3] == (480, 640 + COLOUR_BAR_PX)
+    assert len(frames) > 30
+    assert iio.imread(tmp_path / "meet.png").shape[1] == 4 * (320 + COLOUR_BAR_PX)
     cloud = trimesh.load(tmp_path / "meet.ply")
     assert len(cloud.vertices) > 1000
     assert 1.5 < float(cloud.vertices[:, 2].min()) < 2.2    # the nearest points: the hands
