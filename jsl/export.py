@@ -11,7 +11,8 @@
     ``jsl_2d.pkl`` (datasets with intrinsics): ``keypoint`` (1, T, 20, 2) in depth-image
     pixels and ``keypoint_score`` (1, T, 20) = 1.0 tracked, 0.5 inferred, 0 not tracked,
     as pyskl's 2D (HRNet) annotations. Splits: ``loso_<subject>_train`` /
-    ``loso_<subject>_val`` (leave one subject out), ``distance_<mm>mm`` (every
+    ``loso_<subject>_val`` (leave one subject out; with two subjects or more),
+    ``distance_<mm>mm`` (every
     recording at one distance: the paper's Case 2 trains on one, tests on the others)
     and ``all``. ``label_map.txt`` names the labels (line i = label i);
     ``layout.json`` the joints and bones for a custom pyskl graph layout.
@@ -183,7 +184,7 @@ def _write_pyskl(data: Dataset, names: list[str], out: Path,
 def _splits(data: Dataset, names: list[str]) -> dict[str, list[str]]:
     split: dict[str, list[str]] = {"all": list(names)}
     subjects = sorted({str(r["subject"]) for r in data.rows if r.get("subject") is not None})
-    for s in subjects:
+    for s in subjects if len(subjects) > 1 else ():
         split[f"loso_{s}_train"] = [n for n, r in zip(names, data.rows)
                                     if r.get("subject") is not None and str(r["subject"]) != s]
         split[f"loso_{s}_val"] = [n for n, r in zip(names, data.rows)
