@@ -414,8 +414,14 @@ def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
 # ---------------------------------------------------------------------------- export, show, model
 
 def _cmd_export(args: argparse.Namespace) -> None:
+    from tqdm import tqdm
+
     from jsl.export import export_dataset
-    out = export_dataset(args.dataset, args.out, format=args.format)
+    with tqdm(desc=f"export {args.format}", unit="rec", file=sys.stderr, disable=None) as bar:
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+        out = export_dataset(args.dataset, args.out, format=args.format, progress=progress)
     print(f"wrote {out}")
 
 

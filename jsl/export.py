@@ -50,7 +50,7 @@ from numpy.typing import NDArray
 
 from jsl.core.dataset import Dataset
 from jsl.core.readers.capture import write_capture
-from jsl.core.recording import BONES, INFERRED, JOINTS, TRACKED, Recording
+from jsl.core.recording import BONES, JOINTS, Recording
 
 __all__ = ["FORMATS", "ExportError", "export_dataset", "coco_rle"]
 
@@ -87,6 +87,10 @@ def export_dataset(dataset: str | os.PathLike[str], out_dir: str | os.PathLike[s
     if format == "pyskl" and any(r.get("kind") == "sentence" for r in data.rows):
         raise ExportError(f"{data.root}: holds sentences (continuous signing); pyskl needs "
                           "one label per sample (export coco or png16 instead)")
+    bare = [r for r in data.rows if r.get("has_depth") is False]
+    if format in ("coco", "png16") and bare:
+        raise ExportError(f"{data.path(bare[0])}: has no depth frames; {format} exports them "
+                          "(pyskl exports skeletons alone)")
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ExportError(f"{out}: already exists; choose a new or empty output folder")

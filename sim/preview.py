@@ -21,8 +21,9 @@ from numpy.typing import NDArray
 from jsl.core.atomic import atomic_path
 from jsl.core.recording import BONES, INFERRED, TRACKED, Recording
 
-__all__ = ["COLOUR_BAR_PX", "depth_image", "relief_image", "body_depth_range_mm", "colour_bar", "draw_skeleton",
-           "render_frame", "write_animation", "write_contact_sheet", "export_point_cloud"]
+__all__ = ["COLOUR_BAR_PX", "depth_image", "relief_image", "body_depth_range_mm", "colour_bar",
+           "draw_skeleton", "render_frame", "write_animation", "write_contact_sheet",
+           "export_point_cloud"]
 
 #: Width of the colour bar beside each drawn frame.
 COLOUR_BAR_PX = 64

@@ -207,7 +207,8 @@ def test_sentences_go_to_coco_with_a_sign_per_frame_but_not_to_pyskl(recording, 
     assert not (tmp_path / "p").exists()
     out = export_dataset(data, tmp_path / "c", format="coco")
     doc = json.loads((out / "annotations" / "person_keypoints.json").read_text())
-    want = ([None, "meet", "meet", "come", "come"] + [None] * recording.n_frames)[:recording.n_frames]
+    n = recording.n_frames
+    want = ([None, "meet", "meet", "come", "come"] + [None] * n)[:n]
     assert [im["sign"] for im in doc["images"]] == want
 
 
@@ -224,6 +225,10 @@ def test_bad_input_is_one_line_and_writes_nothing(dataset, recording, tmp_path, 
     skel = _write_dataset(tmp_path / "skel", recording, LABELS[:1], with_depth=False)
     assert main(["export", str(skel), "--format", "coco", "--out", str(tmp_path / "c")]) == 2
     assert "has no depth frames" in capsys.readouterr().err
+    imported = import_dataset(CAPTURE, tmp_path / "imp", format="capture", with_depth=False)
+    assert Dataset.open(imported).rows[0]["has_depth"] is False
+    assert main(["export", str(imported), "--format", "png16", "--out", str(tmp_path / "c")]) == 2
+    assert "sequences/00000_" in capsys.readouterr().err
     assert not (tmp_path / "c").exists() and not list(tmp_path.glob(".c.*"))
     assert main(["export", str(skel), "--format", "pyskl", "--out", str(tmp_path / "p")]) == 0
     assert (tmp_path / "p" / "jsl_3d.pkl").is_file()

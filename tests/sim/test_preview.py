@@ -11,8 +11,8 @@ import pytest
 from jsl.cli import main
 from jsl.core.readers.capture import read_capture
 from jsl.core.recording import save_recording
-from jsl.sim.preview import (COLOUR_BAR_PX, body_depth_range_mm, colour_bar, depth_image, relief_image,
-                             render_frame)
+from jsl.sim.preview import (COLOUR_BAR_PX, body_depth_range_mm, colour_bar, depth_image,
+                             relief_image, render_frame)
 
 CAPTURE = Path(__file__).parents[1] / "fixtures" / "realdata" / "capture" / "kinect_v1_packed"
 
