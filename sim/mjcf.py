@@ -7,7 +7,8 @@
                            signer is posed kinematically, it has no actuators
     OUT_DIR/scene.xml      <include file="signer.xml"/> plus floor, sky, light and the
                            depth sensor's camera "kinect" 3 m in front of the signer
-    OUT_DIR/assets/...     every mesh of the model as a file (inline vertex data as OBJ)
+    OUT_DIR/assets/...     every mesh of the model as a file (mesh files copied, meshes
+                           given as vertices and faces written as OBJ)
 
 ``python -m mujoco.viewer --mjcf OUT_DIR/scene.xml`` opens it. :func:`write_mjcf` does
 the same for any :class:`mujoco.MjSpec` (built with :func:`jsl.sim.build.build_spec`
@@ -114,12 +115,10 @@ def _export_assets(spec: mujoco.MjSpec, assets: Path) -> list[str]:
             assets.mkdir(exist_ok=True)
             shutil.copyfile(src, assets / name)
             mesh.file = name
-        elif len(mesh.uservert):
+        elif len(mesh.uservert) and len(mesh.userface):
+            # (vertices without faces, a convex hull, stay inline: OBJ needs faces)
             verts = np.asarray(mesh.uservert, np.float64).reshape(-1, 3)
             faces = np.asarray(mesh.userface, np.int64).reshape(-1, 3)
-            if not len(faces):
-                raise ValueError(f"mesh {stem!r} has vertices but no faces (a convex hull "
-                                 "cannot be written as a file here)")
             name = unique(stem, ".obj")
             assets.mkdir(exist_ok=True)
             _write_obj(assets / name, verts, faces)

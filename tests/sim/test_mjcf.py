@@ -66,21 +66,29 @@ def test_meshes_are_written_as_files_beside_the_model(tmp_path):
     verts = np.array([[0, 0, 0], [0.05, 0, 0], [0, 0.05, 0], [0, 0, 0.05]], float)
     faces = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
     spec.add_mesh(name="badge", uservert=verts.ravel().tolist(), userface=faces.ravel().tolist())
+    src = tmp_path / "src" / "cap.obj"           # a mesh from a file elsewhere
+    src.parent.mkdir()
+    src.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in verts * 2)
+                   + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in faces))
+    spec.add_mesh(name="cap", file=str(src))
     torso = spec.body("torso")
-    torso.add_geom(name="badge", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="badge",
-                   pos=[0.1, 0, 0.3], group=1, contype=0, conaffinity=0)
+    for name, z in (("badge", 0.3), ("cap", 0.5)):
+        torso.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name,
+                       pos=[0.1, 0, z], group=1, contype=0, conaffinity=0)
     memory = spec.compile()
-    body, scene = write_mjcf(spec, tmp_path / "ken.xml")
+    body, scene = write_mjcf(spec, tmp_path / "out" / "ken.xml")
     xml = body.read_text()
-    assert 'file="badge.obj"' in xml and "vertex=" not in xml
-    assert (tmp_path / "assets" / "badge.obj").is_file()
+    assert 'file="badge.obj"' in xml and 'file="cap.obj"' in xml and "vertex=" not in xml
+    assert sorted(p.name for p in (tmp_path / "out" / "assets").iterdir()) == \
+        ["badge.obj", "cap.obj"]
     written = mujoco.MjModel.from_xml_path(str(scene))
     mid = mujoco.mj_name2id(written, mujoco.mjtObj.mjOBJ_MESH, "badge")
     assert written.mesh_vertnum[mid] == 4 and written.mesh_facenum[mid] == 4
-    gw = mujoco.mj_name2id(written, mujoco.mjtObj.mjOBJ_GEOM, "badge")
-    gm = mujoco.mj_name2id(memory, mujoco.mjtObj.mjOBJ_GEOM, "badge")
-    np.testing.assert_allclose(written.geom_pos[gw], memory.geom_pos[gm], atol=1e-6)
-    np.testing.assert_allclose(written.geom_rbound[gw], memory.geom_rbound[gm], atol=1e-6)
+    for name in ("badge", "cap"):
+        gw = mujoco.mj_name2id(written, mujoco.mjtObj.mjOBJ_GEOM, name)
+        gm = mujoco.mj_name2id(memory, mujoco.mjtObj.mjOBJ_GEOM, name)
+        np.testing.assert_allclose(written.geom_pos[gw], memory.geom_pos[gm], atol=1e-6)
+        np.testing.assert_allclose(written.geom_rbound[gw], memory.geom_rbound[gm], atol=1e-6)
 
 
 def test_model_command_and_its_errors(tmp_path, capsys):
@@ -97,3 +105,29 @@ def test_model_command_and_its_errors(tmp_path, capsys):
     assert main(["model", "ken", "--out", str(tmp_path / "scene.xml")]) == 2
     assert main(["model", "ken", "--out", str(tmp_path / "ken.mjb")]) == 2
     assert not list(tmp_path.glob("*.xml"))
+
+
+@pytest.mark.render
+def test_scene_camera_sees_the_signer_the_simulator_renders(tmp_path):
+    """The written scene, rendered from its "kinect" camera at the home keyframe, shows
+    the signer on the same pixels as the simulator's own model."""
+    a = get_subject("daichi")
+    sensor = sensor_preset("kinect_v1")
+    _, scene = write_signer_mjcf(a, tmp_path / "signer.xml", sensor=sensor)
+
+    def signer_pixels(model):
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        with mujoco.Renderer(model, 120, 160) as r:
+            r.enable_segmentation_rendering()
+            r.update_scene(data, camera=CAMERA_NAME)
+            seg = r.render()
+        ids, types = seg[..., 0], seg[..., 1]
+        geom = (types == int(mujoco.mjtObj.mjOBJ_GEOM)) & (ids >= 0)
+        body = np.where(geom, model.geom_bodyid[np.clip(ids, 0, None)], 0)
+        return body > 0
+
+    written = signer_pixels(mujoco.MjModel.from_xml_path(str(scene)))
+    memory = signer_pixels(build_model(a, sensor).model)
+    assert memory.sum() > 500
+    assert (written & memory).sum() / (written | memory).sum() > 0.99
