@@ -79,8 +79,9 @@ def test_meshes_are_written_as_files_beside_the_model(tmp_path):
     body, scene = write_mjcf(spec, tmp_path / "out" / "ken.xml")
     xml = body.read_text()
     assert 'file="badge.obj"' in xml and 'file="cap.obj"' in xml and "vertex=" not in xml
-    assert sorted(p.name for p in (tmp_path / "out" / "assets").iterdir()) == \
-        ["badge.obj", "cap.obj"]
+    written_files = sorted(p.name for p in (tmp_path / "out" / "assets").iterdir())
+    assert written_files == sorted(f"{m.name}.obj" for m in spec.meshes)   # the body's own too
+    assert {"badge.obj", "cap.obj"} <= set(written_files)
     written = mujoco.MjModel.from_xml_path(str(scene))
     mid = mujoco.mj_name2id(written, mujoco.mjtObj.mjOBJ_MESH, "badge")
     assert written.mesh_vertnum[mid] == 4 and written.mesh_facenum[mid] == 4
