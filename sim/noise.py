@@ -55,6 +55,7 @@ __all__ = [
     "DisparityNoise",
     "ProjectorShadow",
     "EdgeDropout",
+    "GrazingDropout",
     "RandomHoles",
     "RangeLimit",
     "ToFNoise",
@@ -148,6 +149,71 @@ def _shift_sampler(sigma_px: float, height: int, width: int
     return reach, base, offsets
 
 
+@functools.lru_cache(maxsize=16)
+def _blur_gain(sigma_px: float) -> tuple[int, float]:
+    """Kernel size of a Gaussian blur of ``sigma_px`` and the gain that restores unit
+    variance to blurred white noise (1 / sqrt(sum of the 2-D kernel's squares))."""
+    ksize = 2 * int(np.ceil(3.0 * sigma_px)) + 1
+    k = cv2.getGaussianKernel(ksize, sigma_px).ravel()
+    return ksize, float(1.0 / np.sum(k * k))
+
+
+def _smooth_normal(rng: np.random.Generator, shape: tuple[int, int],
+                   sigma_px: float) -> NDArray[np.float32]:
+    """A spatially correlated N(0, 1) field: white noise blurred by a Gaussian of
+    ``sigma_px`` and rescaled to unit variance (lag-1 correlation exp(-1/(4·σ²)))."""
+    white = _standard_normal(rng, shape)
+    if sigma_px <= 0:
+        return white
+    ksize, gain = _blur_gain(float(sigma_px))
+    out = cv2.GaussianBlur(white, (ksize, ksize), sigma_px, borderType=cv2.BORDER_REFLECT)
+    out *= np.float32(gain)
+    return out
+
+
+def _disparity_kink(inv_m: NDArray[np.float32], valid: NDArray[np.bool_]) -> NDArray[np.float32]:
+    """Largest departure from planarity of inverse depth at each pixel, in 1/m.
+
+    A plane is affine in inverse depth, so its second differences vanish at any
+    incidence angle; at a depth step they equal the step. The maximum over the
+    horizontal, vertical and both diagonal second differences is returned; a
+    difference that needs a pixel without a reading counts as 0 (holes do not grow).
+    """
+    h, w = inv_m.shape
+    pad = np.pad(np.where(valid, inv_m, np.float32(np.nan)), 1, constant_values=np.nan)
+    centre = pad[1:h + 1, 1:w + 1]
+    kink = np.zeros((h, w), np.float32)
+    for dv, du in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a = pad[1 + dv:h + 1 + dv, 1 + du:w + 1 + du]
+        b = pad[1 - dv:h + 1 - dv, 1 - du:w + 1 - du]
+        second = np.abs(a + b - 2 * centre)
+        np.fmax(kink, second, out=kink)          # fmax ignores NaN
+    return kink
+
+
+def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray[np.float32]:
+    """Cosine of the angle between each pixel's ray and the surface normal.
+
+    From the gradient of inverse depth w = 1/z, which is affine for a plane
+    n·X = c: with normalised image coordinates (x, y), ∂w/∂x = n_x/c, ∂w/∂y = n_y/c
+    and w − x·∂w/∂x − y·∂w/∂y = n_z/c, so cos θ = w / (|g|·sqrt(1 + x² + y²)).
+    Central differences; 1 (normal incidence) where a neighbour has no reading.
+    """
+    h, w = depth_m.shape
+    intr = sensor.intrinsics
+    valid = np.isfinite(depth_m)
+    inv = np.where(valid, np.float32(1.0) / depth_m, np.float32(np.nan))
+    gx = np.full((h, w), np.nan, np.float32)
+    gy = np.full((h, w), np.nan, np.float32)
+    gx[:, 1:-1] = (inv[:, 2:] - inv[:, :-2]) * np.float32(intr.fx / 2)
+    gy[1:-1, :] = (inv[2:, :] - inv[:-2, :]) * np.float32(intr.fy / 2)
+    x = ((np.arange(w, dtype=np.float32) - intr.cx) / intr.fx)[None, :]
+    y = ((np.arange(h, dtype=np.float32) - intr.cy) / intr.fy)[:, None]
+    gz = inv - x * gx - y * gy
+    cos = inv / (np.sqrt(gx * gx + gy * gy + gz * gz) * np.sqrt(1 + x * x + y * y))
+    return np.where(np.isfinite(cos), np.clip(cos, 0.0, 1.0), np.float32(1.0)).astype(np.float32)
+
+
 def _as_depth(depth_m: NDArray[np.floating], sensor: DepthSensor) -> NDArray[np.float32]:
     """``depth_m`` as float32 (no copy when it already is), checked against the sensor."""
     d = np.asarray(depth_m, dtype=np.float32)
@@ -207,18 +273,38 @@ class LateralNoise:
     which makes mixed depths; for v1 the correlation window invalidates those,
     §2.5.6, so nearest-neighbour is the closer model).
 
+    With the defaults every pixel is shifted independently (the legacy model,
+    which frays every silhouette into a salt-and-pepper fringe and roughens
+    slanted surfaces). Real edges are clean and wobble smoothly, because the
+    correlation window moves them by the same amount over several pixels; two
+    fields model that (``noise_preset("kinect_v1")`` uses both):
+    ``coherence_px`` > 0 draws the shifts from a smooth random field (white
+    noise blurred by a Gaussian of that width, rescaled to unit variance), and
+    ``edge_jump_disparity_px`` > 0 shifts only pixels within one pixel of a depth
+    step of at least that many native disparity pixels (see :class:`EdgeDropout`),
+    so smooth and slanted surfaces keep their exact depths.
+
     Parameters
     ----------
     sigma_px
         Standard deviation of the shift, per axis, in pixels of the output image.
         0.5 px is simkinect's value (§2.3); Nguyen's lateral σ is 0.8 px at
         640x480 (§2.2). [E]
+    coherence_px
+        Correlation length of the shift field in output pixels; 0 = independent. [E]
+    edge_jump_disparity_px
+        Depth steps (native disparity pixels, planarity test) whose neighbourhood
+        is shifted; 0 = every pixel. [E]
     """
 
     sigma_px: float = 0.5
+    coherence_px: float = 0.0
+    edge_jump_disparity_px: float = 0.0
 
     def __post_init__(self) -> None:
         _check_non_negative("sigma_px", self.sigma_px)
+        _check_non_negative("coherence_px", self.coherence_px)
+        _check_non_negative("edge_jump_disparity_px", self.edge_jump_disparity_px)
 
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
@@ -230,8 +316,24 @@ class LateralNoise:
         reach, base, offsets = _shift_sampler(float(self.sigma_px), h, w)
         # Edge replication = clamping the shifted position to the image.
         padded = cv2.copyMakeBorder(d, reach, reach, reach, reach, cv2.BORDER_REPLICATE)
-        codes = rng.integers(0, 2 ** _LUT_BITS, size=(h, w), dtype=np.uint16)
-        return np.take(padded.ravel(), base + np.take(offsets, codes))
+        if self.coherence_px > 0:
+            sigma = np.float32(self.sigma_px)
+            dv = np.clip(np.rint(sigma * _smooth_normal(rng, (h, w), self.coherence_px)),
+                         -reach, reach).astype(np.int32)
+            du = np.clip(np.rint(sigma * _smooth_normal(rng, (h, w), self.coherence_px)),
+                         -reach, reach).astype(np.int32)
+            shifted = np.take(padded.ravel(), base + dv * (w + 2 * reach) + du)
+        else:
+            codes = rng.integers(0, 2 ** _LUT_BITS, size=(h, w), dtype=np.uint16)
+            shifted = np.take(padded.ravel(), base + np.take(offsets, codes))
+        if self.edge_jump_disparity_px <= 0 or sensor.baseline_m == 0:
+            return shifted
+        valid = np.isfinite(d)
+        kink_px = _disparity_kink(np.float32(1.0) / d, valid) * np.float32(
+            sensor.baseline_m * sensor.disparity_focal_px)
+        near_edge = cv2.dilate((kink_px > self.edge_jump_disparity_px).astype(np.uint8),
+                               np.ones((3, 3), np.uint8)).astype(bool)
+        return np.where(near_edge, shifted, d)
 
     def scaled(self, factor: float) -> LateralNoise:
         return dataclasses.replace(self, sigma_px=self.sigma_px * _check_factor(factor))
@@ -254,6 +356,19 @@ class DisparityNoise:
 
     Passes the depth through unchanged for a sensor without a baseline (ToF).
 
+    Two refinements, off by default (the legacy model) and on in
+    ``noise_preset("kinect_v1")``:
+
+    - Spatial correlation. The correlation window makes neighbouring pixels share
+      most of their dots, so their errors are correlated (real Kinect v1 frames:
+      lag-1 correlation 0.39 at 320x240). A share ``correlated_fraction`` of the
+      noise variance comes from a smooth field (:func:`_smooth_normal`, correlation
+      length ``correlation_px``), the rest is white; the total stays ``sigma_raw``.
+    - Incidence angle (Nguyen et al. 2012, §2.2): axial σ is flat up to 60 deg and
+      then grows by 0.0001/√z·θ²/(π/2 − θ)² m. ``incidence_scale`` times that term
+      is added (in quadrature, as raw units at the pixel's depth); θ comes from the
+      local gradient of inverse depth (:func:`_incidence_cos`).
+
     Parameters
     ----------
     sigma_raw
@@ -261,15 +376,28 @@ class DisparityNoise:
         (1/``subpixel`` px). [D/E, §2.2]
     subpixel
         Sub-pixel interpolation factor of the disparity (8 for Kinect v1, §1.1).
+    correlated_fraction
+        Share of the noise variance that is spatially correlated, in [0, 1]. [E, fitted]
+    correlation_px
+        Correlation length of that share, in output pixels. [E]
+    incidence_scale
+        Multiplier of Nguyen's grazing-angle term; 0 = off.
     """
 
     sigma_raw: float = 0.4
     subpixel: int = 8
+    correlated_fraction: float = 0.0
+    correlation_px: float = 1.0
+    incidence_scale: float = 0.0
 
     def __post_init__(self) -> None:
         _check_non_negative("sigma_raw", self.sigma_raw)
         if self.subpixel < 1:
             raise ValueError(f"subpixel must be a positive integer, got {self.subpixel}")
+        _check_probability("correlated_fraction", self.correlated_fraction)
+        if not self.correlation_px > 0:
+            raise ValueError(f"correlation_px must be > 0, got {self.correlation_px}")
+        _check_non_negative("incidence_scale", self.incidence_scale)
 
     def depth_step_m(self, depth_m: float | NDArray[np.floating], sensor: DepthSensor
                      ) -> float | NDArray[np.floating]:
@@ -286,14 +414,43 @@ class DisparityNoise:
         k = np.float32(self.subpixel * sensor.baseline_m * sensor.disparity_focal_px)
         raw = k / d  # inf (no reading) -> 0
         if self.sigma_raw > 0:
-            raw += np.float32(self.sigma_raw) * _standard_normal(rng, d.shape)
+            f = self.correlated_fraction
+            if f > 0:
+                n = np.float32(np.sqrt(f)) * _smooth_normal(rng, d.shape, self.correlation_px)
+                if f < 1:
+                    n += np.float32(np.sqrt(1 - f)) * _standard_normal(rng, d.shape)
+            else:
+                n = _standard_normal(rng, d.shape)
+            raw += np.float32(self.sigma_raw) * n
+        if self.incidence_scale > 0:
+            raw += self._incidence_sigma_raw(d, raw, sensor) * _standard_normal(rng, d.shape)
         raw = np.rint(raw)
         # r' <= 0 (beyond ~500 m, or no reading) has no depth.
         good = np.isfinite(d) & (raw > 0)
         return np.divide(k, raw, out=np.full_like(d, _INF), where=good)
 
+    def _incidence_sigma_raw(self, d: NDArray[np.float32], raw: NDArray[np.float32],
+                             sensor: DepthSensor) -> NDArray[np.float32]:
+        """Nguyen's grazing-angle σ (times ``incidence_scale``) in raw units, per pixel."""
+        theta = np.arccos(_incidence_cos(d, sensor))
+        z = np.where(np.isfinite(d) & (d > 0), d, np.float32(1.0))
+        over = np.maximum(theta - np.float32(np.pi / 3), 0)
+        # Nguyen's term, switched on beyond 60 deg (continuous there up to 0.3 mm at 2 m).
+        sigma_m = np.where(over > 0, np.float32(1e-4) / np.sqrt(z) * theta ** 2
+                           / np.maximum(np.float32(np.pi / 2) - theta, np.float32(1e-3)) ** 2,
+                           np.float32(0))
+        # raw = k/z, so σ_raw = σ_z·k/z² = σ_z·raw/z. Nguyen adds the term to σ, so an
+        # independent term x on top of the base b = sqrt(sigma_raw² + 1/12) is
+        # sqrt(x² + 2·b·x): then sqrt(b² + that²) = b + x.
+        x = np.float32(self.incidence_scale) * sigma_m * raw / z
+        b = np.float32(np.sqrt(self.sigma_raw ** 2 + 1 / 12))
+        return np.sqrt(x * x + 2 * b * x).astype(np.float32)
+
     def scaled(self, factor: float) -> DisparityNoise:
-        return dataclasses.replace(self, sigma_raw=self.sigma_raw * _check_factor(factor))
+        """sigma_raw and incidence_scale times ``factor``."""
+        factor = _check_factor(factor)
+        return dataclasses.replace(self, sigma_raw=self.sigma_raw * factor,
+                                   incidence_scale=self.incidence_scale * factor)
 
 
 @dataclass(frozen=True, slots=True)
@@ -367,6 +524,18 @@ class EdgeDropout:
 
     Passes the depth through unchanged for a sensor without a baseline.
 
+    The defaults are the legacy model: the window's span also fires on steep
+    slopes (a plane at 60 deg and 2 m loses 15 % of its pixels, at 70 deg half),
+    and independent drops leave a salt-and-pepper fringe with a third of the
+    silhouette's band empty, where a real Kinect draws clean, connected edges.
+    ``noise_preset("kinect_v1")`` sets the two fields that fix both:
+    ``planar=True`` measures the jump as the departure from a plane (the largest
+    second difference of inverse depth, which is zero on a plane at any angle;
+    slopes are :class:`GrazingDropout`'s business), and ``coherence_px`` > 0 drops
+    where a smooth random field (correlation length ``coherence_px``) falls under
+    its ``probability`` quantile, so that the edge loses connected runs of
+    pixels: it moves, it does not fray.
+
     Parameters
     ----------
     min_jump_disparity_px
@@ -376,17 +545,25 @@ class EdgeDropout:
     probability
         Chance that an edge pixel is dropped. [E]
     window_px
-        Side of the neighbourhood in output pixels (odd).
+        Side of the neighbourhood in output pixels (odd); unused when ``planar``.
+    coherence_px
+        Correlation length of the drop decisions along an edge, in output pixels;
+        0 = independent per pixel. [E]
+    planar
+        Jump = departure from a plane (True) or span of the window (False).
     """
 
     min_jump_disparity_px: float = 0.5
     probability: float = 0.5
     window_px: int = 3
+    coherence_px: float = 0.0
+    planar: bool = False
 
     def __post_init__(self) -> None:
         _check_non_negative("min_jump_disparity_px", self.min_jump_disparity_px)
         _check_probability("probability", self.probability)
         _check_window("window_px", self.window_px)
+        _check_non_negative("coherence_px", self.coherence_px)
 
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
@@ -396,18 +573,85 @@ class EdgeDropout:
         if self.probability == 0 or sensor.baseline_m == 0:
             return out
         valid = np.isfinite(d)
-        inv_lo, inv_hi = _local_range(np.float32(1.0) / d, valid, self.window_px)
-        # span in native pixels = b·f·(inv_hi − inv_lo); compare in 1/m instead.
+        # jump in native pixels = b·f·Δ(1/z); compare in 1/m instead.
         min_jump_inv_m = self.min_jump_disparity_px / (sensor.baseline_m
                                                        * sensor.disparity_focal_px)
-        edge = np.flatnonzero(valid & (inv_hi - inv_lo > min_jump_inv_m))
-        out.flat[edge[rng.random(edge.size) < self.probability]] = _INF
+        if self.planar:
+            jump = _disparity_kink(np.float32(1.0) / d, valid)
+        else:
+            inv_lo, inv_hi = _local_range(np.float32(1.0) / d, valid, self.window_px)
+            jump = inv_hi - inv_lo
+        edge = valid & (jump > min_jump_inv_m)
+        if self.coherence_px > 0:
+            from scipy.special import ndtri
+
+            field = _smooth_normal(rng, d.shape, self.coherence_px)
+            out[edge & (field < np.float32(ndtri(self.probability)))] = _INF
+            return out
+        edge_idx = np.flatnonzero(edge)
+        out.flat[edge_idx[rng.random(edge_idx.size) < self.probability]] = _INF
         return out
 
     def scaled(self, factor: float) -> EdgeDropout:
         """Probability times ``factor``, capped at 1."""
         return dataclasses.replace(
             self, probability=min(1.0, self.probability * _check_factor(factor)))
+
+
+@dataclass(frozen=True, slots=True)
+class GrazingDropout:
+    """Returns lost at grazing incidence (§2.5.3: few holes before 70-80 deg; [E]).
+
+    A pixel whose surface is seen at θ > ``start_deg`` from its normal
+    (:func:`_incidence_cos`) is dropped with probability
+    ``strength``·((θ − start)/(``full_deg`` − start))², capped at 1, decided by a
+    smooth random field (correlation length ``coherence_px``) so that holes come
+    in patches, not as isolated pixels. Below ``start_deg`` nothing is dropped.
+
+    Parameters
+    ----------
+    start_deg, full_deg
+        Angle where losses begin and where every return is lost. [E]
+    strength
+        Multiplier of the drop probability (what :meth:`scaled` scales).
+    coherence_px
+        Correlation length of the drop decisions, output pixels. [E]
+    """
+
+    start_deg: float = 70.0
+    full_deg: float = 88.0
+    strength: float = 1.0
+    coherence_px: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.start_deg < self.full_deg <= 90:
+            raise ValueError(f"need 0 <= start_deg < full_deg <= 90, got "
+                             f"{self.start_deg}, {self.full_deg}")
+        _check_non_negative("strength", self.strength)
+        _check_non_negative("coherence_px", self.coherence_px)
+
+    def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
+              rng: np.random.Generator) -> NDArray[np.float32]:
+        """Drop patches of grazing-angle pixels; see the class docstring."""
+        from scipy.special import ndtr
+
+        d = _as_depth(depth_m, sensor)
+        out = d.copy()
+        if self.strength == 0:
+            return out
+        theta_deg = np.degrees(np.arccos(_incidence_cos(d, sensor)))
+        frac = np.clip((theta_deg - self.start_deg) / (self.full_deg - self.start_deg), 0, 1)
+        p = np.minimum(np.float32(self.strength) * frac * frac, np.float32(1))
+        if not (p > 0).any():
+            return out
+        # Φ(field) is uniform on [0, 1] and spatially smooth.
+        u = ndtr(_smooth_normal(rng, d.shape, self.coherence_px))
+        out[u < p] = _INF
+        return out
+
+    def scaled(self, factor: float) -> GrazingDropout:
+        """Strength times ``factor``."""
+        return dataclasses.replace(self, strength=self.strength * _check_factor(factor))
 
 
 @dataclass(frozen=True, slots=True)
@@ -583,8 +827,8 @@ class FlyingPixels:
 # --------------------------------------------------------------------------- chains
 
 _STEP_TYPES: dict[str, type] = {cls.__name__: cls for cls in (
-    LateralNoise, DisparityNoise, ProjectorShadow, EdgeDropout, RandomHoles, RangeLimit,
-    ToFNoise, FlyingPixels)}
+    LateralNoise, DisparityNoise, ProjectorShadow, EdgeDropout, GrazingDropout, RandomHoles,
+    RangeLimit, ToFNoise, FlyingPixels)}
 
 
 @dataclass(frozen=True, slots=True)
@@ -675,6 +919,15 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
     if name == "ideal":
         return (RangeLimit(),)
     if name == "kinect_v1":
+        return (ProjectorShadow(),
+                LateralNoise(sigma_px=0.5, coherence_px=2.0, edge_jump_disparity_px=0.5),
+                EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=3.0,
+                            planar=True),
+                GrazingDropout(),
+                DisparityNoise(sigma_raw=0.4, correlated_fraction=1.0, correlation_px=1.5,
+                               incidence_scale=1.0),
+                RandomHoles(), RangeLimit())
+    if name == "kinect_v1_legacy":
         return (ProjectorShadow(), LateralNoise(), EdgeDropout(), DisparityNoise(),
                 RandomHoles(), RangeLimit())
     if name == "kinect_v2":
@@ -683,7 +936,7 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
 
 
 #: Names accepted by :func:`noise_preset`.
-NOISE_PRESETS: tuple[str, ...] = ("ideal", "kinect_v1", "kinect_v2")
+NOISE_PRESETS: tuple[str, ...] = ("ideal", "kinect_v1", "kinect_v1_legacy", "kinect_v2")
 
 
 def noise_preset(name: str = "kinect_v1") -> DepthNoise:

@@ -20,6 +20,7 @@ from jsl.sim.noise import (
     DisparityNoise,
     EdgeDropout,
     FlyingPixels,
+    GrazingDropout,
     LateralNoise,
     ProjectorShadow,
     RandomHoles,
@@ -210,8 +211,10 @@ def test_ideal_preset_is_clean_depth_within_range() -> None:
 
 
 @pytest.mark.parametrize("step", [ProjectorShadow(), EdgeDropout(), DisparityNoise(),
-                                  RandomHoles(rate=30.0), RangeLimit(), ToFNoise(),
-                                  FlyingPixels()], ids=lambda s: type(s).__name__)
+                                  EdgeDropout(coherence_px=2.0, planar=True),
+                                  GrazingDropout(start_deg=0.0), RandomHoles(rate=30.0),
+                                  RangeLimit(), ToFNoise(), FlyingPixels()],
+                         ids=lambda s: type(s).__name__)
 def test_steps_never_create_readings(step) -> None:
     clean = synthetic_depth()
     before = clean.copy()
@@ -252,7 +255,7 @@ def test_lateral_noise_shift_statistics() -> None:
     assert np.mean(out[interior] == clean[interior]) == pytest.approx(0.6827 ** 2, abs=0.01)
 
 
-@pytest.mark.parametrize("name", ["kinect_v1", "kinect_v2"])
+@pytest.mark.parametrize("name", ["kinect_v1", "kinect_v1_legacy", "kinect_v2"])
 def test_seed_determinism(name: str) -> None:
     sensor = SENSOR if name == "kinect_v1" else KINECT_V2
     clean = synthetic_depth(sensor)
@@ -369,13 +372,18 @@ def test_to_depth_mm() -> None:
 
 
 def test_presets_and_errors() -> None:
-    assert NOISE_PRESETS == ("ideal", "kinect_v1", "kinect_v2")
+    assert NOISE_PRESETS == ("ideal", "kinect_v1", "kinect_v1_legacy", "kinect_v2")
     assert noise_preset() == noise_preset("kinect_v1")
     assert [type(s) for s in noise_preset("kinect_v1").steps] == [
-        ProjectorShadow, LateralNoise, EdgeDropout, DisparityNoise, RandomHoles, RangeLimit]
+        ProjectorShadow, LateralNoise, EdgeDropout, GrazingDropout, DisparityNoise,
+        RandomHoles, RangeLimit]
+    # The legacy chain is the defaults of every step, as before calibration.
+    assert noise_preset("kinect_v1_legacy").steps == (
+        ProjectorShadow(), LateralNoise(), EdgeDropout(), DisparityNoise(), RandomHoles(),
+        RangeLimit())
     assert [type(s) for s in noise_preset("kinect_v2").steps] == [FlyingPixels, ToFNoise,
                                                                   RangeLimit]
-    with pytest.raises(ValueError, match="ideal, kinect_v1, kinect_v2"):
+    with pytest.raises(ValueError, match="ideal, kinect_v1, kinect_v1_legacy, kinect_v2"):
         noise_preset("kinect_v3")
     noise = noise_preset("kinect_v1")
     rng = np.random.default_rng(0)
@@ -405,3 +413,120 @@ def test_to_dict_round_trip(name: str) -> None:
         for f in dataclasses.fields(step):
             with pytest.raises(dataclasses.FrozenInstanceError):
                 setattr(step, f.name, getattr(step, f.name))
+
+
+# --------------------------------------------------------------------------- calibrated v1
+
+
+def tilted_plane(angle_deg: float, depth_m: float = 2.0) -> np.ndarray:
+    """Planar depth of a plane through (0, 0, depth_m) turned about the vertical axis."""
+    intr = SENSOR.intrinsics
+    x = (np.arange(SENSOR.width) - intr.cx) / intr.fx
+    a = np.deg2rad(angle_deg)
+    denom = np.sin(a) * x + np.cos(a)
+    z = np.cos(a) * depth_m / np.where(denom > 1e-3, denom, np.nan)
+    z = np.where(np.isfinite(z), z, np.inf)  # the plane is not hit there
+    return np.broadcast_to(z, (SENSOR.height, SENSOR.width)).astype(np.float32)
+
+
+def calibrated_without_random_holes() -> DepthNoise:
+    return DepthNoise("v1", tuple(s for s in v1_steps() if not isinstance(s, RandomHoles)))
+
+
+@pytest.mark.parametrize("angle_deg", [0, 20, 40, 55])
+def test_smooth_slope_below_60_deg_keeps_every_pixel(angle_deg: float) -> None:
+    """The calibrated chain drops nothing on a smooth slope below 60 deg (apart from
+    RandomHoles): no isolated holes, no holes at all; the legacy chain frays it at 55 deg."""
+    clean = tilted_plane(angle_deg)
+    # Incidence at each column: the nominal angle minus the ray's horizontal angle
+    # (vertically the rays add at most 1.5 deg here); rows near the top and bottom skipped.
+    intr = SENSOR.intrinsics
+    ray_deg = np.degrees(np.arctan((np.arange(SENSOR.width) - intr.cx) / intr.fx))
+    columns = (angle_deg - ray_deg < 58) & (clean[0] > 0.85) & (clean[0] < 3.9)
+    region = (slice(20, -20), columns)
+    out = calibrated_without_random_holes().apply(clean, sensor=SENSOR,
+                                                  rng=np.random.default_rng(angle_deg))
+    assert region[1].sum() > 100
+    assert np.isfinite(out[region]).all()
+    if angle_deg == 55:
+        legacy = DepthNoise("legacy", tuple(s for s in noise_preset("kinect_v1_legacy").steps
+                                            if not isinstance(s, RandomHoles)))
+        lost = ~np.isfinite(legacy.apply(clean, sensor=SENSOR, rng=np.random.default_rng(0)))
+        assert lost[region].mean() > 0.001
+
+
+def _run_lengths(dropped: np.ndarray) -> np.ndarray:
+    """Lengths of the runs of True in a 1-D boolean array."""
+    padded = np.concatenate([[False], dropped, [False]]).astype(np.int8)
+    change = np.flatnonzero(np.diff(padded))
+    return change[1::2] - change[::2]
+
+
+def test_calibrated_edge_dropout_is_coherent() -> None:
+    """Along a depth step the calibrated dropout removes connected runs, not single pixels;
+    it still removes about ``probability`` of the edge pixels."""
+    h, w = SENSOR.height, SENSOR.width
+    u = np.arange(w)[None, :].repeat(h, 0)
+    edge = np.where(u < w // 2, 1.8, 2.5).astype(np.float32)
+    col = w // 2 - 1  # the near side of the step
+    runs = {}
+    for name, step in (("coherent", EdgeDropout(coherence_px=3.0, planar=True)),
+                       ("legacy", EdgeDropout())):
+        dropped = np.concatenate([~np.isfinite(step.apply(
+            edge, sensor=SENSOR, rng=np.random.default_rng(seed)))[1:-1, col]
+            for seed in range(10)])
+        assert dropped.mean() == pytest.approx(0.5, abs=0.15)
+        runs[name] = _run_lengths(dropped)
+    single = {k: np.mean(r == 1) for k, r in runs.items()}
+    assert single["coherent"] < 0.15 < 0.35 < single["legacy"]
+    assert np.median(runs["coherent"]) >= 3
+
+
+def test_planar_edge_test_ignores_slopes_at_any_angle() -> None:
+    step = EdgeDropout(probability=1.0, planar=True)
+    for angle in (30, 60, 75, 85):
+        clean = tilted_plane(angle)
+        out = step.apply(clean, sensor=SENSOR, rng=np.random.default_rng(0))
+        assert np.array_equal(np.isfinite(out), np.isfinite(clean))
+
+
+def test_correlated_disparity_noise_keeps_sigma_and_correlates_neighbours() -> None:
+    """correlated_fraction moves variance into a smooth field: the per-pixel sigma (and
+    so the wall tests) is unchanged, neighbours become correlated."""
+    clean = np.full((SENSOR.height, SENSOR.width), 2.0, np.float32)
+    k = np.float32(K_RAW_M)
+    stats = {}
+    for f in (0.0, 1.0):
+        step = DisparityNoise(correlated_fraction=f, correlation_px=1.5)
+        out = step.apply(clean, sensor=SENSOR, rng=np.random.default_rng(1))
+        err = (k / out - k / clean)[4:-4, 4:-4].astype(np.float64)
+        lag1 = np.corrcoef(err[:, :-1].ravel(), err[:, 1:].ravel())[0, 1]
+        stats[f] = (err.std(), lag1)
+    assert stats[0.0][0] == pytest.approx(np.sqrt(0.4 ** 2 + 1 / 12), rel=0.05)
+    assert stats[1.0][0] == pytest.approx(stats[0.0][0], rel=0.05)
+    assert abs(stats[0.0][1]) < 0.03
+    assert stats[1.0][1] > 0.4
+
+
+def test_incidence_term_is_zero_to_60_deg_and_grows_beyond() -> None:
+    step = DisparityNoise(sigma_raw=0.0, incidence_scale=1.0)
+    centre = (slice(60, 180), slice(150, 170))  # the plane is hit there at every angle
+    sigma = {}
+    for angle in (40, 80):
+        clean = tilted_plane(angle)
+        out = step.apply(clean, sensor=SENSOR, rng=np.random.default_rng(0))
+        sigma[angle] = float(np.std(out[centre] - clean[centre])) * 1000
+    step_80 = 1000 * 2.0 ** 2 / K_RAW_M  # only quantization at 40 deg
+    assert sigma[40] < 0.35 * step_80
+    assert sigma[80] > 4.0  # Nguyen: 6.1 + 4.5 mm at 2 m
+
+
+def test_grazing_dropout_spares_moderate_angles() -> None:
+    step = GrazingDropout()
+    rng = np.random.default_rng(0)
+    centre = (slice(None), slice(140, 180))  # incidence within 4 deg of the nominal angle
+    assert np.isfinite(step.apply(tilted_plane(65), sensor=SENSOR, rng=rng)[centre]).all()
+    lost_85 = (~np.isfinite(step.apply(tilted_plane(85), sensor=SENSOR, rng=rng)))[:, 140:180]
+    assert 0.3 < lost_85.mean() < 0.9
+    with pytest.raises(ValueError):
+        GrazingDropout(start_deg=80.0, full_deg=70.0)
