@@ -161,14 +161,30 @@ def _blur_gain(sigma_px: float) -> tuple[int, float]:
 def _smooth_normal(rng: np.random.Generator, shape: tuple[int, int],
                    sigma_px: float) -> NDArray[np.float32]:
     """A spatially correlated N(0, 1) field: white noise blurred by a Gaussian of
-    ``sigma_px`` and rescaled to unit variance (lag-1 correlation exp(-1/(4·σ²)))."""
-    white = _standard_normal(rng, shape)
+    ``sigma_px`` and rescaled to unit variance (lag-1 correlation exp(-1/(4·σ²))).
+
+    For ``sigma_px`` >= 2 the white noise is drawn at half resolution, blurred by
+    ``sigma_px``/2 and upsampled bilinearly (4x fewer random numbers; the variance
+    between the coarse samples dips by under 10 %).
+    """
     if sigma_px <= 0:
-        return white
+        return _standard_normal(rng, shape)
+    h, w = shape
+    if sigma_px >= 2.0:
+        coarse = _smooth_normal(rng, ((h + 1) // 2, (w + 1) // 2), sigma_px / 2)
+        return cv2.resize(coarse, (w, h), interpolation=cv2.INTER_LINEAR)
+    white = _standard_normal(rng, shape)
     ksize, gain = _blur_gain(float(sigma_px))
     out = cv2.GaussianBlur(white, (ksize, ksize), sigma_px, borderType=cv2.BORDER_REFLECT)
     out *= np.float32(gain)
     return out
+
+
+#: Second-difference kernels: horizontal, vertical and both diagonals.
+_KINK_KERNELS = tuple(np.array(k, np.float32) for k in (
+    [[0, 0, 0], [1, -2, 1], [0, 0, 0]], [[0, 1, 0], [0, -2, 0], [0, 1, 0]],
+    [[1, 0, 0], [0, -2, 0], [0, 0, 1]], [[0, 0, 1], [0, -2, 0], [1, 0, 0]]))
+_KERNEL3 = np.ones((3, 3), np.uint8)
 
 
 def _disparity_kink(inv_m: NDArray[np.float32], valid: NDArray[np.bool_]) -> NDArray[np.float32]:
@@ -176,19 +192,35 @@ def _disparity_kink(inv_m: NDArray[np.float32], valid: NDArray[np.bool_]) -> NDA
 
     A plane is affine in inverse depth, so its second differences vanish at any
     incidence angle; at a depth step they equal the step. The maximum over the
-    horizontal, vertical and both diagonal second differences is returned; a
-    difference that needs a pixel without a reading counts as 0 (holes do not grow).
+    horizontal, vertical and both diagonal second differences is returned; pixels
+    with a neighbour without a reading, and the image's outermost pixels, get 0
+    (holes do not grow).
     """
-    h, w = inv_m.shape
-    pad = np.pad(np.where(valid, inv_m, np.float32(np.nan)), 1, constant_values=np.nan)
-    centre = pad[1:h + 1, 1:w + 1]
-    kink = np.zeros((h, w), np.float32)
-    for dv, du in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        a = pad[1 + dv:h + 1 + dv, 1 + du:w + 1 + du]
-        b = pad[1 - dv:h + 1 - dv, 1 - du:w + 1 - du]
-        second = np.abs(a + b - 2 * centre)
-        np.fmax(kink, second, out=kink)          # fmax ignores NaN
+    inv0 = np.where(valid, inv_m, np.float32(0))
+    kink = np.zeros(inv_m.shape, np.float32)
+    for k in _KINK_KERNELS:
+        second = cv2.filter2D(inv0, -1, k, borderType=cv2.BORDER_REPLICATE)
+        np.maximum(kink, np.abs(second, out=second), out=kink)
+    # Incomplete neighbourhoods (a hole, the image border) are not tested.
+    complete = cv2.erode(valid.view(np.uint8), _KERNEL3, borderType=cv2.BORDER_CONSTANT,
+                         borderValue=0)
+    kink[complete == 0] = 0
     return kink
+
+
+@functools.lru_cache(maxsize=8)
+def _ray_tables(width: int, height: int, fx: float, fy: float, cx: float, cy: float
+                ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
+    """Normalised image coordinates x (1, W), y (H, 1) and 1/sqrt(1 + x² + y²) (H, W)."""
+    x = ((np.arange(width, dtype=np.float32) - cx) / fx)[None, :]
+    y = ((np.arange(height, dtype=np.float32) - cy) / fy)[:, None]
+    inv_norm = (1.0 / np.sqrt(1 + x * x + y * y)).astype(np.float32)
+    for a in (x, y, inv_norm):
+        a.setflags(write=False)
+    return x, y, inv_norm
+
+
+_DIFF_U = np.array([[-0.5, 0, 0.5]], np.float32)
 
 
 def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray[np.float32]:
@@ -197,21 +229,28 @@ def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray
     From the gradient of inverse depth w = 1/z, which is affine for a plane
     n·X = c: with normalised image coordinates (x, y), ∂w/∂x = n_x/c, ∂w/∂y = n_y/c
     and w − x·∂w/∂x − y·∂w/∂y = n_z/c, so cos θ = w / (|g|·sqrt(1 + x² + y²)).
-    Central differences; 1 (normal incidence) where a neighbour has no reading.
+    The angle varies slowly, so it is computed on every other row and column
+    (central differences over 2 px there) and repeated; 1 (normal incidence) where
+    a neighbour has no reading.
     """
-    h, w = depth_m.shape
     intr = sensor.intrinsics
-    valid = np.isfinite(depth_m)
-    inv = np.where(valid, np.float32(1.0) / depth_m, np.float32(np.nan))
-    gx = np.full((h, w), np.nan, np.float32)
-    gy = np.full((h, w), np.nan, np.float32)
-    gx[:, 1:-1] = (inv[:, 2:] - inv[:, :-2]) * np.float32(intr.fx / 2)
-    gy[1:-1, :] = (inv[2:, :] - inv[:-2, :]) * np.float32(intr.fy / 2)
-    x = ((np.arange(w, dtype=np.float32) - intr.cx) / intr.fx)[None, :]
-    y = ((np.arange(h, dtype=np.float32) - intr.cy) / intr.fy)[:, None]
+    sub = depth_m[::2, ::2]
+    x, y, inv_norm = _ray_tables(sub.shape[1], sub.shape[0], intr.fx / 2, intr.fy / 2,
+                                 intr.cx / 2, intr.cy / 2)
+    valid = np.isfinite(sub)
+    inv = np.where(valid, np.float32(1.0) / sub, np.float32(0))
+    gx = cv2.filter2D(inv, -1, _DIFF_U, borderType=cv2.BORDER_REPLICATE)
+    gy = cv2.filter2D(inv, -1, _DIFF_U.T, borderType=cv2.BORDER_REPLICATE)
+    gx *= np.float32(intr.fx / 2)
+    gy *= np.float32(intr.fy / 2)
     gz = inv - x * gx - y * gy
-    cos = inv / (np.sqrt(gx * gx + gy * gy + gz * gz) * np.sqrt(1 + x * x + y * y))
-    return np.where(np.isfinite(cos), np.clip(cos, 0.0, 1.0), np.float32(1.0)).astype(np.float32)
+    norm = cv2.magnitude(cv2.magnitude(gx, gy), gz)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos = inv * inv_norm / norm
+    complete = cv2.erode(valid.view(np.uint8), _KERNEL3).astype(bool)
+    cos = np.where(complete & (cos <= 1), cos, np.float32(1.0)).astype(np.float32)
+    h, w = depth_m.shape
+    return np.repeat(np.repeat(cos, 2, axis=0), 2, axis=1)[:h, :w]
 
 
 def _as_depth(depth_m: NDArray[np.floating], sensor: DepthSensor) -> NDArray[np.float32]:
@@ -314,26 +353,31 @@ class LateralNoise:
             return d.copy()
         h, w = d.shape
         reach, base, offsets = _shift_sampler(float(self.sigma_px), h, w)
+        if self.edge_jump_disparity_px > 0 and sensor.baseline_m > 0:
+            kink_px = _disparity_kink(np.float32(1.0) / d, np.isfinite(d)) * np.float32(
+                sensor.baseline_m * sensor.disparity_focal_px)
+            near_edge = cv2.dilate((kink_px > self.edge_jump_disparity_px).view(np.uint8),
+                                   _KERNEL3)
+            idx = np.flatnonzero(near_edge)
+        else:
+            idx = None                       # every pixel
         # Edge replication = clamping the shifted position to the image.
-        padded = cv2.copyMakeBorder(d, reach, reach, reach, reach, cv2.BORDER_REPLICATE)
+        padded = cv2.copyMakeBorder(d, reach, reach, reach, reach, cv2.BORDER_REPLICATE).ravel()
+        at = base.ravel() if idx is None else base.ravel()[idx]
         if self.coherence_px > 0:
             sigma = np.float32(self.sigma_px)
-            dv = np.clip(np.rint(sigma * _smooth_normal(rng, (h, w), self.coherence_px)),
-                         -reach, reach).astype(np.int32)
-            du = np.clip(np.rint(sigma * _smooth_normal(rng, (h, w), self.coherence_px)),
-                         -reach, reach).astype(np.int32)
-            shifted = np.take(padded.ravel(), base + dv * (w + 2 * reach) + du)
+            fields = [_smooth_normal(rng, (h, w), self.coherence_px) for _ in range(2)]
+            dv, du = (np.clip(np.rint(sigma * (f.ravel() if idx is None else f.ravel()[idx])),
+                              -reach, reach).astype(np.int32) for f in fields)
+            at = at + dv * (w + 2 * reach) + du
         else:
-            codes = rng.integers(0, 2 ** _LUT_BITS, size=(h, w), dtype=np.uint16)
-            shifted = np.take(padded.ravel(), base + np.take(offsets, codes))
-        if self.edge_jump_disparity_px <= 0 or sensor.baseline_m == 0:
-            return shifted
-        valid = np.isfinite(d)
-        kink_px = _disparity_kink(np.float32(1.0) / d, valid) * np.float32(
-            sensor.baseline_m * sensor.disparity_focal_px)
-        near_edge = cv2.dilate((kink_px > self.edge_jump_disparity_px).astype(np.uint8),
-                               np.ones((3, 3), np.uint8)).astype(bool)
-        return np.where(near_edge, shifted, d)
+            codes = rng.integers(0, 2 ** _LUT_BITS, size=(h, w), dtype=np.uint16).ravel()
+            at = at + np.take(offsets, codes if idx is None else codes[idx])
+        if idx is None:
+            return np.take(padded, at).reshape(h, w)
+        out = d.copy()
+        out.flat[idx] = np.take(padded, at)
+        return out
 
     def scaled(self, factor: float) -> LateralNoise:
         return dataclasses.replace(self, sigma_px=self.sigma_px * _check_factor(factor))
@@ -423,28 +467,31 @@ class DisparityNoise:
                 n = _standard_normal(rng, d.shape)
             raw += np.float32(self.sigma_raw) * n
         if self.incidence_scale > 0:
-            raw += self._incidence_sigma_raw(d, raw, sensor) * _standard_normal(rng, d.shape)
+            idx, sigma = self._incidence_sigma_raw(d, raw, sensor)
+            raw.flat[idx] += sigma * _standard_normal(rng, (idx.size,))
         raw = np.rint(raw)
         # r' <= 0 (beyond ~500 m, or no reading) has no depth.
         good = np.isfinite(d) & (raw > 0)
         return np.divide(k, raw, out=np.full_like(d, _INF), where=good)
 
     def _incidence_sigma_raw(self, d: NDArray[np.float32], raw: NDArray[np.float32],
-                             sensor: DepthSensor) -> NDArray[np.float32]:
-        """Nguyen's grazing-angle σ (times ``incidence_scale``) in raw units, per pixel."""
-        theta = np.arccos(_incidence_cos(d, sensor))
-        z = np.where(np.isfinite(d) & (d > 0), d, np.float32(1.0))
-        over = np.maximum(theta - np.float32(np.pi / 3), 0)
-        # Nguyen's term, switched on beyond 60 deg (continuous there up to 0.3 mm at 2 m).
-        sigma_m = np.where(over > 0, np.float32(1e-4) / np.sqrt(z) * theta ** 2
-                           / np.maximum(np.float32(np.pi / 2) - theta, np.float32(1e-3)) ** 2,
-                           np.float32(0))
+                             sensor: DepthSensor
+                             ) -> tuple[NDArray[np.intp], NDArray[np.float32]]:
+        """Flat indices of the pixels seen beyond 60 deg, and Nguyen's extra σ there
+        (times ``incidence_scale``) in raw units."""
+        cos = _incidence_cos(d, sensor)
+        idx = np.flatnonzero(cos < np.float32(0.5))   # beyond 60 deg only
+        theta = np.arccos(cos.flat[idx])
+        z = d.flat[idx]
+        # Nguyen's term, switched on beyond 60 deg (it is 0.3 mm there at 2 m).
+        sigma_m = (np.float32(1e-4) / np.sqrt(z) * theta ** 2
+                   / np.maximum(np.float32(np.pi / 2) - theta, np.float32(1e-3)) ** 2)
         # raw = k/z, so σ_raw = σ_z·k/z² = σ_z·raw/z. Nguyen adds the term to σ, so an
         # independent term x on top of the base b = sqrt(sigma_raw² + 1/12) is
         # sqrt(x² + 2·b·x): then sqrt(b² + that²) = b + x.
-        x = np.float32(self.incidence_scale) * sigma_m * raw / z
+        x = np.float32(self.incidence_scale) * sigma_m * raw.flat[idx] / z
         b = np.float32(np.sqrt(self.sigma_raw ** 2 + 1 / 12))
-        return np.sqrt(x * x + 2 * b * x).astype(np.float32)
+        return idx, np.sqrt(x * x + 2 * b * x).astype(np.float32)
 
     def scaled(self, factor: float) -> DisparityNoise:
         """sigma_raw and incidence_scale times ``factor``."""
@@ -639,14 +686,18 @@ class GrazingDropout:
         out = d.copy()
         if self.strength == 0:
             return out
-        theta_deg = np.degrees(np.arccos(_incidence_cos(d, sensor)))
-        frac = np.clip((theta_deg - self.start_deg) / (self.full_deg - self.start_deg), 0, 1)
-        p = np.minimum(np.float32(self.strength) * frac * frac, np.float32(1))
-        if not (p > 0).any():
+        cos = _incidence_cos(d, sensor)
+        idx = np.flatnonzero(cos < np.float32(np.cos(np.deg2rad(self.start_deg))))
+        # The field is drawn on every frame, so the random stream does not depend on
+        # whether the frame has grazing pixels.
+        field = _smooth_normal(rng, d.shape, self.coherence_px)
+        if idx.size == 0:
             return out
+        theta_deg = np.degrees(np.arccos(cos.flat[idx]))
+        frac = np.clip((theta_deg - self.start_deg) / (self.full_deg - self.start_deg), 0, 1)
+        p = np.minimum(self.strength * frac * frac, 1.0)
         # Φ(field) is uniform on [0, 1] and spatially smooth.
-        u = ndtr(_smooth_normal(rng, d.shape, self.coherence_px))
-        out[u < p] = _INF
+        out.flat[idx[ndtr(field.flat[idx]) < p]] = _INF
         return out
 
     def scaled(self, factor: float) -> GrazingDropout:
