@@ -208,6 +208,21 @@ def _disparity_kink(inv_m: NDArray[np.float32], valid: NDArray[np.bool_]) -> NDA
     return kink
 
 
+_RING8 = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], np.float32)
+
+
+def _restore_isolated(out: NDArray[np.float32], clean: NDArray[np.float32]) -> None:
+    """Give back, in place, every pixel of ``out`` that lost its reading (``clean`` has
+    one) while all 8 neighbours kept theirs: the correlation window's fill (§2.3,
+    "fill every window pixel with r² <= 9") never leaves a one-pixel hole in a
+    valid neighbourhood."""
+    valid = np.isfinite(out)
+    ring = cv2.filter2D(valid.view(np.uint8).astype(np.float32), -1, _RING8,
+                        borderType=cv2.BORDER_CONSTANT)
+    back = ~valid & np.isfinite(clean) & (ring > 7.5)
+    out[back] = clean[back]
+
+
 @functools.lru_cache(maxsize=8)
 def _ray_tables(width: int, height: int, fx: float, fy: float, cx: float, cy: float
                 ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
@@ -581,7 +596,8 @@ class EdgeDropout:
     slopes are :class:`GrazingDropout`'s business), and ``coherence_px`` > 0 drops
     where a smooth random field (correlation length ``coherence_px``) falls under
     its ``probability`` quantile, so that the edge loses connected runs of
-    pixels: it moves, it does not fray.
+    pixels: it moves, it does not fray; a dropped pixel whose 8 neighbours all
+    kept their readings is given back (the window's fill never leaves such a hole).
 
     Parameters
     ----------
@@ -634,6 +650,7 @@ class EdgeDropout:
 
             field = _smooth_normal(rng, d.shape, self.coherence_px)
             out[edge & (field < np.float32(ndtri(self.probability)))] = _INF
+            _restore_isolated(out, d)
             return out
         edge_idx = np.flatnonzero(edge)
         out.flat[edge_idx[rng.random(edge_idx.size) < self.probability]] = _INF
@@ -653,7 +670,8 @@ class GrazingDropout:
     (:func:`_incidence_cos`) is dropped with probability
     ``strength``·((θ − start)/(``full_deg`` − start))², capped at 1, decided by a
     smooth random field (correlation length ``coherence_px``) so that holes come
-    in patches, not as isolated pixels. Below ``start_deg`` nothing is dropped.
+    in patches, not as isolated pixels (a lone dropped pixel is given back, as in
+    :class:`EdgeDropout`). Below ``start_deg`` nothing is dropped.
 
     Parameters
     ----------
@@ -698,6 +716,7 @@ class GrazingDropout:
         p = np.minimum(self.strength * frac * frac, 1.0)
         # Φ(field) is uniform on [0, 1] and spatially smooth.
         out.flat[idx[ndtr(field.flat[idx]) < p]] = _INF
+        _restore_isolated(out, d)
         return out
 
     def scaled(self, factor: float) -> GrazingDropout:
@@ -711,7 +730,10 @@ class RandomHoles:
 
     Each frame gets Poisson(``rate``) elliptical holes, uniformly placed, with
     semi-axes uniform in [``min_radius_px``, ``max_radius_px``] and a uniform
-    orientation; pixels inside become inf.
+    orientation; pixels inside become inf. In addition every pixel loses its
+    reading with probability ``pixel_rate``, independently: the lone one-pixel
+    holes of a real sensor (0.013 % of the valid body pixels in real Kinect v1
+    frames, where the window's fill leaves no other kind).
 
     Parameters
     ----------
@@ -719,14 +741,18 @@ class RandomHoles:
         Mean number of holes per frame. [E]
     min_radius_px, max_radius_px
         Range of the semi-axes, in output pixels. [E]
+    pixel_rate
+        Probability that a pixel drops out alone; 0 = none (the legacy model). [fitted]
     """
 
     rate: float = 2.0
     max_radius_px: float = 4.0
     min_radius_px: float = 1.0
+    pixel_rate: float = 0.0
 
     def __post_init__(self) -> None:
         _check_non_negative("rate", self.rate)
+        _check_probability("pixel_rate", self.pixel_rate)
         if not 0 < self.min_radius_px <= self.max_radius_px:
             raise ValueError(f"need 0 < min_radius_px <= max_radius_px, got "
                              f"{self.min_radius_px}, {self.max_radius_px}")
@@ -736,10 +762,18 @@ class RandomHoles:
         """Punch Poisson-many elliptical holes; see the class docstring."""
         d = _as_depth(depth_m, sensor)
         out = d.copy()
-        n = int(rng.poisson(self.rate)) if self.rate > 0 else 0
-        if n == 0:
-            return out
         h, w = d.shape
+        n = int(rng.poisson(self.rate)) if self.rate > 0 else 0
+        if n:
+            self._punch(out, n, rng)
+        if self.pixel_rate > 0:
+            lone = rng.binomial(h * w, self.pixel_rate)
+            out.flat[rng.integers(0, h * w, lone)] = _INF
+        return out
+
+    def _punch(self, out: NDArray[np.float32], n: int, rng: np.random.Generator) -> None:
+        """Set ``n`` random ellipses of ``out`` to inf, in place."""
+        h, w = out.shape
         centre_v = rng.uniform(0, h, n)
         centre_u = rng.uniform(0, w, n)
         semi = rng.uniform(self.min_radius_px, self.max_radius_px, (n, 2))
@@ -753,11 +787,12 @@ class RandomHoles:
             c, s = np.cos(th), np.sin(th)
             inside = ((du * c + dv * s) / ra) ** 2 + ((dv * c - du * s) / rb) ** 2 <= 1.0
             out[v0:v1, u0:u1][inside] = _INF
-        return out
 
     def scaled(self, factor: float) -> RandomHoles:
-        """Rate times ``factor`` (hole sizes unchanged)."""
-        return dataclasses.replace(self, rate=self.rate * _check_factor(factor))
+        """Rate and pixel_rate (capped at 1) times ``factor`` (hole sizes unchanged)."""
+        factor = _check_factor(factor)
+        return dataclasses.replace(self, rate=self.rate * factor,
+                                   pixel_rate=min(1.0, self.pixel_rate * factor))
 
 
 @dataclass(frozen=True, slots=True)
@@ -977,7 +1012,7 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
                 GrazingDropout(),
                 DisparityNoise(sigma_raw=0.4, correlated_fraction=1.0, correlation_px=1.5,
                                incidence_scale=1.0),
-                RandomHoles(), RangeLimit())
+                RandomHoles(pixel_rate=1.3e-4), RangeLimit())
     if name == "kinect_v1_legacy":
         return (ProjectorShadow(), LateralNoise(), EdgeDropout(), DisparityNoise(),
                 RandomHoles(), RangeLimit())
