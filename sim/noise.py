@@ -23,16 +23,26 @@ Sources: ``shared/reference/kinect_models.md`` (cited below as "§n"):
 Defaults marked [E] in the reference are engineering choices, not measurements.
 
 Kinect v1 chain (``noise_preset("kinect_v1")``), in order: ProjectorShadow
-(geometry, so on the clean depth), LateralNoise, EdgeDropout (on noise-free
-values, so disparity noise cannot fake edges), DisparityNoise, RandomHoles,
-RangeLimit (the device's range gate acts on the reported depth). Up to
-DisparityNoise the chain invents no depth value: every valid pixel holds one of
-the clean depths.
+(geometry, so on the clean depth), LateralNoise (at depth edges only),
+EdgeDropout (on noise-free values, so disparity noise cannot fake edges),
+GrazingDropout, DisparityNoise (spatially correlated, with Nguyen's incidence
+term), RandomHoles, RangeLimit (the device's range gate acts on the reported
+depth). Up to DisparityNoise the chain invents no depth value: every valid pixel
+holds one of the clean depths.
+
+Calibration. The v1 chain is fitted to real Kinect v1 (PrimeSense) depth frames
+of a person: spatially coherent edge dropout (connected runs, no salt-and-pepper
+fringe), lone one-pixel holes at the real rate, lag-1 noise correlation and
+sigma against incidence angle (flat to 60 deg, Nguyen et al. 2012); see
+``docs/fidelity-depth.md`` and ``benchmarks/fidelity_depth.py``. The chain used
+before that calibration is ``noise_preset("kinect_v1_legacy")`` (every step at
+its defaults): independent edge drops, lateral jitter everywhere, white noise.
 
 Speed: Gaussian samples come from a 16-bit inverse-CDF table (see
 :func:`_standard_normal`), several times cheaper than
-``Generator.standard_normal``; the whole v1 chain costs well under 2 ms per
-320x240 frame.
+``Generator.standard_normal``; edge and angle work is done at edge and grazing
+pixels only, and the incidence angle at half resolution. The calibrated chain
+costs about 1.5x the legacy one (see ``benchmarks/fidelity_depth.py``).
 """
 
 from __future__ import annotations
@@ -649,8 +659,10 @@ class EdgeDropout:
             from scipy.special import ndtri
 
             field = _smooth_normal(rng, d.shape, self.coherence_px)
-            out[edge & (field < np.float32(ndtri(self.probability)))] = _INF
-            _restore_isolated(out, d)
+            drop = edge & (field < np.float32(ndtri(self.probability)))
+            if drop.any():
+                out[drop] = _INF
+                _restore_isolated(out, d)
             return out
         edge_idx = np.flatnonzero(edge)
         out.flat[edge_idx[rng.random(edge_idx.size) < self.probability]] = _INF
@@ -706,11 +718,9 @@ class GrazingDropout:
             return out
         cos = _incidence_cos(d, sensor)
         idx = np.flatnonzero(cos < np.float32(np.cos(np.deg2rad(self.start_deg))))
-        # The field is drawn on every frame, so the random stream does not depend on
-        # whether the frame has grazing pixels.
-        field = _smooth_normal(rng, d.shape, self.coherence_px)
         if idx.size == 0:
             return out
+        field = _smooth_normal(rng, d.shape, self.coherence_px)
         theta_deg = np.degrees(np.arccos(cos.flat[idx]))
         frac = np.clip((theta_deg - self.start_deg) / (self.full_deg - self.start_deg), 0, 1)
         p = np.minimum(self.strength * frac * frac, 1.0)
@@ -1029,9 +1039,15 @@ def noise_preset(name: str = "kinect_v1") -> DepthNoise:
     """A named noise chain.
 
     - ``"ideal"``: RangeLimit only (clean depth, range-gated).
-    - ``"kinect_v1"`` (default): ProjectorShadow, LateralNoise(0.5 px),
-      EdgeDropout(0.5 px jump, p = 0.5), DisparityNoise(0.4 raw, 1/8 px),
-      RandomHoles(2 per frame, radius 1-4 px), RangeLimit.
+    - ``"kinect_v1"`` (default; calibrated on real Kinect v1 frames): ProjectorShadow,
+      LateralNoise(0.5 px, coherent over 2 px, at edges only), EdgeDropout(0.5 px
+      jump by the planarity test, p = 0.5, coherent over 3 px), GrazingDropout(70-88
+      deg), DisparityNoise(0.4 raw, 1/8 px, all of it correlated over 1.5 px,
+      Nguyen's incidence term), RandomHoles(2 per frame, radius 1-4 px, lone
+      pixels 1.3e-4), RangeLimit.
+    - ``"kinect_v1_legacy"``: the chain before calibration, every step at its
+      defaults: ProjectorShadow, LateralNoise(0.5 px), EdgeDropout(0.5 px jump,
+      p = 0.5), DisparityNoise(0.4 raw, 1/8 px), RandomHoles(2 per frame), RangeLimit.
     - ``"kinect_v2"``: FlyingPixels(5 cm jump, p = 0.3), ToFNoise (Fankhauser),
       RangeLimit.
 

@@ -246,6 +246,8 @@ def _pair_corr(pairs: NDArray[np.floating]) -> float:
     if ok.sum() < 100:
         return float("nan")
     a, b = pairs[:, ok]
+    if a.std() == 0 or b.std() == 0:
+        return float("nan")
     return float(np.corrcoef(a, b)[0, 1])
 
 
