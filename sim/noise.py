@@ -255,8 +255,10 @@ def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray
     n·X = c: with normalised image coordinates (x, y), ∂w/∂x = n_x/c, ∂w/∂y = n_y/c
     and w − x·∂w/∂x − y·∂w/∂y = n_z/c, so cos θ = w / (|g|·sqrt(1 + x² + y²)).
     The angle varies slowly, so it is computed on every other row and column
-    (central differences over 2 px there) and repeated; 1 (normal incidence) where
-    a neighbour has no reading.
+    (central differences over 2 px there) and repeated. It is 1 (normal incidence)
+    where a neighbour has no reading and across depth steps (a second difference of
+    inverse depth above 0.5 native disparity px, :func:`_disparity_kink`'s edge
+    threshold), where a surface angle means nothing.
     """
     intr = sensor.intrinsics
     sub = depth_m[::2, ::2]
@@ -273,9 +275,16 @@ def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray
     with np.errstate(divide="ignore", invalid="ignore"):
         cos = inv * inv_norm / norm
     complete = cv2.erode(valid.view(np.uint8), _KERNEL3).astype(bool)
+    if sensor.baseline_m > 0:
+        step_inv_m = np.float32(0.5 / (sensor.baseline_m * sensor.disparity_focal_px))
+        for k in (_KINK_KERNELS[0], _KINK_KERNELS[1]):
+            second = cv2.filter2D(inv, -1, k, borderType=cv2.BORDER_REPLICATE)
+            complete &= np.abs(second) <= step_inv_m
     cos = np.where(complete & (cos <= 1), cos, np.float32(1.0)).astype(np.float32)
     h, w = depth_m.shape
-    return np.repeat(np.repeat(cos, 2, axis=0), 2, axis=1)[:h, :w]
+    full = cv2.resize(cos, (2 * cos.shape[1], 2 * cos.shape[0]),
+                      interpolation=cv2.INTER_NEAREST)
+    return full[:h, :w]
 
 
 def _as_depth(depth_m: NDArray[np.floating], sensor: DepthSensor) -> NDArray[np.float32]:

@@ -29,7 +29,6 @@ Real data: 640x480 uint16 millimetre frames (raw ``.bin`` dumps of 614 400 bytes
 
 from __future__ import annotations
 
-import json
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -186,7 +185,7 @@ def depth_statistics(depth_mm_frames: Sequence[NDArray[np.uint16]],
         hole = inner & ~valid
         n_iso += int((hole & (n_valid_nb >= 8 - 1e-3)).sum())
         n_hole += int(hole.sum())
-        n, _, st, _ = cv2.connectedComponentsWithStats(hole.astype(np.uint8), 8)
+        _, _, st, _ = cv2.connectedComponentsWithStats(hole.astype(np.uint8), 8)
         sizes.extend(st[1:, cv2.CC_STAT_AREA].tolist())
         # Speckle: deviation from the median of the valid pixels of the 3x3 neighbourhood.
         filled = np.where(valid, d, np.float32(0))
@@ -312,7 +311,7 @@ def incidence_statistics(noise: Any, sensor: Any, *, seed: int,
 
 
 def real_depth_statistics(folder: str | Path) -> dict[str, Any]:
-    """:func:`depth_statistics` of the real frames in ``folder`` (see :func:`read_depth_frames`)."""
+    """:func:`depth_statistics` of the real frames in ``folder`` (:func:`read_depth_frames`)."""
     frames = read_depth_frames(folder)
     masks = [silhouette_masks(d) for d in frames]
     stats = depth_statistics(frames, masks)
@@ -322,12 +321,12 @@ def real_depth_statistics(folder: str | Path) -> dict[str, Any]:
 
 
 def simulated_depth_statistics(seed: int, *, noise: str = "kinect_v1", sign: str = "come",
-                               distance_mm: float = 1100.0, frames: int = 6,
+                               distance_mm: float = 900.0, frames: int = 6,
                                stature_m: float = 1.70) -> dict[str, Any]:
     """:func:`depth_statistics` of a simulated signer, plus the incidence sweep.
 
     The signer performs ``sign`` at ``distance_mm`` (the real frames show people at
-    0.9-1.3 m); ``frames`` frames spread over the sign are analysed, cut out with
+    0.7-1.2 m); ``frames`` frames spread over the sign are analysed, cut out with
     :func:`silhouette_masks` (restricted to the true user mask dilated by 2 px).
     """
     from jsl.sim.body import Anthropometry
@@ -357,7 +356,3 @@ def simulated_depth_statistics(seed: int, *, noise: str = "kinect_v1", sign: str
                       "frames": frames, "stature_m": stature_m, "seed": seed}
     return stats
 
-
-def load_committed(path: str | Path) -> dict[str, Any]:
-    """The committed real statistics (``assets/fidelity/kinect_v1_depth.json``)."""
-    return json.loads(Path(path).read_text())
