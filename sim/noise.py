@@ -42,7 +42,7 @@ Speed: Gaussian samples come from a 16-bit inverse-CDF table (see
 :func:`_standard_normal`), several times cheaper than
 ``Generator.standard_normal``; edge and angle work is done at edge and grazing
 pixels only, and the incidence angle at half resolution. The calibrated chain
-costs about 1.5x the legacy one (see ``benchmarks/fidelity_depth.py``).
+costs about 2.3x the legacy one (see ``benchmarks/fidelity_depth.py``).
 """
 
 from __future__ import annotations
