@@ -987,10 +987,11 @@ class DepthNoise:
     def scaled(self, factor: float) -> DepthNoise:
         """The same chain with every stochastic magnitude multiplied by ``factor``.
 
-        Scaled: LateralNoise.sigma_px, DisparityNoise.sigma_raw,
-        EdgeDropout.probability and FlyingPixels.probability (capped at 1),
-        RandomHoles.rate, ToFNoise.sigma_coeffs_mm. Unchanged: ProjectorShadow,
-        RangeLimit, the disparity quantization, thresholds and hole sizes. So
+        Scaled: LateralNoise.sigma_px, DisparityNoise.sigma_raw and
+        incidence_scale, EdgeDropout.probability and FlyingPixels.probability
+        (capped at 1), GrazingDropout.strength, RandomHoles.rate and pixel_rate,
+        ToFNoise.sigma_coeffs_mm. Unchanged: ProjectorShadow, RangeLimit, the
+        disparity quantization, correlation lengths, thresholds and hole sizes. So
         ``scaled(0)`` is deterministic: projector shadow, quantization to the
         disparity grid and the range gate only (for kinect_v2, the range gate).
         The name gets a ``"@<factor>"`` suffix unless ``factor`` is 1.

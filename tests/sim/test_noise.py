@@ -295,6 +295,11 @@ def test_scaled_multiplies_stochastic_magnitudes() -> None:
     assert by_type[EdgeDropout].min_jump_disparity_px == EdgeDropout().min_jump_disparity_px
     assert by_type[RandomHoles].rate == 1.0
     assert by_type[RandomHoles].max_radius_px == RandomHoles().max_radius_px
+    assert by_type[RandomHoles].pixel_rate == pytest.approx(0.65e-4)
+    assert by_type[GrazingDropout].strength == 0.5
+    assert by_type[DisparityNoise].incidence_scale == 0.5
+    assert by_type[DisparityNoise].correlation_px == 1.5   # lengths are not magnitudes
+    assert by_type[EdgeDropout].coherence_px == 3.0
     assert EdgeDropout(probability=0.5).scaled(5.0).probability == 1.0
     assert ToFNoise().scaled(2.0).sigma_m(2.0) == pytest.approx(2 * ToFNoise().sigma_m(2.0))
     assert noise_preset("kinect_v1").scaled(1.0) == noise_preset("kinect_v1")
