@@ -280,7 +280,7 @@ def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray
         for k in (_KINK_KERNELS[0], _KINK_KERNELS[1]):
             second = cv2.filter2D(inv, -1, k, borderType=cv2.BORDER_REPLICATE)
             complete &= np.abs(second) <= step_inv_m
-    cos = np.where(complete & (cos <= 1), cos, np.float32(1.0)).astype(np.float32)
+    cos[~(complete & (cos <= 1))] = 1.0          # also NaN (0/0 without readings)
     h, w = depth_m.shape
     full = cv2.resize(cos, (2 * cos.shape[1], 2 * cos.shape[0]),
                       interpolation=cv2.INTER_NEAREST)
