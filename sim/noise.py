@@ -23,16 +23,26 @@ Sources: ``shared/reference/kinect_models.md`` (cited below as "§n"):
 Defaults marked [E] in the reference are engineering choices, not measurements.
 
 Kinect v1 chain (``noise_preset("kinect_v1")``), in order: ProjectorShadow
-(geometry, so on the clean depth), LateralNoise, EdgeDropout (on noise-free
-values, so disparity noise cannot fake edges), DisparityNoise, RandomHoles,
-RangeLimit (the device's range gate acts on the reported depth). Up to
-DisparityNoise the chain invents no depth value: every valid pixel holds one of
-the clean depths.
+(geometry, so on the clean depth), LateralNoise (at depth edges only),
+EdgeDropout (on noise-free values, so disparity noise cannot fake edges),
+GrazingDropout, DisparityNoise (spatially correlated, with Nguyen's incidence
+term), RandomHoles, RangeLimit (the device's range gate acts on the reported
+depth). Up to DisparityNoise the chain invents no depth value: every valid pixel
+holds one of the clean depths.
+
+Calibration. The v1 chain is fitted to real Kinect v1 (PrimeSense) depth frames
+of a person: spatially coherent edge dropout (connected runs, no salt-and-pepper
+fringe), lone one-pixel holes at the real rate, lag-1 noise correlation and
+sigma against incidence angle (flat to 60 deg, Nguyen et al. 2012); see
+``docs/fidelity-depth.md`` and ``benchmarks/fidelity_depth.py``. The chain used
+before that calibration is ``noise_preset("kinect_v1_legacy")`` (every step at
+its defaults): independent edge drops, lateral jitter everywhere, white noise.
 
 Speed: Gaussian samples come from a 16-bit inverse-CDF table (see
 :func:`_standard_normal`), several times cheaper than
-``Generator.standard_normal``; the whole v1 chain costs well under 2 ms per
-320x240 frame.
+``Generator.standard_normal``; edge and angle work is done at edge and grazing
+pixels only, and the incidence angle at half resolution. The calibrated chain
+costs about 2.3x the legacy one (see ``benchmarks/fidelity_depth.py``).
 """
 
 from __future__ import annotations
@@ -55,6 +65,7 @@ __all__ = [
     "DisparityNoise",
     "ProjectorShadow",
     "EdgeDropout",
+    "GrazingDropout",
     "RandomHoles",
     "RangeLimit",
     "ToFNoise",
@@ -148,6 +159,134 @@ def _shift_sampler(sigma_px: float, height: int, width: int
     return reach, base, offsets
 
 
+@functools.lru_cache(maxsize=16)
+def _blur_gain(sigma_px: float) -> tuple[int, float]:
+    """Kernel size of a Gaussian blur of ``sigma_px`` and the gain that restores unit
+    variance to blurred white noise (1 / sqrt(sum of the 2-D kernel's squares))."""
+    ksize = 2 * int(np.ceil(3.0 * sigma_px)) + 1
+    k = cv2.getGaussianKernel(ksize, sigma_px).ravel()
+    return ksize, float(1.0 / np.sum(k * k))
+
+
+def _smooth_normal(rng: np.random.Generator, shape: tuple[int, int],
+                   sigma_px: float) -> NDArray[np.float32]:
+    """A spatially correlated N(0, 1) field: white noise blurred by a Gaussian of
+    ``sigma_px`` and rescaled to unit variance (lag-1 correlation exp(-1/(4·σ²))).
+
+    For ``sigma_px`` >= 2 the white noise is drawn at half resolution, blurred by
+    ``sigma_px``/2 and upsampled bilinearly (4x fewer random numbers; the variance
+    between the coarse samples dips by under 10 %).
+    """
+    if sigma_px <= 0:
+        return _standard_normal(rng, shape)
+    h, w = shape
+    if sigma_px >= 2.0:
+        coarse = _smooth_normal(rng, ((h + 1) // 2, (w + 1) // 2), sigma_px / 2)
+        return cv2.resize(coarse, (w, h), interpolation=cv2.INTER_LINEAR)
+    white = _standard_normal(rng, shape)
+    ksize, gain = _blur_gain(float(sigma_px))
+    out = cv2.GaussianBlur(white, (ksize, ksize), sigma_px, borderType=cv2.BORDER_REFLECT)
+    out *= np.float32(gain)
+    return out
+
+
+#: Second-difference kernels: horizontal, vertical and both diagonals.
+_KINK_KERNELS = tuple(np.array(k, np.float32) for k in (
+    [[0, 0, 0], [1, -2, 1], [0, 0, 0]], [[0, 1, 0], [0, -2, 0], [0, 1, 0]],
+    [[1, 0, 0], [0, -2, 0], [0, 0, 1]], [[0, 0, 1], [0, -2, 0], [1, 0, 0]]))
+_KERNEL3 = np.ones((3, 3), np.uint8)
+
+
+def _disparity_kink(inv_m: NDArray[np.float32], valid: NDArray[np.bool_]) -> NDArray[np.float32]:
+    """Largest departure from planarity of inverse depth at each pixel, in 1/m.
+
+    A plane is affine in inverse depth, so its second differences vanish at any
+    incidence angle; at a depth step they equal the step. The maximum over the
+    horizontal, vertical and both diagonal second differences is returned; pixels
+    with a neighbour without a reading, and the image's outermost pixels, get 0
+    (holes do not grow).
+    """
+    inv0 = np.where(valid, inv_m, np.float32(0))
+    kink = np.zeros(inv_m.shape, np.float32)
+    for k in _KINK_KERNELS:
+        second = cv2.filter2D(inv0, -1, k, borderType=cv2.BORDER_REPLICATE)
+        np.maximum(kink, np.abs(second, out=second), out=kink)
+    # Incomplete neighbourhoods (a hole, the image border) are not tested.
+    complete = cv2.erode(valid.view(np.uint8), _KERNEL3, borderType=cv2.BORDER_CONSTANT,
+                         borderValue=0)
+    kink[complete == 0] = 0
+    return kink
+
+
+_RING8 = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], np.float32)
+
+
+def _restore_isolated(out: NDArray[np.float32], clean: NDArray[np.float32]) -> None:
+    """Give back, in place, every pixel of ``out`` that lost its reading (``clean`` has
+    one) while all 8 neighbours kept theirs: the correlation window's fill (§2.3,
+    "fill every window pixel with r² <= 9") never leaves a one-pixel hole in a
+    valid neighbourhood."""
+    valid = np.isfinite(out)
+    ring = cv2.filter2D(valid.view(np.uint8).astype(np.float32), -1, _RING8,
+                        borderType=cv2.BORDER_CONSTANT)
+    back = ~valid & np.isfinite(clean) & (ring > 7.5)
+    out[back] = clean[back]
+
+
+@functools.lru_cache(maxsize=8)
+def _ray_tables(width: int, height: int, fx: float, fy: float, cx: float, cy: float
+                ) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
+    """Normalised image coordinates x (1, W), y (H, 1) and 1/sqrt(1 + x² + y²) (H, W)."""
+    x = ((np.arange(width, dtype=np.float32) - cx) / fx)[None, :]
+    y = ((np.arange(height, dtype=np.float32) - cy) / fy)[:, None]
+    inv_norm = (1.0 / np.sqrt(1 + x * x + y * y)).astype(np.float32)
+    for a in (x, y, inv_norm):
+        a.setflags(write=False)
+    return x, y, inv_norm
+
+
+_DIFF_U = np.array([[-0.5, 0, 0.5]], np.float32)
+
+
+def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray[np.float32]:
+    """Cosine of the angle between each pixel's ray and the surface normal.
+
+    From the gradient of inverse depth w = 1/z, which is affine for a plane
+    n·X = c: with normalised image coordinates (x, y), ∂w/∂x = n_x/c, ∂w/∂y = n_y/c
+    and w − x·∂w/∂x − y·∂w/∂y = n_z/c, so cos θ = w / (|g|·sqrt(1 + x² + y²)).
+    The angle varies slowly, so it is computed on every other row and column
+    (central differences over 2 px there) and repeated. It is 1 (normal incidence)
+    where a neighbour has no reading and across depth steps (a second difference of
+    inverse depth above 0.5 native disparity px, :func:`_disparity_kink`'s edge
+    threshold), where a surface angle means nothing.
+    """
+    intr = sensor.intrinsics
+    sub = depth_m[::2, ::2]
+    x, y, inv_norm = _ray_tables(sub.shape[1], sub.shape[0], intr.fx / 2, intr.fy / 2,
+                                 intr.cx / 2, intr.cy / 2)
+    valid = np.isfinite(sub)
+    inv = np.where(valid, np.float32(1.0) / sub, np.float32(0))
+    gx = cv2.filter2D(inv, -1, _DIFF_U, borderType=cv2.BORDER_REPLICATE)
+    gy = cv2.filter2D(inv, -1, _DIFF_U.T, borderType=cv2.BORDER_REPLICATE)
+    gx *= np.float32(intr.fx / 2)
+    gy *= np.float32(intr.fy / 2)
+    gz = inv - x * gx - y * gy
+    norm = cv2.magnitude(cv2.magnitude(gx, gy), gz)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos = inv * inv_norm / norm
+    complete = cv2.erode(valid.view(np.uint8), _KERNEL3).astype(bool)
+    if sensor.baseline_m > 0:
+        step_inv_m = np.float32(0.5 / (sensor.baseline_m * sensor.disparity_focal_px))
+        for k in (_KINK_KERNELS[0], _KINK_KERNELS[1]):
+            second = cv2.filter2D(inv, -1, k, borderType=cv2.BORDER_REPLICATE)
+            complete &= np.abs(second) <= step_inv_m
+    cos[~(complete & (cos <= 1))] = 1.0          # also NaN (0/0 without readings)
+    h, w = depth_m.shape
+    full = cv2.resize(cos, (2 * cos.shape[1], 2 * cos.shape[0]),
+                      interpolation=cv2.INTER_NEAREST)
+    return full[:h, :w]
+
+
 def _as_depth(depth_m: NDArray[np.floating], sensor: DepthSensor) -> NDArray[np.float32]:
     """``depth_m`` as float32 (no copy when it already is), checked against the sensor."""
     d = np.asarray(depth_m, dtype=np.float32)
@@ -207,18 +346,38 @@ class LateralNoise:
     which makes mixed depths; for v1 the correlation window invalidates those,
     §2.5.6, so nearest-neighbour is the closer model).
 
+    With the defaults every pixel is shifted independently (the legacy model,
+    which frays every silhouette into a salt-and-pepper fringe and roughens
+    slanted surfaces). Real edges are clean and wobble smoothly, because the
+    correlation window moves them by the same amount over several pixels; two
+    fields model that (``noise_preset("kinect_v1")`` uses both):
+    ``coherence_px`` > 0 draws the shifts from a smooth random field (white
+    noise blurred by a Gaussian of that width, rescaled to unit variance), and
+    ``edge_jump_disparity_px`` > 0 shifts only pixels within one pixel of a depth
+    step of at least that many native disparity pixels (see :class:`EdgeDropout`),
+    so smooth and slanted surfaces keep their exact depths.
+
     Parameters
     ----------
     sigma_px
         Standard deviation of the shift, per axis, in pixels of the output image.
         0.5 px is simkinect's value (§2.3); Nguyen's lateral σ is 0.8 px at
         640x480 (§2.2). [E]
+    coherence_px
+        Correlation length of the shift field in output pixels; 0 = independent. [E]
+    edge_jump_disparity_px
+        Depth steps (native disparity pixels, planarity test) whose neighbourhood
+        is shifted; 0 = every pixel. [E]
     """
 
     sigma_px: float = 0.5
+    coherence_px: float = 0.0
+    edge_jump_disparity_px: float = 0.0
 
     def __post_init__(self) -> None:
         _check_non_negative("sigma_px", self.sigma_px)
+        _check_non_negative("coherence_px", self.coherence_px)
+        _check_non_negative("edge_jump_disparity_px", self.edge_jump_disparity_px)
 
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
@@ -228,10 +387,31 @@ class LateralNoise:
             return d.copy()
         h, w = d.shape
         reach, base, offsets = _shift_sampler(float(self.sigma_px), h, w)
+        if self.edge_jump_disparity_px > 0 and sensor.baseline_m > 0:
+            kink_px = _disparity_kink(np.float32(1.0) / d, np.isfinite(d)) * np.float32(
+                sensor.baseline_m * sensor.disparity_focal_px)
+            near_edge = cv2.dilate((kink_px > self.edge_jump_disparity_px).view(np.uint8),
+                                   _KERNEL3)
+            idx = np.flatnonzero(near_edge)
+        else:
+            idx = None                       # every pixel
         # Edge replication = clamping the shifted position to the image.
-        padded = cv2.copyMakeBorder(d, reach, reach, reach, reach, cv2.BORDER_REPLICATE)
-        codes = rng.integers(0, 2 ** _LUT_BITS, size=(h, w), dtype=np.uint16)
-        return np.take(padded.ravel(), base + np.take(offsets, codes))
+        padded = cv2.copyMakeBorder(d, reach, reach, reach, reach, cv2.BORDER_REPLICATE).ravel()
+        at = base.ravel() if idx is None else base.ravel()[idx]
+        if self.coherence_px > 0:
+            sigma = np.float32(self.sigma_px)
+            fields = [_smooth_normal(rng, (h, w), self.coherence_px) for _ in range(2)]
+            dv, du = (np.clip(np.rint(sigma * (f.ravel() if idx is None else f.ravel()[idx])),
+                              -reach, reach).astype(np.int32) for f in fields)
+            at = at + dv * (w + 2 * reach) + du
+        else:
+            codes = rng.integers(0, 2 ** _LUT_BITS, size=(h, w), dtype=np.uint16).ravel()
+            at = at + np.take(offsets, codes if idx is None else codes[idx])
+        if idx is None:
+            return np.take(padded, at).reshape(h, w)
+        out = d.copy()
+        out.flat[idx] = np.take(padded, at)
+        return out
 
     def scaled(self, factor: float) -> LateralNoise:
         return dataclasses.replace(self, sigma_px=self.sigma_px * _check_factor(factor))
@@ -254,6 +434,19 @@ class DisparityNoise:
 
     Passes the depth through unchanged for a sensor without a baseline (ToF).
 
+    Two refinements, off by default (the legacy model) and on in
+    ``noise_preset("kinect_v1")``:
+
+    - Spatial correlation. The correlation window makes neighbouring pixels share
+      most of their dots, so their errors are correlated (real Kinect v1 frames:
+      lag-1 correlation 0.39 at 320x240). A share ``correlated_fraction`` of the
+      noise variance comes from a smooth field (:func:`_smooth_normal`, correlation
+      length ``correlation_px``), the rest is white; the total stays ``sigma_raw``.
+    - Incidence angle (Nguyen et al. 2012, §2.2): axial σ is flat up to 60 deg and
+      then grows by 0.0001/√z·θ²/(π/2 − θ)² m. ``incidence_scale`` times that term
+      is added (in quadrature, as raw units at the pixel's depth); θ comes from the
+      local gradient of inverse depth (:func:`_incidence_cos`).
+
     Parameters
     ----------
     sigma_raw
@@ -261,15 +454,28 @@ class DisparityNoise:
         (1/``subpixel`` px). [D/E, §2.2]
     subpixel
         Sub-pixel interpolation factor of the disparity (8 for Kinect v1, §1.1).
+    correlated_fraction
+        Share of the noise variance that is spatially correlated, in [0, 1]. [E, fitted]
+    correlation_px
+        Correlation length of that share, in output pixels. [E]
+    incidence_scale
+        Multiplier of Nguyen's grazing-angle term; 0 = off.
     """
 
     sigma_raw: float = 0.4
     subpixel: int = 8
+    correlated_fraction: float = 0.0
+    correlation_px: float = 1.0
+    incidence_scale: float = 0.0
 
     def __post_init__(self) -> None:
         _check_non_negative("sigma_raw", self.sigma_raw)
         if self.subpixel < 1:
             raise ValueError(f"subpixel must be a positive integer, got {self.subpixel}")
+        _check_probability("correlated_fraction", self.correlated_fraction)
+        if not self.correlation_px > 0:
+            raise ValueError(f"correlation_px must be > 0, got {self.correlation_px}")
+        _check_non_negative("incidence_scale", self.incidence_scale)
 
     def depth_step_m(self, depth_m: float | NDArray[np.floating], sensor: DepthSensor
                      ) -> float | NDArray[np.floating]:
@@ -286,14 +492,46 @@ class DisparityNoise:
         k = np.float32(self.subpixel * sensor.baseline_m * sensor.disparity_focal_px)
         raw = k / d  # inf (no reading) -> 0
         if self.sigma_raw > 0:
-            raw += np.float32(self.sigma_raw) * _standard_normal(rng, d.shape)
+            f = self.correlated_fraction
+            if f > 0:
+                n = np.float32(np.sqrt(f)) * _smooth_normal(rng, d.shape, self.correlation_px)
+                if f < 1:
+                    n += np.float32(np.sqrt(1 - f)) * _standard_normal(rng, d.shape)
+            else:
+                n = _standard_normal(rng, d.shape)
+            raw += np.float32(self.sigma_raw) * n
+        if self.incidence_scale > 0:
+            idx, sigma = self._incidence_sigma_raw(d, raw, sensor)
+            raw.flat[idx] += sigma * _standard_normal(rng, (idx.size,))
         raw = np.rint(raw)
         # r' <= 0 (beyond ~500 m, or no reading) has no depth.
         good = np.isfinite(d) & (raw > 0)
         return np.divide(k, raw, out=np.full_like(d, _INF), where=good)
 
+    def _incidence_sigma_raw(self, d: NDArray[np.float32], raw: NDArray[np.float32],
+                             sensor: DepthSensor
+                             ) -> tuple[NDArray[np.intp], NDArray[np.float32]]:
+        """Flat indices of the pixels seen beyond 60 deg, and Nguyen's extra σ there
+        (times ``incidence_scale``) in raw units."""
+        cos = _incidence_cos(d, sensor)
+        idx = np.flatnonzero(cos < np.float32(0.5))   # beyond 60 deg only
+        theta = np.arccos(cos.flat[idx])
+        z = d.flat[idx]
+        # Nguyen's term, switched on beyond 60 deg (it is 0.3 mm there at 2 m).
+        sigma_m = (np.float32(1e-4) / np.sqrt(z) * theta ** 2
+                   / np.maximum(np.float32(np.pi / 2) - theta, np.float32(1e-3)) ** 2)
+        # raw = k/z, so σ_raw = σ_z·k/z² = σ_z·raw/z. Nguyen adds the term to σ, so an
+        # independent term x on top of the base b = sqrt(sigma_raw² + 1/12) is
+        # sqrt(x² + 2·b·x): then sqrt(b² + that²) = b + x.
+        x = np.float32(self.incidence_scale) * sigma_m * raw.flat[idx] / z
+        b = np.float32(np.sqrt(self.sigma_raw ** 2 + 1 / 12))
+        return idx, np.sqrt(x * x + 2 * b * x).astype(np.float32)
+
     def scaled(self, factor: float) -> DisparityNoise:
-        return dataclasses.replace(self, sigma_raw=self.sigma_raw * _check_factor(factor))
+        """sigma_raw and incidence_scale times ``factor``."""
+        factor = _check_factor(factor)
+        return dataclasses.replace(self, sigma_raw=self.sigma_raw * factor,
+                                   incidence_scale=self.incidence_scale * factor)
 
 
 @dataclass(frozen=True, slots=True)
@@ -367,6 +605,19 @@ class EdgeDropout:
 
     Passes the depth through unchanged for a sensor without a baseline.
 
+    The defaults are the legacy model: the window's span also fires on steep
+    slopes (a plane at 60 deg and 2 m loses 15 % of its pixels, at 70 deg half),
+    and independent drops leave a salt-and-pepper fringe with a third of the
+    silhouette's band empty, where a real Kinect draws clean, connected edges.
+    ``noise_preset("kinect_v1")`` sets the two fields that fix both:
+    ``planar=True`` measures the jump as the departure from a plane (the largest
+    second difference of inverse depth, which is zero on a plane at any angle;
+    slopes are :class:`GrazingDropout`'s business), and ``coherence_px`` > 0 drops
+    where a smooth random field (correlation length ``coherence_px``) falls under
+    its ``probability`` quantile, so that the edge loses connected runs of
+    pixels: it moves, it does not fray; a dropped pixel whose 8 neighbours all
+    kept their readings is given back (the window's fill never leaves such a hole).
+
     Parameters
     ----------
     min_jump_disparity_px
@@ -376,17 +627,25 @@ class EdgeDropout:
     probability
         Chance that an edge pixel is dropped. [E]
     window_px
-        Side of the neighbourhood in output pixels (odd).
+        Side of the neighbourhood in output pixels (odd); unused when ``planar``.
+    coherence_px
+        Correlation length of the drop decisions along an edge, in output pixels;
+        0 = independent per pixel. [E]
+    planar
+        Jump = departure from a plane (True) or span of the window (False).
     """
 
     min_jump_disparity_px: float = 0.5
     probability: float = 0.5
     window_px: int = 3
+    coherence_px: float = 0.0
+    planar: bool = False
 
     def __post_init__(self) -> None:
         _check_non_negative("min_jump_disparity_px", self.min_jump_disparity_px)
         _check_probability("probability", self.probability)
         _check_window("window_px", self.window_px)
+        _check_non_negative("coherence_px", self.coherence_px)
 
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
@@ -396,12 +655,26 @@ class EdgeDropout:
         if self.probability == 0 or sensor.baseline_m == 0:
             return out
         valid = np.isfinite(d)
-        inv_lo, inv_hi = _local_range(np.float32(1.0) / d, valid, self.window_px)
-        # span in native pixels = b·f·(inv_hi − inv_lo); compare in 1/m instead.
+        # jump in native pixels = b·f·Δ(1/z); compare in 1/m instead.
         min_jump_inv_m = self.min_jump_disparity_px / (sensor.baseline_m
                                                        * sensor.disparity_focal_px)
-        edge = np.flatnonzero(valid & (inv_hi - inv_lo > min_jump_inv_m))
-        out.flat[edge[rng.random(edge.size) < self.probability]] = _INF
+        if self.planar:
+            jump = _disparity_kink(np.float32(1.0) / d, valid)
+        else:
+            inv_lo, inv_hi = _local_range(np.float32(1.0) / d, valid, self.window_px)
+            jump = inv_hi - inv_lo
+        edge = valid & (jump > min_jump_inv_m)
+        if self.coherence_px > 0:
+            from scipy.special import ndtri
+
+            field = _smooth_normal(rng, d.shape, self.coherence_px)
+            drop = edge & (field < np.float32(ndtri(self.probability)))
+            if drop.any():
+                out[drop] = _INF
+                _restore_isolated(out, d)
+            return out
+        edge_idx = np.flatnonzero(edge)
+        out.flat[edge_idx[rng.random(edge_idx.size) < self.probability]] = _INF
         return out
 
     def scaled(self, factor: float) -> EdgeDropout:
@@ -411,12 +684,75 @@ class EdgeDropout:
 
 
 @dataclass(frozen=True, slots=True)
+class GrazingDropout:
+    """Returns lost at grazing incidence (§2.5.3: few holes before 70-80 deg; [E]).
+
+    A pixel whose surface is seen at θ > ``start_deg`` from its normal
+    (:func:`_incidence_cos`) is dropped with probability
+    ``strength``·((θ − start)/(``full_deg`` − start))², capped at 1, decided by a
+    smooth random field (correlation length ``coherence_px``) so that holes come
+    in patches, not as isolated pixels (a lone dropped pixel is given back, as in
+    :class:`EdgeDropout`). Below ``start_deg`` nothing is dropped.
+
+    Parameters
+    ----------
+    start_deg, full_deg
+        Angle where losses begin and where every return is lost. [E]
+    strength
+        Multiplier of the drop probability (what :meth:`scaled` scales).
+    coherence_px
+        Correlation length of the drop decisions, output pixels. [E]
+    """
+
+    start_deg: float = 70.0
+    full_deg: float = 88.0
+    strength: float = 1.0
+    coherence_px: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.start_deg < self.full_deg <= 90:
+            raise ValueError(f"need 0 <= start_deg < full_deg <= 90, got "
+                             f"{self.start_deg}, {self.full_deg}")
+        _check_non_negative("strength", self.strength)
+        _check_non_negative("coherence_px", self.coherence_px)
+
+    def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
+              rng: np.random.Generator) -> NDArray[np.float32]:
+        """Drop patches of grazing-angle pixels; see the class docstring."""
+        from scipy.special import ndtr
+
+        d = _as_depth(depth_m, sensor)
+        out = d.copy()
+        if self.strength == 0:
+            return out
+        cos = _incidence_cos(d, sensor)
+        idx = np.flatnonzero(cos < np.float32(np.cos(np.deg2rad(self.start_deg))))
+        if idx.size == 0:
+            return out
+        field = _smooth_normal(rng, d.shape, self.coherence_px)
+        theta_deg = np.degrees(np.arccos(cos.flat[idx]))
+        frac = np.clip((theta_deg - self.start_deg) / (self.full_deg - self.start_deg), 0, 1)
+        p = np.minimum(self.strength * frac * frac, 1.0)
+        # Φ(field) is uniform on [0, 1] and spatially smooth.
+        out.flat[idx[ndtr(field.flat[idx]) < p]] = _INF
+        _restore_isolated(out, d)
+        return out
+
+    def scaled(self, factor: float) -> GrazingDropout:
+        """Strength times ``factor``."""
+        return dataclasses.replace(self, strength=self.strength * _check_factor(factor))
+
+
+@dataclass(frozen=True, slots=True)
 class RandomHoles:
     """A few small random dropouts per frame (§2.5.4: dark, glossy or specular spots; [E]).
 
     Each frame gets Poisson(``rate``) elliptical holes, uniformly placed, with
     semi-axes uniform in [``min_radius_px``, ``max_radius_px``] and a uniform
-    orientation; pixels inside become inf.
+    orientation; pixels inside become inf. In addition every pixel loses its
+    reading with probability ``pixel_rate``, independently: the lone one-pixel
+    holes of a real sensor (0.013 % of the valid body pixels in real Kinect v1
+    frames, where the window's fill leaves no other kind).
 
     Parameters
     ----------
@@ -424,14 +760,18 @@ class RandomHoles:
         Mean number of holes per frame. [E]
     min_radius_px, max_radius_px
         Range of the semi-axes, in output pixels. [E]
+    pixel_rate
+        Probability that a pixel drops out alone; 0 = none (the legacy model). [fitted]
     """
 
     rate: float = 2.0
     max_radius_px: float = 4.0
     min_radius_px: float = 1.0
+    pixel_rate: float = 0.0
 
     def __post_init__(self) -> None:
         _check_non_negative("rate", self.rate)
+        _check_probability("pixel_rate", self.pixel_rate)
         if not 0 < self.min_radius_px <= self.max_radius_px:
             raise ValueError(f"need 0 < min_radius_px <= max_radius_px, got "
                              f"{self.min_radius_px}, {self.max_radius_px}")
@@ -441,10 +781,18 @@ class RandomHoles:
         """Punch Poisson-many elliptical holes; see the class docstring."""
         d = _as_depth(depth_m, sensor)
         out = d.copy()
-        n = int(rng.poisson(self.rate)) if self.rate > 0 else 0
-        if n == 0:
-            return out
         h, w = d.shape
+        n = int(rng.poisson(self.rate)) if self.rate > 0 else 0
+        if n:
+            self._punch(out, n, rng)
+        if self.pixel_rate > 0:
+            lone = rng.binomial(h * w, self.pixel_rate)
+            out.flat[rng.integers(0, h * w, lone)] = _INF
+        return out
+
+    def _punch(self, out: NDArray[np.float32], n: int, rng: np.random.Generator) -> None:
+        """Set ``n`` random ellipses of ``out`` to inf, in place."""
+        h, w = out.shape
         centre_v = rng.uniform(0, h, n)
         centre_u = rng.uniform(0, w, n)
         semi = rng.uniform(self.min_radius_px, self.max_radius_px, (n, 2))
@@ -458,11 +806,12 @@ class RandomHoles:
             c, s = np.cos(th), np.sin(th)
             inside = ((du * c + dv * s) / ra) ** 2 + ((dv * c - du * s) / rb) ** 2 <= 1.0
             out[v0:v1, u0:u1][inside] = _INF
-        return out
 
     def scaled(self, factor: float) -> RandomHoles:
-        """Rate times ``factor`` (hole sizes unchanged)."""
-        return dataclasses.replace(self, rate=self.rate * _check_factor(factor))
+        """Rate and pixel_rate (capped at 1) times ``factor`` (hole sizes unchanged)."""
+        factor = _check_factor(factor)
+        return dataclasses.replace(self, rate=self.rate * factor,
+                                   pixel_rate=min(1.0, self.pixel_rate * factor))
 
 
 @dataclass(frozen=True, slots=True)
@@ -583,8 +932,8 @@ class FlyingPixels:
 # --------------------------------------------------------------------------- chains
 
 _STEP_TYPES: dict[str, type] = {cls.__name__: cls for cls in (
-    LateralNoise, DisparityNoise, ProjectorShadow, EdgeDropout, RandomHoles, RangeLimit,
-    ToFNoise, FlyingPixels)}
+    LateralNoise, DisparityNoise, ProjectorShadow, EdgeDropout, GrazingDropout, RandomHoles,
+    RangeLimit, ToFNoise, FlyingPixels)}
 
 
 @dataclass(frozen=True, slots=True)
@@ -638,10 +987,11 @@ class DepthNoise:
     def scaled(self, factor: float) -> DepthNoise:
         """The same chain with every stochastic magnitude multiplied by ``factor``.
 
-        Scaled: LateralNoise.sigma_px, DisparityNoise.sigma_raw,
-        EdgeDropout.probability and FlyingPixels.probability (capped at 1),
-        RandomHoles.rate, ToFNoise.sigma_coeffs_mm. Unchanged: ProjectorShadow,
-        RangeLimit, the disparity quantization, thresholds and hole sizes. So
+        Scaled: LateralNoise.sigma_px, DisparityNoise.sigma_raw and
+        incidence_scale, EdgeDropout.probability and FlyingPixels.probability
+        (capped at 1), GrazingDropout.strength, RandomHoles.rate and pixel_rate,
+        ToFNoise.sigma_coeffs_mm. Unchanged: ProjectorShadow, RangeLimit, the
+        disparity quantization, correlation lengths, thresholds and hole sizes. So
         ``scaled(0)`` is deterministic: projector shadow, quantization to the
         disparity grid and the range gate only (for kinect_v2, the range gate).
         The name gets a ``"@<factor>"`` suffix unless ``factor`` is 1.
@@ -675,6 +1025,15 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
     if name == "ideal":
         return (RangeLimit(),)
     if name == "kinect_v1":
+        return (ProjectorShadow(),
+                LateralNoise(sigma_px=0.5, coherence_px=2.0, edge_jump_disparity_px=0.5),
+                EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=3.0,
+                            planar=True),
+                GrazingDropout(),
+                DisparityNoise(sigma_raw=0.4, correlated_fraction=1.0, correlation_px=1.5,
+                               incidence_scale=1.0),
+                RandomHoles(pixel_rate=1.3e-4), RangeLimit())
+    if name == "kinect_v1_legacy":
         return (ProjectorShadow(), LateralNoise(), EdgeDropout(), DisparityNoise(),
                 RandomHoles(), RangeLimit())
     if name == "kinect_v2":
@@ -683,16 +1042,22 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
 
 
 #: Names accepted by :func:`noise_preset`.
-NOISE_PRESETS: tuple[str, ...] = ("ideal", "kinect_v1", "kinect_v2")
+NOISE_PRESETS: tuple[str, ...] = ("ideal", "kinect_v1", "kinect_v1_legacy", "kinect_v2")
 
 
 def noise_preset(name: str = "kinect_v1") -> DepthNoise:
     """A named noise chain.
 
     - ``"ideal"``: RangeLimit only (clean depth, range-gated).
-    - ``"kinect_v1"`` (default): ProjectorShadow, LateralNoise(0.5 px),
-      EdgeDropout(0.5 px jump, p = 0.5), DisparityNoise(0.4 raw, 1/8 px),
-      RandomHoles(2 per frame, radius 1-4 px), RangeLimit.
+    - ``"kinect_v1"`` (default; calibrated on real Kinect v1 frames): ProjectorShadow,
+      LateralNoise(0.5 px, coherent over 2 px, at edges only), EdgeDropout(0.5 px
+      jump by the planarity test, p = 0.5, coherent over 3 px), GrazingDropout(70-88
+      deg), DisparityNoise(0.4 raw, 1/8 px, all of it correlated over 1.5 px,
+      Nguyen's incidence term), RandomHoles(2 per frame, radius 1-4 px, lone
+      pixels 1.3e-4), RangeLimit.
+    - ``"kinect_v1_legacy"``: the chain before calibration, every step at its
+      defaults: ProjectorShadow, LateralNoise(0.5 px), EdgeDropout(0.5 px jump,
+      p = 0.5), DisparityNoise(0.4 raw, 1/8 px), RandomHoles(2 per frame), RangeLimit.
     - ``"kinect_v2"``: FlyingPixels(5 cm jump, p = 0.3), ToFNoise (Fankhauser),
       RangeLimit.
 
