@@ -11,7 +11,9 @@ wall, light, clip planes) with :class:`mujoco.MjSpec` and adds:
   thumb with CMC abduction + opposition, MCP and IP,
 - legs (no joints: the signer stands still),
 - a site per Kinect v1 skeleton joint, named as in :data:`jsl.core.recording.JOINTS`,
-  and a ``{r,l}_palm`` site per hand, the inverse-kinematics target,
+  where the SDK's tracker reports it (not the anatomical joint centre; see
+  :data:`KINECT_TORSO_SITES`), and a ``{r,l}_palm`` site per hand, the
+  inverse-kinematics target,
 - the sensor camera :data:`jsl.sim.render.CAMERA_NAME` with the sensor's field of view.
 
 Body frame (zero pose): x forward, y to the signer's left, z up; arms hang down with
@@ -117,8 +119,6 @@ def _add_hand(forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
     # The palm site's axes are (f, n, f x n): what the IK orientation target refers to.
     palm_frame = np.column_stack([f, n, np.cross(f, n)])
     _site(hand, f"{side}_palm", [0, 0, -a.palm_centre_m], _quat_from_matrix(palm_frame))
-    _site(hand, "WRIST_LEFT" if side == "l" else "WRIST_RIGHT", [0, 0, 0])
-    _site(hand, "HAND_LEFT" if side == "l" else "HAND_RIGHT", [0, 0, -a.palm_centre_m])
 
     radius = 0.105 * breadth
     for finger in FINGERS:
@@ -158,12 +158,10 @@ def _add_hand(forearm: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
 def _add_arm(torso: mujoco.MjsBody, side: str, a: Anthropometry, shoulder_z: float) -> None:
     s = 1.0 if side == "l" else -1.0
     half_w = 0.5 * a.shoulder_width_m
-    name = "SHOULDER_LEFT" if side == "l" else "SHOULDER_RIGHT"
     upper = torso.add_body(name=f"{side}_upper_arm", pos=[0, s * half_w, shoulder_z])
     _hinge(upper, f"{side}_shoulder_flex", [0, -1, 0], ARM_JOINTS["shoulder_flex"])
     _hinge(upper, f"{side}_shoulder_abd", [s, 0, 0], ARM_JOINTS["shoulder_abd"])
     _hinge(upper, f"{side}_shoulder_rot", [0, 0, s], ARM_JOINTS["shoulder_rot"])
-    _site(upper, name, [0, 0, 0])
     r_upper = 0.026 * a.stature_m
     _ellipsoid(upper, f"{side}_deltoid", [0, 0, -0.05 * a.upper_arm_m],
                [1.15 * r_upper, 1.15 * r_upper, 1.4 * r_upper], _CLOTH)
@@ -173,7 +171,6 @@ def _add_arm(torso: mujoco.MjsBody, side: str, a: Anthropometry, shoulder_z: flo
     fore = upper.add_body(name=f"{side}_forearm", pos=[0, 0, -a.upper_arm_m])
     _hinge(fore, f"{side}_elbow", [0, -1, 0], ARM_JOINTS["elbow"])
     _hinge(fore, f"{side}_forearm_pro", [0, 0, s], ARM_JOINTS["forearm_pro"])
-    _site(fore, "ELBOW_LEFT" if side == "l" else "ELBOW_RIGHT", [0, 0, 0])
     r_fore = 0.019 * a.stature_m
     _capsule(fore, f"{side}_forearm", [0, 0, 0], [0, 0, -0.93 * a.forearm_m], r_fore, _CLOTH)
     _capsule(fore, f"{side}_wrist", [0, 0, -0.8 * a.forearm_m], [0, 0, -a.forearm_m],
@@ -183,20 +180,78 @@ def _add_arm(torso: mujoco.MjsBody, side: str, a: Anthropometry, shoulder_z: flo
 
 def _add_leg(pelvis: mujoco.MjsBody, side: str, a: Anthropometry) -> None:
     s = 1.0 if side == "l" else -1.0
-    up = "LEFT" if side == "l" else "RIGHT"
     hip_y = s * 0.085 * a.stature_m
     hip_to_knee = a.hip_height_m - a.knee_height_m
     knee_to_ankle = a.knee_height_m - a.ankle_height_m
     leg = pelvis.add_body(name=f"{side}_leg", pos=[0, hip_y, 0])
-    _site(leg, f"HIP_{up}", [0, 0, 0])
-    _site(leg, f"KNEE_{up}", [0, 0, -hip_to_knee])
-    _site(leg, f"ANKLE_{up}", [0, 0, -hip_to_knee - knee_to_ankle])
-    _site(leg, f"FOOT_{up}", [0.1 * a.stature_m, 0, -a.hip_height_m + 0.01])
     _capsule(leg, f"{side}_thigh", [0, 0, -0.02], [0, 0, -hip_to_knee], 0.04 * a.stature_m, _CLOTH)
     _capsule(leg, f"{side}_shank", [0, 0, -hip_to_knee], [0, 0, -hip_to_knee - knee_to_ankle],
              0.028 * a.stature_m, _CLOTH)
     _ellipsoid(leg, f"{side}_foot", [0.055 * a.stature_m, 0, -a.hip_height_m + 0.035],
                [0.075 * a.stature_m, 0.03 * a.stature_m, 0.02 * a.stature_m], (0.2, 0.2, 0.2, 1))
+
+
+#: Kinect v1 tracker joints on the torso and legs, standing in the zero pose: (body,
+#: forward, lateral (+ = the body's own side), height above the floor), fractions of
+#: stature. Measured on MSRC-12 (``assets/fidelity/kinect_v1_skeleton.json``): joint
+#: offsets as ratios to the shoulder-joint separation, placed with that separation
+#: = 0.19 H, which puts HEAD at the head's centre and ANKLE at the ankle.
+#: The tracker's joints are not anatomical centres: its hips sit 0.085 H apart, just
+#: above the hip joints; SPINE 0.044 H above HIP_CENTER; SHOULDER_CENTER at
+#: the base of the neck; the shoulders (lateral: :data:`KINECT_SHOULDER_FRACTION`) 0.065 H
+#: below and inside the shoulder joint centres, fixed to the torso (a steady shoulder
+#: separation; the upper arm then lengthens as the arm rises, where the real tracker's
+#: shortens by ~10 %); knees and ankles a little below and inside the anatomical ones.
+KINECT_TORSO_SITES: dict[str, tuple[str, float, float, float]] = {
+    "HIP_CENTER": ("pelvis", 0.0, 0.0, 0.579),
+    "SPINE": ("torso", 0.0, 0.0, 0.623),
+    "SHOULDER_CENTER": ("torso", 0.0, 0.0, 0.8275),
+    "HEAD": ("neck", 0.012, 0.0, 0.934),
+    "SHOULDER": ("torso", 0.0, float("nan"), 0.7525),
+    "HIP": ("{s}_leg", 0.0, 0.04275, 0.5363),
+    "KNEE": ("{s}_leg", 0.0, 0.059, 0.2493),
+    "ANKLE": ("{s}_leg", 0.0, 0.067, 0.0315),
+    "FOOT": ("{s}_leg", 0.045, 0.074, 0.0097),
+}
+#: Kinect shoulder-joint separation / the body's shoulder width (0.19 H / 0.23 H).
+KINECT_SHOULDER_FRACTION = 0.19 / 0.23
+#: Kinect ELBOW and WRIST down the forearm from the elbow joint, as fractions of the
+#: forearm (the tracker's elbow sits below the joint when the arm hangs, its wrist at
+#: the wrist crease), and HAND beyond the crease, as a fraction of the hand length
+#: (at the knuckles: about the centre of an open hand).
+KINECT_ELBOW_FRACTION = 0.14
+KINECT_WRIST_FRACTION = 1.03
+KINECT_HAND_FRACTION = 0.47
+
+
+def _add_kinect_sites(spec: mujoco.MjSpec, a: Anthropometry) -> None:
+    """The 20 Kinect v1 joint sites, where the SDK's tracker reports them.
+
+    Arm sites ride on their limb (ELBOW, WRIST and HAND by the fractions above);
+    torso and leg sites are placed at :data:`KINECT_TORSO_SITES` in the zero
+    pose, in the frame of the body that carries them.
+    """
+    H = a.stature_m
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    for side, up in (("l", "LEFT"), ("r", "RIGHT")):
+        _site(spec.body(f"{side}_forearm"), f"ELBOW_{up}",
+              [0, 0, -KINECT_ELBOW_FRACTION * a.forearm_m])
+        _site(spec.body(f"{side}_forearm"), f"WRIST_{up}",
+              [0, 0, -KINECT_WRIST_FRACTION * a.forearm_m])
+        _site(spec.body(f"{side}_hand"), f"HAND_{up}",
+              [0, 0, -KINECT_HAND_FRACTION * a.hand_length_m])
+    for joint, (body, fwd, lat, height) in KINECT_TORSO_SITES.items():
+        for side, up in ((("l", "LEFT"), ("r", "RIGHT")) if "{s}" in body or np.isnan(lat)
+                         else (("", ""),)):
+            s = 1.0 if side != "r" else -1.0
+            y = (0.5 * KINECT_SHOULDER_FRACTION * a.shoulder_width_m if np.isnan(lat)
+                 else lat * H)
+            target = np.array([fwd * H, s * y, height * H])
+            bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body.format(s=side))
+            local = data.xmat[bid].reshape(3, 3).T @ (target - data.xpos[bid])
+            _site(spec.body(body.format(s=side)), f"{joint}_{up}" if up else joint, local)
 
 
 def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
@@ -209,7 +264,6 @@ def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
     pelvis.add_freejoint(name="root")
     _ellipsoid(pelvis, "pelvis", [0, 0, 0.02 * H], [0.5 * a.torso_depth_m, 0.11 * H, 0.06 * H],
                _CLOTH)
-    _site(pelvis, "HIP_CENTER", [0, 0, 0.03 * H])
     for side in ("l", "r"):
         _add_leg(pelvis, side, a)
 
@@ -224,8 +278,6 @@ def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
                [0.55 * a.torso_depth_m, 0.5 * a.shoulder_width_m, 0.11 * H], _CLOTH)
     _capsule(torso, "shoulders", [0, -0.45 * a.shoulder_width_m, shoulder_z - 0.015 * H],
              [0, 0.45 * a.shoulder_width_m, shoulder_z - 0.015 * H], 0.035 * H, _CLOTH)
-    _site(torso, "SPINE", [0, 0, 0.5 * shoulder_z])
-    _site(torso, "SHOULDER_CENTER", [0, 0, shoulder_z + 0.01 * H])
     for side in ("l", "r"):
         _add_arm(torso, side, a, shoulder_z)
 
@@ -236,8 +288,8 @@ def build_spec(subject: Anthropometry, sensor: DepthSensor) -> mujoco.MjSpec:
     hh = a.head_height_m
     _ellipsoid(neck, "head", [0.012 * H, 0, 0.06 * H + 0.5 * hh],
                [0.5 * 0.75 * hh, 0.5 * 0.66 * hh, 0.5 * hh])
-    _site(neck, "HEAD", [0.012 * H, 0, 0.06 * H + 0.5 * hh])
 
+    _add_kinect_sites(spec, a)
     spec.worldbody.add_camera(name=CAMERA_NAME, pos=[3, 0, sensor.height_m],
                               xyaxes=[0, 1, 0, 0, 0, 1], fovy=sensor.fovy_deg)
     return spec

@@ -121,9 +121,12 @@ def place_signer(sm: SignerModel, data: mujoco.MjData, perf: Performance) -> Non
 
 
 def _shoulder_frame(sm: SignerModel, data: mujoco.MjData) -> tuple[NDArray, NDArray]:
-    """World origin (mid-shoulders) and rotation of the sign scripts' body frame."""
-    left = data.site_xpos[sm.joint_sites[4]]
-    right = data.site_xpos[sm.joint_sites[8]]
+    """World origin (mid-way between the shoulder joints) and rotation of the sign
+    scripts' body frame. The shoulder joints are the upper arms' pivots, not the Kinect
+    SHOULDER sites (those sit lower and further in, where the tracker reports them)."""
+    m = sm.model
+    left = data.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "l_upper_arm")]
+    right = data.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "r_upper_arm")]
     return 0.5 * (left + right), data.xmat[1].reshape(3, 3).copy()   # body 1 = pelvis
 
 

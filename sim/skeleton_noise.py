@@ -1,25 +1,33 @@
 """Skeleton-tracking noise: ground-truth joints to what a Kinect v1 tracker reports.
 
-Model and defaults: ``shared/reference/kinect_models.md`` §4.5 (an [E] model built
-on the measurements of §4.4: Livingston et al. 2012 for jitter growing with depth
-and hands being noisiest, Wang et al. 2015 for the Gaussian + uniform-outlier
-mixture, Obdržálek et al. 2012 for several-cm errors, the SDK's INFERRED
-behaviour and left/right swaps). Components, in the order they are applied:
+The model's structure is that of ``shared/reference/kinect_models.md`` §4.5 (an
+estimate built on Livingston et al. 2012, Wang et al. 2015, Obdržálek et al. 2012,
+the SDK's INFERRED behaviour and left/right swaps); its defaults are calibrated on
+real Kinect v1 SDK skeletons, MSRC-12 (30 people, 591 recordings; the statistics
+are in ``assets/fidelity/kinect_v1_skeleton.json``, see :mod:`jsl.fidelity.skeleton`),
+so that **level 1 is a real Kinect v1**. Components, in the order they are applied:
 
-1. **Bias**: per sequence and joint, N(0, s_b) per axis; s_b = 20 mm for the
-   torso, hips, head and shoulders, 30 mm for elbows and knees, 40 mm for
-   wrists, hands, ankles and feet. The three hip joints also get the constant
-   definition offset ``hip_offset_mm`` (+30 mm up, 30 mm towards the sensor, for
-   a user facing it).
+1. **Bias**: per sequence and joint, N(0, s_b) per axis; s_b = 4 mm for the torso,
+   hips, head and shoulders, 6 mm for elbows and knees, 8 mm for wrists, hands,
+   ankles and feet (real hip separations vary by ~1 % between recordings). The
+   three hip joints also get the constant offset ``hip_offset_mm`` (0 by default:
+   the joint sites already sit where the tracker puts them).
 2. **Jitter**: AR(1) per joint and axis, e_t = a·e_{t−1} + sqrt(1 − a²)·ε_t,
-   stationary (e_0 is drawn at the stationary spread), scaled by
-   σ_j·(z/2 m)^p (z = the joint's true depth, p = 2 for structured light) and by
-   1.5 on the depth axis. σ_j at 2 m: torso and hips 4 mm, head and shoulders
-   5, elbows 8, wrists 12, hands 15, knees 10, ankles and feet 15 mm. a = 0.6 at
-   30 Hz; at another rate a = 0.6^(30/fps), the same correlation time (65 ms).
-3. **Outliers**: each tracked joint-frame, with probability 2 %, is replaced by
+   stationary (e_0 is drawn at the stationary spread), scaled by σ_j·(z/2 m)^p
+   (z = the joint's true depth, p = 2 for structured light) and by 1.2 on the depth
+   axis. a = 0.98 at 30 Hz (a correlation time of 1.6 s: the tracker's error
+   wanders slowly; at another rate a = 0.98^(30/fps)). The innovations ε are a
+   Gaussian scale mixture: 10 % of joint-frames 6.5 times wider (rescaled to unit
+   variance), which gives the real heavy tail (95th percentile of a still joint's
+   step 5x its median). σ_j at 2 m: HIP_CENTER 1.0 mm, SPINE and hips 1.15,
+   SHOULDER_CENTER 1.55, shoulders 1.65, HEAD 2.2, knees 1.2 mm (from each joint's
+   real median step while the torso is at rest); ankles 2 and feet 2.5 mm (below
+   their real steps at rest, which include kicks); elbows 2, wrists 3, hands 3.75 mm
+   (arms move in every real recording: the estimate's ratios to the torso are kept). Measured this way: still-torso step median 0.37 mm and 95th
+   percentile 1.9 mm at 2.9 m.
+3. **Outliers**: each tracked joint-frame, with probability 0.17 %, is replaced by
    the true position plus a spike in a uniform direction, 10-30 cm long
-   (single-frame spikes from mis-classified pixels, §4.4).
+   (single-frame spikes; real torso joints jump > 10 cm in 0.33 % of frames).
 4. **Inferred joints**: where ``visible`` is False (occluded or out of view) or
    during a short random dropout (rate 0.05 per joint per second, 0.1-0.3 s),
    the state is INFERRED and the position is held at the last tracked report
@@ -31,8 +39,8 @@ behaviour and left/right swaps). Components, in the order they are applied:
 5. **Left/right swaps**: with probability 5 % per sequence, the elbows, wrists
    and hands (positions and states) swap sides for 0.07-0.2 s at a random time.
 
-Not modelled: latency, the SDK's Holt smoothing filter (§4.3) and hands
-snapping onto the torso surface.
+MSRC-12 stores no tracking states, so the dropout and swap rates keep the
+estimates of §4.5. Not modelled: latency, hands snapping onto the torso surface.
 
 ``level`` scales every magnitude (bias, jitter, hip offset, spike length) and
 every probability or rate (outliers, dropouts, swaps; capped at 1). The error of
@@ -41,7 +49,13 @@ an inferred joint, held position minus truth, is faded in by min(level, 1).
 float32), states still say which joints are not visible (INFERRED) and which
 frames have no visible joint (NOT_TRACKED). Random numbers for the Gaussian
 components are drawn the same way whatever ``level`` is, so with one seed the
-bias and jitter scale exactly linearly.
+bias and jitter scale exactly linearly (the jitter's tail shape,
+``jitter_tail_prob`` and ``jitter_tail_factor``, does not depend on ``level``).
+
+The model used before the calibration (the §4.5 estimates: jitter 4-15 mm, a = 0.6,
+2 % spikes, hip offset 30 mm up and forward) is the preset ``"legacy"``
+(:meth:`SkeletonNoise.preset`); no level of the calibrated model reproduces it (its
+still-joint steps are ~35x the real ones, its positions wander ~4x as far).
 """
 
 from __future__ import annotations
@@ -55,11 +69,14 @@ from numpy.typing import NDArray
 
 from jsl.core.recording import INFERRED, JOINTS, NOT_TRACKED, TRACKED
 
-__all__ = ["SkeletonNoise", "SWAP_PAIRS"]
+__all__ = ["SkeletonNoise", "SWAP_PAIRS", "SKELETON_NOISE_PRESETS"]
+
+#: Names accepted by :meth:`SkeletonNoise.preset`.
+SKELETON_NOISE_PRESETS: tuple[str, ...] = ("kinect_v1", "legacy")
 
 _N_JOINTS = len(JOINTS)
 
-#: Joint groups of §4.5 for the per-joint defaults.
+#: Joint groups for the per-joint bias defaults.
 _GROUP: dict[str, str] = {
     "HIP_CENTER": "torso", "SPINE": "torso", "SHOULDER_CENTER": "torso",
     "HIP_LEFT": "torso", "HIP_RIGHT": "torso",
@@ -70,10 +87,19 @@ _GROUP: dict[str, str] = {
     "KNEE_LEFT": "knee", "KNEE_RIGHT": "knee",
     "ANKLE_LEFT": "foot", "ANKLE_RIGHT": "foot", "FOOT_LEFT": "foot", "FOOT_RIGHT": "foot",
 }
-_BIAS_MM = {"torso": 20.0, "head": 20.0, "elbow": 30.0, "knee": 30.0,
-            "wrist": 40.0, "hand": 40.0, "foot": 40.0}
-_JITTER_MM = {"torso": 4.0, "head": 5.0, "elbow": 8.0, "wrist": 12.0, "hand": 15.0,
-              "knee": 10.0, "foot": 15.0}
+_BIAS_MM = {"torso": 4.0, "head": 4.0, "elbow": 6.0, "knee": 6.0,
+            "wrist": 8.0, "hand": 8.0, "foot": 4.0}
+#: Calibrated jitter sigma at 2 m per joint, mm (module docstring, component 2).
+_JITTER_MM = {"HIP_CENTER": 0.95, "SPINE": 1.05, "SHOULDER_CENTER": 1.45, "HEAD": 2.0,
+              "SHOULDER_LEFT": 1.55, "SHOULDER_RIGHT": 1.55, "HIP_LEFT": 1.05, "HIP_RIGHT": 1.05,
+              "ELBOW_LEFT": 1.9, "ELBOW_RIGHT": 1.9, "WRIST_LEFT": 2.8, "WRIST_RIGHT": 2.8,
+              "HAND_LEFT": 3.5, "HAND_RIGHT": 3.5, "KNEE_LEFT": 1.15, "KNEE_RIGHT": 1.15,
+              "ANKLE_LEFT": 1.9, "ANKLE_RIGHT": 1.9, "FOOT_LEFT": 2.35, "FOOT_RIGHT": 2.35}
+#: The §4.5 estimates (the ``"legacy"`` preset), by group, mm.
+_LEGACY_BIAS_MM = {"torso": 20.0, "head": 20.0, "elbow": 30.0, "knee": 30.0,
+                   "wrist": 40.0, "hand": 40.0, "foot": 40.0}
+_LEGACY_JITTER_MM = {"torso": 4.0, "head": 5.0, "elbow": 8.0, "wrist": 12.0, "hand": 15.0,
+                     "knee": 10.0, "foot": 15.0}
 _HIPS = ("HIP_CENTER", "HIP_LEFT", "HIP_RIGHT")
 
 #: Joints exchanged by a left/right swap, as (left, right) index pairs.
@@ -82,8 +108,9 @@ SWAP_PAIRS: tuple[tuple[int, int], ...] = tuple(
     for part in ("ELBOW", "WRIST", "HAND"))
 
 
-def _per_joint(by_group: dict[str, float]) -> tuple[float, ...]:
-    return tuple(by_group[_GROUP[name]] for name in JOINTS)
+def _per_joint(values: dict[str, float]) -> tuple[float, ...]:
+    """Per-joint tuple from a table keyed by joint name or by :data:`_GROUP` group."""
+    return tuple(values[name] if name in values else values[_GROUP[name]] for name in JOINTS)
 
 
 def _check_range(name: str, pair: tuple[float, float]) -> None:
@@ -115,6 +142,9 @@ class SkeletonNoise:
         Extra factor on the Z (depth) axis.
     jitter_ar_coeff
         Lag-one autocorrelation of the jitter at ``ref_fps``.
+    jitter_tail_prob, jitter_tail_factor
+        Fraction of joint-frames whose jitter innovation is ``jitter_tail_factor``
+        times wider (heavy tails; 0 = Gaussian).
     ref_fps
         Frame rate at which ``jitter_ar_coeff`` and ``hold_decay`` hold.
     outlier_prob
@@ -135,14 +165,16 @@ class SkeletonNoise:
 
     level: float = 1.0
     bias_sigma_mm: tuple[float, ...] = _per_joint(_BIAS_MM)
-    hip_offset_mm: tuple[float, float, float] = (0.0, 30.0, -30.0)
+    hip_offset_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
     jitter_sigma_mm: tuple[float, ...] = _per_joint(_JITTER_MM)
     jitter_ref_depth_m: float = 2.0
     jitter_depth_power: float = 2.0
-    jitter_depth_axis_factor: float = 1.5
-    jitter_ar_coeff: float = 0.6
+    jitter_depth_axis_factor: float = 1.2
+    jitter_ar_coeff: float = 0.98
+    jitter_tail_prob: float = 0.1
+    jitter_tail_factor: float = 5.0
     ref_fps: float = 30.0
-    outlier_prob: float = 0.02
+    outlier_prob: float = 0.0017
     outlier_range_mm: tuple[float, float] = (100.0, 300.0)
     dropout_rate_hz: float = 0.05
     dropout_duration_s: tuple[float, float] = (0.1, 0.3)
@@ -163,13 +195,13 @@ class SkeletonNoise:
                 raise ValueError(f"{name} needs {_N_JOINTS} non-negative values, got {values}")
         if len(self.hip_offset_mm) != 3:
             raise ValueError(f"hip_offset_mm needs 3 values, got {self.hip_offset_mm}")
-        for name in ("outlier_prob", "swap_prob"):
+        for name in ("outlier_prob", "swap_prob", "jitter_tail_prob"):
             if not 0 <= getattr(self, name) <= 1:
                 raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         for name in ("jitter_ar_coeff", "hold_decay"):
             if not 0 <= getattr(self, name) < 1:
                 raise ValueError(f"{name} must be in [0, 1), got {getattr(self, name)}")
-        for name in ("jitter_ref_depth_m", "ref_fps"):
+        for name in ("jitter_ref_depth_m", "ref_fps", "jitter_tail_factor"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
         for name in ("jitter_depth_power", "jitter_depth_axis_factor", "dropout_rate_hz",
@@ -180,6 +212,27 @@ class SkeletonNoise:
             _check_range(name, getattr(self, name))
 
     # ------------------------------------------------------------------ public
+
+    @classmethod
+    def preset(cls, name: str = "kinect_v1", level: float = 1.0) -> SkeletonNoise:
+        """A named model at ``level``: ``"kinect_v1"`` (the calibrated defaults) or
+        ``"legacy"`` (the estimates used before the calibration; module docstring).
+
+        Raises
+        ------
+        ValueError
+            For an unknown name; the message lists :data:`SKELETON_NOISE_PRESETS`.
+        """
+        if name == "kinect_v1":
+            return cls(level=level)
+        if name == "legacy":
+            return cls(level=level, bias_sigma_mm=_per_joint(_LEGACY_BIAS_MM),
+                       hip_offset_mm=(0.0, 30.0, -30.0),
+                       jitter_sigma_mm=_per_joint(_LEGACY_JITTER_MM),
+                       jitter_depth_axis_factor=1.5, jitter_ar_coeff=0.6,
+                       jitter_tail_prob=0.0, jitter_tail_factor=1.0, outlier_prob=0.02)
+        raise ValueError(f"unknown skeleton-noise preset {name!r}; presets: "
+                         f"{', '.join(SKELETON_NOISE_PRESETS)}")
 
     def apply(self, joints_m: NDArray[np.floating], visible: NDArray[np.bool_], *,
               fps: float, rng: np.random.Generator
@@ -283,10 +336,18 @@ class SkeletonNoise:
         states[~frame_seen] = NOT_TRACKED
         return states
 
-    @staticmethod
-    def _unit_ar1(rng: np.random.Generator, n_frames: int, a: float) -> NDArray[np.float64]:
-        """Stationary unit-variance AR(1) noise (T, 20, 3) with lag-one correlation ``a``."""
+    def _unit_ar1(self, rng: np.random.Generator, n_frames: int, a: float) -> NDArray[np.float64]:
+        """Stationary unit-variance AR(1) noise (T, 20, 3) with lag-one correlation ``a``.
+
+        With ``jitter_tail_prob`` > 0 the innovations are a Gaussian scale mixture: each
+        joint-frame's is ``jitter_tail_factor`` times wider with that probability,
+        rescaled to unit variance overall.
+        """
         innovations = rng.standard_normal((n_frames, _N_JOINTS, 3))
+        q, k = self.jitter_tail_prob, self.jitter_tail_factor
+        if q > 0:
+            wide = rng.random((n_frames, _N_JOINTS)) < q
+            innovations *= np.where(wide, k, 1.0)[..., None] / np.sqrt(1.0 - q + q * k * k)
         c = np.sqrt(1.0 - a * a)
         # y_t = a·y_{t−1} + c·w_t with y_0 = w_0 (stationary start): zi = (1 − c)·w_0.
         zi = ((1.0 - c) * innovations[0])[None]

@@ -6,7 +6,8 @@ import pytest
 
 from jsl.core.recording import JOINTS
 from jsl.sim.body import SUBJECTS, Anthropometry, get_subject, sample_subject
-from jsl.sim.build import ARM_JOINTS, HAND_JOINTS, N_HINGES, build_model
+from jsl.sim.build import (ARM_JOINTS, HAND_JOINTS, KINECT_ELBOW_FRACTION, KINECT_SHOULDER_FRACTION,
+                           KINECT_WRIST_FRACTION, N_HINGES, build_model)
 from jsl.sim.camera import KINECT_V1
 
 
@@ -48,21 +49,31 @@ def test_steps_without_warnings(signer):
     assert not any(w.number for w in data.warning)
 
 
-def test_bone_lengths_match_anthropometry(signer):
+def test_kinect_sites_ride_their_bones(signer):
+    """Sites where the Kinect tracker puts them, rigidly on their bodies in any pose."""
     a = signer.subject
     data = mujoco.MjData(signer.model)
     data.qpos[3] = 1
-    rng = np.random.default_rng(3)     # any pose: bone lengths are pose-independent
+    rng = np.random.default_rng(3)
     data.qpos[7:] = rng.uniform(-0.5, 0.5, signer.model.nq - 7)
     mujoco.mj_kinematics(signer.model, data)
     for side in ("LEFT", "RIGHT"):
-        shoulder, elbow = _site(signer, data, f"SHOULDER_{side}"), _site(signer, data, f"ELBOW_{side}")
-        wrist, hand = _site(signer, data, f"WRIST_{side}"), _site(signer, data, f"HAND_{side}")
-        assert np.linalg.norm(elbow - shoulder) == pytest.approx(a.upper_arm_m, abs=1e-9)
-        assert np.linalg.norm(wrist - elbow) == pytest.approx(a.forearm_m, abs=1e-9)
-        assert np.linalg.norm(hand - wrist) == pytest.approx(a.palm_centre_m, abs=1e-9)
+        elbow, wrist = _site(signer, data, f"ELBOW_{side}"), _site(signer, data, f"WRIST_{side}")
+        assert np.linalg.norm(wrist - elbow) == pytest.approx(
+            (KINECT_WRIST_FRACTION - KINECT_ELBOW_FRACTION) * a.forearm_m, abs=1e-9)
     width = np.linalg.norm(_site(signer, data, "SHOULDER_LEFT") - _site(signer, data, "SHOULDER_RIGHT"))
-    assert width == pytest.approx(a.shoulder_width_m, abs=1e-9)
+    assert width == pytest.approx(KINECT_SHOULDER_FRACTION * a.shoulder_width_m, abs=1e-9)
+    # standing: the tracker's joints, not the anatomical centres (kinect_models.md §4.6)
+    data.qpos[:] = signer.model.qpos0
+    mujoco.mj_kinematics(signer.model, data)
+    H = a.stature_m
+    height = {j: _site(signer, data, j)[2] for j in JOINTS}
+    assert height["SPINE"] - height["HIP_CENTER"] == pytest.approx(0.044 * H, abs=0.005)
+    hips = np.linalg.norm(_site(signer, data, "HIP_LEFT") - _site(signer, data, "HIP_RIGHT"))
+    assert hips == pytest.approx(0.085 * H, abs=0.005)
+    pivot = data.xpos[mujoco.mj_name2id(signer.model, mujoco.mjtObj.mjOBJ_BODY, "l_upper_arm")]
+    assert pivot[2] - height["SHOULDER_LEFT"] > 0.05 * H      # below the shoulder joint
+    assert height["HEAD"] == pytest.approx(height["SHOULDER_CENTER"] + 0.107 * H, abs=0.005)
 
 
 def test_standing_heights_and_hand_size(signer):
@@ -71,11 +82,12 @@ def test_standing_heights_and_hand_size(signer):
     data.qpos[2] = a.hip_height_m
     data.qpos[3] = 1
     mujoco.mj_kinematics(signer.model, data)
-    assert _site(signer, data, "SHOULDER_LEFT")[2] == pytest.approx(a.shoulder_height_m, abs=0.01)
+    pivot = data.xpos[mujoco.mj_name2id(signer.model, mujoco.mjtObj.mjOBJ_BODY, "l_upper_arm")]
+    assert pivot[2] == pytest.approx(a.shoulder_height_m, abs=0.01)
     # Hand ~19 cm for an adult: wrist to the tip of the middle finger's last capsule.
     m = signer.model
     tip_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "r_middle_3")
-    wrist = _site(signer, data, "WRIST_RIGHT")
+    wrist = data.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "r_hand")]   # the crease
     reach = data.geom_xmat[tip_geom].reshape(3, 3)[:, 2] * (
         m.geom_size[tip_geom][1] + m.geom_size[tip_geom][0])
     ends = data.geom_xpos[tip_geom] + np.array([reach, -reach])

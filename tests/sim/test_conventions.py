@@ -19,7 +19,8 @@ import pytest
 from jsl.recognizer.arm import arm_angles_rad, arm_features
 from jsl.core.recording import JOINT_INDEX
 from jsl.sim.body import SUBJECTS
-from jsl.sim.build import build_model
+from jsl.sim.build import (KINECT_ELBOW_FRACTION, KINECT_HAND_FRACTION, KINECT_SHOULDER_FRACTION,
+                           KINECT_TORSO_SITES, build_model)
 from jsl.sim.camera import KINECT_V1
 from jsl.sim.perform import NOMINAL, place_signer
 from jsl.sim.render import DepthRenderer
@@ -53,19 +54,26 @@ def simulated_pose(sm, joints_deg: dict[str, float], *, tilt_deg: float = 0.0):
 def hand_built(sm, right_upper: np.ndarray, right_fore: np.ndarray) -> np.ndarray:
     """A skeleton written directly in SDK conventions: subject facing the sensor at
     DISTANCE_M, shoulders level (the right one at +x), left arm hanging straight down,
-    right arm along the given unit directions (SDK axes)."""
+    right arm along the given unit directions (SDK axes). The joints are the tracker's
+    (jsl.sim.build): shoulders below and inside the shoulder pivots, the elbow a little
+    down the forearm, the hand at the knuckles."""
     a = sm.subject
-    upper, fore = a.upper_arm_m, a.forearm_m + a.palm_centre_m
-    sk = np.zeros((20, 3))
-    half = 0.5 * a.shoulder_width_m
+    H = a.stature_m
     down = np.array([0.0, -1.0, 0.0])
+    half = 0.5 * KINECT_SHOULDER_FRACTION * a.shoulder_width_m
+    pivot_up = (a.shoulder_height_m - KINECT_TORSO_SITES["SHOULDER"][3] * H)
+    pivot_out = 0.5 * a.shoulder_width_m - half
+    elbow_down = KINECT_ELBOW_FRACTION * a.forearm_m
+    fore = a.forearm_m + KINECT_HAND_FRACTION * a.hand_length_m
+    sk = np.zeros((20, 3))
     sk[J["SHOULDER_CENTER"]] = [0.0, 0.40, DISTANCE_M]
-    sk[J["SHOULDER_LEFT"]] = [-half, 0.38, DISTANCE_M]
-    sk[J["SHOULDER_RIGHT"]] = [+half, 0.38, DISTANCE_M]
-    sk[J["ELBOW_LEFT"]] = sk[J["SHOULDER_LEFT"]] + upper * down
-    sk[J["HAND_LEFT"]] = sk[J["ELBOW_LEFT"]] + fore * down
-    sk[J["ELBOW_RIGHT"]] = sk[J["SHOULDER_RIGHT"]] + upper * np.asarray(right_upper)
-    sk[J["HAND_RIGHT"]] = sk[J["ELBOW_RIGHT"]] + fore * np.asarray(right_fore)
+    for name, x, out in (("LEFT", -half, -1.0), ("RIGHT", +half, +1.0)):
+        sk[J[f"SHOULDER_{name}"]] = [x, 0.38, DISTANCE_M]
+        pivot = sk[J[f"SHOULDER_{name}"]] + [out * pivot_out, pivot_up, 0.0]
+        u, f = (down, down) if name == "LEFT" else (np.asarray(right_upper), np.asarray(right_fore))
+        elbow_joint = pivot + a.upper_arm_m * u
+        sk[J[f"ELBOW_{name}"]] = elbow_joint + elbow_down * f
+        sk[J[f"HAND_{name}"]] = elbow_joint + fore * f
     return sk
 
 

@@ -1,4 +1,4 @@
-"""Tests of jsl.sim.skeleton_noise against the model of shared/reference/kinect_models.md §4.5."""
+"""Tests of jsl.sim.skeleton_noise: the structure of kinect_models.md §4.5, calibrated defaults."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from jsl.core.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED
-from jsl.sim.skeleton_noise import SWAP_PAIRS, SkeletonNoise
+from jsl.sim.skeleton_noise import SKELETON_NOISE_PRESETS, SWAP_PAIRS, SkeletonNoise
 
 FPS = 30.0
 HAND_L, HAND_R = JOINT_INDEX["HAND_LEFT"], JOINT_INDEX["HAND_RIGHT"]
@@ -48,8 +48,10 @@ def test_level_zero_is_identity() -> None:
 
 
 def test_jitter_grows_with_depth_squared() -> None:
-    """σ ∝ (z / 2 m)², so σ(3 m) / σ(2 m) = 2.25; depth axis ×1.5; sizes as in §4.5."""
-    noise = SkeletonNoise(**GAUSSIAN_ONLY)
+    """σ ∝ (z / 2 m)², so σ(3 m) / σ(2 m) = 2.25; the depth axis wider; σ as configured
+    (the heavy-tailed innovations keep the stationary spread)."""
+    noise = SkeletonNoise(jitter_ar_coeff=0.6, **GAUSSIAN_ONLY)
+    assert noise.jitter_tail_prob > 0
     n = 6000
     spread = {}
     for seed, z in ((1, 2.0), (2, 3.0)):
@@ -62,14 +64,15 @@ def test_jitter_grows_with_depth_squared() -> None:
     assert ratio == pytest.approx(1.5 ** 2, rel=0.1)
     sigma_m = np.asarray(noise.jitter_sigma_mm) * 1e-3
     np.testing.assert_allclose(spread[2.0][:, :2].mean(axis=1) / sigma_m, 1.0, atol=0.15)
-    np.testing.assert_allclose(spread[2.0][:, 2] / sigma_m, 1.5, atol=0.2)
+    np.testing.assert_allclose(spread[2.0][:, 2] / sigma_m, noise.jitter_depth_axis_factor,
+                               atol=0.2)
 
 
 @pytest.mark.parametrize(("fps", "expected"), [(30.0, 0.6), (60.0, 0.6 ** 0.5), (15.0, 0.36)])
 def test_jitter_correlation_adapts_to_frame_rate(fps: float, expected: float) -> None:
     joints = standing_pose(4000)
-    out, _ = SkeletonNoise(**GAUSSIAN_ONLY).apply(joints, all_visible(joints), fps=fps,
-                                                  rng=np.random.default_rng(0))
+    out, _ = SkeletonNoise(jitter_ar_coeff=0.6, **GAUSSIAN_ONLY).apply(
+        joints, all_visible(joints), fps=fps, rng=np.random.default_rng(0))
     e = (out - joints).astype(np.float64)
     e -= e.mean(axis=0)
     lag1 = (e[1:] * e[:-1]).sum(axis=0) / (e * e).sum(axis=0)
@@ -117,7 +120,7 @@ def test_error_scales_linearly_with_level() -> None:
         return float(np.median(np.linalg.norm(out - joints, axis=-1)))
 
     base = median_error(1.0)
-    assert 0.01 < base < 0.08  # several cm, as Obdržálek / Xu & McGorry (§4.4)
+    assert 0.002 < base < 0.015  # a few mm: bias + slow jitter of the calibrated model
     assert median_error(0.5) / base == pytest.approx(0.5, rel=0.1)
     assert median_error(2.0) / base == pytest.approx(2.0, rel=0.1)
     assert median_error(0.1) / base == pytest.approx(0.1, rel=0.1)
@@ -131,7 +134,7 @@ def test_outliers_are_rare_large_spikes() -> None:
                               rng=np.random.default_rng(5))
     err = np.linalg.norm(out - joints, axis=-1)
     spikes = err > 0.095
-    assert spikes.mean() == pytest.approx(0.02, abs=0.003)
+    assert spikes.mean() == pytest.approx(noise.outlier_prob, rel=0.3)
     assert err.max() <= 0.3 + 1e-6
     assert (states == TRACKED).all()  # the tracker does not know
     # single-frame: a spike is almost never followed by one on the same joint
@@ -186,7 +189,7 @@ def test_to_dict_and_validation() -> None:
     d = json.loads(json.dumps(noise.to_dict()))
     assert d["model"] == "SkeletonNoise" and d["level"] == 0.5
     assert list(d["jitter_sigma_mm"]) == list(JOINTS)
-    assert d["jitter_sigma_mm"]["HAND_LEFT"] == 15.0 and d["bias_sigma_mm"]["SPINE"] == 20.0
+    assert d["jitter_sigma_mm"]["HAND_LEFT"] == 3.5 and d["bias_sigma_mm"]["SPINE"] == 4.0
     with pytest.raises(dataclasses.FrozenInstanceError):
         noise.level = 1.0  # type: ignore[misc]
     joints = standing_pose(10)
@@ -201,3 +204,40 @@ def test_to_dict_and_validation() -> None:
         SkeletonNoise(level=-1.0)
     with pytest.raises(ValueError):
         SkeletonNoise(jitter_sigma_mm=(1.0,) * 19)
+
+
+def test_heavy_tailed_steps() -> None:
+    """A still joint's steps: 95th percentile several times the median (real Kinect ~5x),
+    against ~2x for Gaussian innovations."""
+    joints = standing_pose(3000)
+    ratio = {}
+    for q in (0.0, SkeletonNoise().jitter_tail_prob):
+        out, _ = SkeletonNoise(jitter_tail_prob=q, **GAUSSIAN_ONLY).apply(
+            joints, all_visible(joints), fps=FPS, rng=np.random.default_rng(8))
+        step = np.linalg.norm(np.diff(out.astype(np.float64), axis=0), axis=-1)
+        ratio[q] = np.percentile(step, 95) / np.median(step)
+    assert ratio[0.0] < 2.6 and ratio[SkeletonNoise().jitter_tail_prob] > 3.5
+
+
+def test_presets() -> None:
+    assert SKELETON_NOISE_PRESETS == ("kinect_v1", "legacy")
+    assert SkeletonNoise.preset() == SkeletonNoise()
+    assert SkeletonNoise.preset("kinect_v1", 2.0) == SkeletonNoise(level=2.0)
+    legacy = SkeletonNoise.preset("legacy", 0.5)
+    assert legacy.level == 0.5 and legacy.jitter_tail_prob == 0.0
+    assert legacy.outlier_prob == 0.02 and legacy.jitter_ar_coeff == 0.6
+    assert legacy.hip_offset_mm == (0.0, 30.0, -30.0)
+    assert legacy.jitter_sigma_mm[JOINT_INDEX["HAND_LEFT"]] == 15.0
+    assert legacy.bias_sigma_mm[JOINT_INDEX["SPINE"]] == 20.0
+    with pytest.raises(ValueError, match="legacy"):
+        SkeletonNoise.preset("kinect_v3")
+    with pytest.raises(ValueError):
+        SkeletonNoise(jitter_tail_prob=1.5)
+    # the calibrated model's still steps are a small fraction of the legacy ones
+    joints = standing_pose(600)
+
+    def median_step(noise: SkeletonNoise) -> float:
+        out, _ = noise.apply(joints, all_visible(joints), fps=FPS, rng=np.random.default_rng(1))
+        return float(np.median(np.linalg.norm(np.diff(out, axis=0), axis=-1)))
+
+    assert median_step(SkeletonNoise.preset("legacy")) > 10 * median_step(SkeletonNoise())
