@@ -12,6 +12,7 @@ still-joint step median and 95th percentile within 1.5x; torso jump rate within 
 
     .venv/bin/python benchmarks/fidelity_skeleton.py                       # committed real stats
     .venv/bin/python benchmarks/fidelity_skeleton.py --json out.json
+    .venv/bin/python benchmarks/fidelity_skeleton.py --preset legacy         # the old noise
     .venv/bin/python benchmarks/fidelity_skeleton.py --real PATH/MicrosoftGestureDataset-RC/data \
         --write-assets                                                      # re-derive the asset
 """
@@ -103,6 +104,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="with --real: replace assets/fidelity/kinect_v1_skeleton.json")
     p.add_argument("--seed", type=int, default=100, help="simulated sequences' base seed")
     p.add_argument("--skeleton-noise", type=float, default=1.0, help="skeleton-noise level")
+    p.add_argument("--preset", default="kinect_v1", choices=("kinect_v1", "legacy"),
+                   help="skeleton-noise model (legacy: the estimates before the calibration)")
     p.add_argument("--distance", type=float, default=2500.0, help="sensor distance, mm")
     p.add_argument("--json", help="write real, sim and the comparison rows here")
     args = p.parse_args(argv)
@@ -119,11 +122,12 @@ def main(argv: list[str] | None = None) -> int:
 
     from jsl.sim.skeleton_noise import SkeletonNoise
     sim = simulated_skeleton_statistics(args.seed, distance_mm=args.distance,
-                                        skeleton_noise=SkeletonNoise(level=args.skeleton_noise))
+                                        skeleton_noise=SkeletonNoise.preset(args.preset,
+                                                                          args.skeleton_noise))
     rows = compare(real, sim)
     print(f"real: {real['source']['dataset']}, {real['n_recordings']} recordings, "
           f"{real['n_frames']} frames; sim: {sim['n_recordings']} sequences, "
-          f"{sim['n_frames']} frames, skeleton noise level {args.skeleton_noise:g}\n")
+          f"{sim['n_frames']} frames, skeleton noise {args.preset} level {args.skeleton_noise:g}\n")
     print("| measure | real | sim | sim / real | target | |\n|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['measure']} | {_fmt(r['real'])} | {_fmt(r['sim'])} | {_fmt(r['ratio'])} "

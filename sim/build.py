@@ -221,7 +221,7 @@ KINECT_SHOULDER_FRACTION = 0.19 / 0.23
 #: (at the knuckles: about the centre of an open hand).
 KINECT_ELBOW_FRACTION = 0.14
 KINECT_WRIST_FRACTION = 1.03
-KINECT_HAND_FRACTION = 0.47
+KINECT_HAND_FRACTION = 0.44
 
 
 def _add_kinect_sites(spec: mujoco.MjSpec, a: Anthropometry) -> None:

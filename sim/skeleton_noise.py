@@ -8,8 +8,8 @@ are in ``assets/fidelity/kinect_v1_skeleton.json``, see :mod:`jsl.fidelity.skele
 so that **level 1 is a real Kinect v1**. Components, in the order they are applied:
 
 1. **Bias**: per sequence and joint, N(0, s_b) per axis; s_b = 4 mm for the torso,
-   hips, head and shoulders, 6 mm for elbows and knees, 8 mm for wrists, hands,
-   ankles and feet (real hip separations vary by ~1 % between recordings). The
+   hips, head, shoulders, ankles and feet, 6 mm for elbows, knees, wrists and
+   hands (real hip separations vary by ~1 % between recordings). The
    three hip joints also get the constant offset ``hip_offset_mm`` (0 by default:
    the joint sites already sit where the tracker puts them).
 2. **Jitter**: AR(1) per joint and axis, e_t = a·e_{t−1} + sqrt(1 − a²)·ε_t,
@@ -55,7 +55,7 @@ bias and jitter scale exactly linearly (the jitter's tail shape,
 The model used before the calibration (the §4.5 estimates: jitter 4-15 mm, a = 0.6,
 2 % spikes, hip offset 30 mm up and forward) is the preset ``"legacy"``
 (:meth:`SkeletonNoise.preset`); no level of the calibrated model reproduces it (its
-still-joint steps are ~35x the real ones, its positions wander ~4x as far).
+still-joint steps are ~20x the real ones, its positions wander ~4x as far).
 """
 
 from __future__ import annotations
@@ -88,7 +88,7 @@ _GROUP: dict[str, str] = {
     "ANKLE_LEFT": "foot", "ANKLE_RIGHT": "foot", "FOOT_LEFT": "foot", "FOOT_RIGHT": "foot",
 }
 _BIAS_MM = {"torso": 4.0, "head": 4.0, "elbow": 6.0, "knee": 6.0,
-            "wrist": 8.0, "hand": 8.0, "foot": 4.0}
+            "wrist": 6.0, "hand": 6.0, "foot": 4.0}
 #: Calibrated jitter sigma at 2 m per joint, mm (module docstring, component 2).
 _JITTER_MM = {"HIP_CENTER": 0.95, "SPINE": 1.05, "SHOULDER_CENTER": 1.45, "HEAD": 2.0,
               "SHOULDER_LEFT": 1.55, "SHOULDER_RIGHT": 1.55, "HIP_LEFT": 1.05, "HIP_RIGHT": 1.05,
