@@ -17,14 +17,15 @@ so that **level 1 is a real Kinect v1**. Components, in the order they are appli
    (z = the joint's true depth, p = 2 for structured light) and by 1.2 on the depth
    axis. a = 0.98 at 30 Hz (a correlation time of 1.6 s: the tracker's error
    wanders slowly; at another rate a = 0.98^(30/fps)). The innovations ε are a
-   Gaussian scale mixture: 10 % of joint-frames 6.5 times wider (rescaled to unit
+   Gaussian scale mixture: 10 % of joint-frames 5 times wider (rescaled to unit
    variance), which gives the real heavy tail (95th percentile of a still joint's
-   step 5x its median). σ_j at 2 m: HIP_CENTER 1.0 mm, SPINE and hips 1.15,
-   SHOULDER_CENTER 1.55, shoulders 1.65, HEAD 2.2, knees 1.2 mm (from each joint's
-   real median step while the torso is at rest); ankles 2 and feet 2.5 mm (below
-   their real steps at rest, which include kicks); elbows 2, wrists 3, hands 3.75 mm
-   (arms move in every real recording: the estimate's ratios to the torso are kept). Measured this way: still-torso step median 0.37 mm and 95th
-   percentile 1.9 mm at 2.9 m.
+   step 4.4x its median). σ_j at 2 m: HIP_CENTER 0.95 mm, SPINE and hips 1.05,
+   SHOULDER_CENTER 1.45, shoulders 1.55, HEAD 2.0, knees 1.15 mm (in the ratios of
+   each joint's real median step while the torso is at rest); ankles 1.9 and feet
+   2.35 mm (below their real steps at rest, which include kicks); elbows 1.9, wrists
+   2.8, hands 3.5 mm (arms move in every real recording: the ratios of §4.5 to the
+   torso are kept). Real still-torso steps (HIP_CENTER, SPINE, SHOULDER_CENTER at
+   2.9 m): median 0.45 mm, 95th percentile 2.0 mm.
 3. **Outliers**: each tracked joint-frame, with probability 0.17 %, is replaced by
    the true position plus a spike in a uniform direction, 10-30 cm long
    (single-frame spikes; real torso joints jump > 10 cm in 0.33 % of frames).

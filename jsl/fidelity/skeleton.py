@@ -38,8 +38,9 @@ from numpy.typing import NDArray
 
 from jsl.core.recording import INFERRED, JOINT_INDEX, NOT_TRACKED, TRACKED, Recording
 
-__all__ = ["LENGTHS", "STILL_JOINTS", "TORSO_JOINTS", "ARM_JOINTS", "JUMP_M", "SIM_SIGNS", "SIM_SUBJECTS",
-           "skeleton_statistics", "real_skeleton_statistics", "simulated_skeleton_statistics"]
+__all__ = ["LENGTHS", "STILL_JOINTS", "TORSO_JOINTS", "ARM_JOINTS", "JUMP_M", "SIM_SIGNS",
+           "SIM_SUBJECTS", "skeleton_statistics", "real_skeleton_statistics",
+           "simulated_skeleton_statistics"]
 
 #: Measured lengths: name -> joint pairs (both sides pooled).
 LENGTHS: dict[str, tuple[tuple[str, str], ...]] = {

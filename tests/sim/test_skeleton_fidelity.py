@@ -7,6 +7,7 @@ and 95th percentile within 1.5x, torso jump rate within 2x.
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -14,9 +15,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from jsl.core.recording import TRACKED, Recording
-from jsl.fidelity.skeleton import (LENGTHS, SIM_SIGNS, skeleton_statistics,
-                                   simulated_skeleton_statistics)
+from jsl.core.recording import JOINT_INDEX, NOT_TRACKED, TRACKED, Recording
+from jsl.fidelity.skeleton import (LENGTHS, SIM_SIGNS, real_skeleton_statistics,
+                                   simulated_skeleton_statistics, skeleton_statistics)
 from jsl.sim.body import SUBJECTS, get_subject
 from jsl.sim.build import build_model
 from jsl.sim.camera import sensor_preset
@@ -26,6 +27,8 @@ from jsl.sim.skeleton_noise import SkeletonNoise
 
 ASSET = Path(__file__).resolve().parents[2] / "assets" / "fidelity" / "kinect_v1_skeleton.json"
 FPS = 30.0
+J_HC, J_SPINE, J_SC, J_HEAD = (JOINT_INDEX[j] for j in
+                               ("HIP_CENTER", "SPINE", "SHOULDER_CENTER", "HEAD"))
 
 
 @pytest.fixture(scope="module")
@@ -57,6 +60,7 @@ def _recording(joints_m: np.ndarray, states: np.ndarray | None = None) -> Record
     return Recording(skeleton_m=joints_m.astype(np.float32), tracking_state=states, fps=FPS)
 
 
+@functools.lru_cache(maxsize=4)
 def _still_pose(depth_m: float) -> np.ndarray:
     """The 1.76 m subject standing, zero pose, as SDK joints with HIP_CENTER at ``depth_m``."""
     sm = build_model(get_subject("haruto"), sensor_preset("kinect_v1"))
@@ -146,3 +150,43 @@ def test_simulated_sequences_hit_the_targets(real: dict) -> None:
             real["length_ratio"][name]["median"], rel=0.10), name
     for q in ("median", "p95"):
         assert _ratio_ok(sim["still_step_mm"][q], real["still_step_mm"][q], 1.5), q
+
+
+# ---------------------------------------------------------------- the statistics themselves
+
+def test_statistics_of_a_known_skeleton() -> None:
+    """Lengths, rest detection, still steps and jumps on a skeleton built to known values."""
+    n = 90
+    pose = np.repeat(_still_pose(2.5)[None], n, axis=0)   # a copy: the cache stays intact
+    pose[:, J_HC, 0] += 0.0005 * np.arange(n)             # HIP_CENTER drifts 0.5 mm per frame
+    pose[40, J_HEAD] += [0.0, 0.2, 0.0]                   # one 20 cm spike: two jumps
+    moving = pose.copy()
+    moving[:, [J_HC, J_SPINE, J_SC], 0] += 0.12 * np.arange(n)[:, None]  # 3.6 m/s: jumps
+    states = np.full(pose.shape[:2], TRACKED, np.uint8)
+    states[10:12] = NOT_TRACKED                           # a lost skeleton
+    stats = skeleton_statistics([_recording(pose, states), _recording(moving)])
+    assert stats["n_recordings"] == 2 and stats["n_frames"] == 2 * n
+    assert stats["not_tracked_rate"] == pytest.approx(2 / (2 * n))
+    assert stats["still_step_mm"]["per_joint"]["HIP_CENTER"] == pytest.approx(0.5, abs=1e-3)
+    assert stats["still_step_mm"]["per_joint"]["SPINE"] == pytest.approx(0.0, abs=1e-3)
+    # only the first recording rests, away from the lost frames (window: 2 x 0.25 s)
+    assert 0.3 < stats["still_step_mm"]["rest_fraction"] < 0.5
+    n_torso_steps = 6 * ((n - 1) - 3) + 6 * (n - 1)        # 3 steps touch the lost frames
+    assert stats["jump_rate"]["torso"] == pytest.approx((2 + 2 + 3 * (n - 1)) / n_torso_steps)
+    widths = [np.linalg.norm(p[0, 4] - p[0, 8]) for p in (pose, moving)]
+    assert stats["shoulder_width_m"]["median"] == pytest.approx(np.median(widths), rel=1e-6)
+    with pytest.raises(ValueError, match="no recordings"):
+        skeleton_statistics([])
+
+
+def test_real_statistics_read_msrc12_files() -> None:
+    fixture = Path(__file__).resolve().parents[1] / "fixtures" / "realdata" / "msrc12"
+    stats = real_skeleton_statistics(fixture)
+    assert stats["source"]["n_files"] == 2 and stats["source"]["n_people"] == 2
+    assert stats["inferred_rate"] is None          # MSRC-12 stores no tracking states
+    assert stats["n_frames"] > 50
+    json.dumps(stats)                              # JSON-ready
+    with pytest.raises(ValueError, match="no such file"):
+        real_skeleton_statistics(fixture / "missing")
+    with pytest.raises(ValueError, match="every"):
+        real_skeleton_statistics(fixture, every=0)
