@@ -181,7 +181,7 @@ def _cmd_preview(args: argparse.Namespace) -> None:
 # ---------------------------------------------------------------------------- real data
 
 def _cmd_import(args: argparse.Namespace) -> None:
-    from jsl.core.readers.importers import import_dataset
+    from jsl.core.readers import import_dataset
     options = {}
     if args.format == "text":
         if not args.joints:

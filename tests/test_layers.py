@@ -95,7 +95,7 @@ def test_nothing_installed_under_a_generic_name():
 
 def test_commands_that_do_not_render_never_import_the_simulator():
     code = ("import sys; from jsl.cli import build_parser; build_parser(); "
-            "import jsl.recognizer.experiment, jsl.recognizer.stream, jsl.core.readers.importers; "
+            "import jsl.recognizer.experiment, jsl.recognizer.stream, jsl.core.readers; "
             "print(sorted(m for m in ('jsl.sim', 'mujoco') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

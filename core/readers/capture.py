@@ -40,7 +40,7 @@ Skeleton, ``skeleton.csv``
     ``<NAME>_y``, ``<NAME>_z`` and optionally ``<NAME>_state`` (0 not tracked,
     1 inferred, 2 tracked; default 2), in any order. ``<NAME>`` is a Kinect v1 name
     (``HIP_CENTER`` ...) or a v2 name (``SpineBase`` ...; 25 joints), mapped to v1 by
-    :data:`jsl.core.readers.importers.V2_TO_V1`. Positions are in SDK skeleton space
+    :data:`jsl.core.readers.V2_TO_V1`. Positions are in SDK skeleton space
     (+x the subject's right when facing the sensor, +y up, +z away from the sensor)
     in the sidecar's ``"units"`` (default metres).
 Skeleton, ``skeleton.json``
@@ -76,7 +76,7 @@ Sidecar ``recording.json``::
     import it into a dataset), ``subject``, ``repetition`` and ``distance_mm`` are the
     ones the dataset manifest uses; all of it becomes ``Recording.meta``.
 
-Reading also applies the defect handling of :mod:`jsl.core.readers.importers`: leading and
+Reading also applies the defect handling of :mod:`jsl.core.readers`: leading and
 trailing frames without a tracked joint are trimmed (depth and mask frames with
 them) unless ``trim_untracked=False``; a capture with no tracked skeleton at all, a
 missing skeleton file, a bad CSV line (named ``file:line``), gaps in the frame
@@ -98,12 +98,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .importers import UNITS, RealDataError, check_handedness, fps_from_step, joint_mapping, \
-    map_to_v1, select_bodies, trim_untracked_frames
 from ..recording import JOINTS, Intrinsics, Recording
+from ._common import UNITS, RealDataError, Reader, check_handedness, current_umask, \
+    fps_from_step, is_hidden, joint_mapping, map_to_v1, select_bodies, trim_untracked_frames
 
 __all__ = ["CAPTURE_FORMAT", "CAPTURE_VERSION", "SIDECAR_NAME", "SENSOR_FOCAL",
-           "sensor_intrinsics", "is_capture", "read_capture", "write_capture"]
+           "sensor_intrinsics", "is_capture", "find_captures", "read_capture", "write_capture",
+           "READER"]
 
 CAPTURE_FORMAT = "jsl-capture"
 CAPTURE_VERSION = 1
@@ -126,6 +127,19 @@ def sensor_intrinsics(sensor: str, width: int, height: int) -> Intrinsics:
 def is_capture(folder: str | os.PathLike[str]) -> bool:
     """Whether ``folder`` has a capture sidecar."""
     return (Path(folder) / SIDECAR_NAME).is_file()
+
+
+def find_captures(root: Path, options: dict[str, Any] | None = None
+                  ) -> tuple[list[Path], list[Path]]:
+    """The capture folders at ``root``: ``root`` itself if it is one, else every folder
+    under it holding a ``recording.json`` (hidden names skipped), sorted; none is skipped."""
+    if is_capture(root):
+        return [root], []
+    if not root.is_dir():
+        raise RealDataError(f"{root}: a capture is a folder with {SIDECAR_NAME}")
+    found = sorted(p.parent for p in root.rglob(SIDECAR_NAME)
+                   if p.is_file() and not is_hidden(p, root))
+    return found, []
 
 
 # --------------------------------------------------------------------------- reading
@@ -350,7 +364,7 @@ def read_capture(folder: str | os.PathLike[str], *, with_depth: bool = True,
     ``with_depth=False`` skips the depth and mask PNGs (a skeleton-only recording).
     ``trim_untracked`` drops leading and trailing frames without a tracked joint
     (``meta["trimmed_frames"]``); ``check_mirror`` rejects a skeleton whose right
-    shoulder is left of its left one (:func:`jsl.core.readers.importers.check_handedness`).
+    shoulder is left of its left one (:func:`jsl.core.readers.check_handedness`).
     Raises :class:`RealDataError` naming the file (and line) for anything malformed.
     """
     folder = Path(folder)
@@ -573,7 +587,7 @@ def write_capture(folder: str | os.PathLike[str], recording: Recording, *,
                                                 if k not in drop}, default=str))
         (tmp / SIDECAR_NAME).write_text(json.dumps(side, indent=1, sort_keys=True) + "\n",
                                         encoding="utf-8")
-        os.chmod(tmp, 0o777 & ~_umask())
+        os.chmod(tmp, 0o777 & ~current_umask())
         if folder.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old-", dir=folder.parent))
             os.replace(folder, old / "d")
@@ -587,7 +601,7 @@ def write_capture(folder: str | os.PathLike[str], recording: Recording, *,
     return folder
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+READER = Reader(
+    name="capture", summary="capture folders: depth PNGs, optional masks, a skeleton file "
+    "and a recording.json sidecar",
+    read=read_capture, find=find_captures, sign_hint="set labels.sign in recording.json")

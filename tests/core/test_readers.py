@@ -1,6 +1,7 @@
-"""Real-data readers (jsl.core.readers.importers) on small hand-written fixtures in each format
-(tests/fixtures/realdata, made by make_fixtures.py from the format descriptions), the
-Kinect v2 -> v1 mapping, every real-data defect, and import_dataset round trips."""
+"""Real-data readers (jsl.core.readers, one module per format behind one registry) on small
+hand-written fixtures in each format (tests/fixtures/realdata, made by make_fixtures.py from
+the format descriptions), the Kinect v2 -> v1 mapping, every real-data defect, and
+import_dataset round trips."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 
 from jsl.core.dataset import Dataset
-from jsl.core.readers.importers import (
+from jsl.core.readers import (
     FORMATS, V2_JOINTS, V2_TO_V1, RealDataError, action_point_windows, import_dataset,
     joint_mapping, map_to_v1, msrc12_tick_to_us, parse_msrc12_name, parse_ntu_name, read_any,
     read_msrc12, read_ntu, read_text, v1_joint_name)
@@ -373,7 +374,7 @@ def test_imported_skeletons_feed_the_recognizer(tmp_path):
 
 
 def test_recognizer_never_imports_the_simulator():
-    code = ("import sys, jsl.core.readers.importers, jsl.core.readers.capture; "
+    code = ("import sys, jsl.core.readers; "
             "bad = [m for m in ('sim', 'mujoco') if m in sys.modules]; "
             "sys.exit(f'imported {bad}' if bad else 0)")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -387,3 +388,24 @@ def test_errors_are_value_errors_with_one_line():
         read_msrc12(FIX / "msrc12_bad" / "P1_2_3_p02.csv")
     assert "\n" not in str(err.value)
     assert json.dumps(str(err.value))
+
+
+def test_one_module_per_format_behind_one_registry_without_a_circle():
+    import ast
+
+    from jsl.core import readers
+    from jsl.core.readers import READERS
+    assert tuple(READERS) == FORMATS
+    folder = Path(readers.__file__).parent
+    for name, reader in READERS.items():
+        assert reader.name == name and reader.sign_hint and reader.options
+        assert (folder / f"{name}.py").is_file()
+    # A format module imports the shared part and jsl.core, never another format or the
+    # package (the registry imports them, so either would be a circle).
+    for path in sorted(folder.glob("*.py")):
+        if path.name == "__init__.py":
+            continue
+        siblings = {node.module for node in ast.walk(ast.parse(path.read_text()))
+                    if isinstance(node, ast.ImportFrom) and node.level == 1}
+        allowed = set() if path.name == "_common.py" else {"_common"}
+        assert siblings <= allowed, f"{path.name} imports {siblings - allowed}"

@@ -13,7 +13,7 @@ import pytest
 from jsl_synth import make_recording
 
 from jsl.core.readers.capture import read_capture, sensor_intrinsics, write_capture
-from jsl.core.readers.importers import RealDataError
+from jsl.core.readers import RealDataError
 from jsl.core.recording import INFERRED, JOINT_INDEX, JOINTS, NOT_TRACKED, TRACKED, Recording
 
 FIX = Path(__file__).resolve().parents[1] / "fixtures" / "realdata"
