@@ -375,7 +375,7 @@ def run_sweep(sweep: str, runs: Sequence[Run], out_dir: str | os.PathLike[str], 
             results = _evaluate(data_dir, run, workers, params)
             t2 = time.perf_counter()
             doc = {"sweep": sweep, "run": run.name, "levels": list(run.levels),
-                   "settings": run.settings(params), "data_dir": str(data_dir),
+                   "settings": run.settings(params), "data_dir": str(data_dir.resolve()),
                    "config": run.config.to_dict(), "elapsed_s": {"generate": round(t1 - t0, 1), "evaluate": round(t2 - t1, 1)},
                    "rendered_sequences": counted["n"], "results": results}
             write_json_atomic(points_dir / f"{run.eval_key(params)}.json", doc)

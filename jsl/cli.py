@@ -23,6 +23,24 @@ class CLIError(Exception):
     """A usage problem reported as ``jsl: error: ...``."""
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Adds ``(default: X)`` to an option's help when it has a default and its help does
+    not already say it."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        if ("default" in text or default is None or default is False
+                or default is argparse.SUPPRESS or not action.option_strings):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
+def _print_json(obj) -> None:
+    import json
+    print(json.dumps(obj, indent=2, ensure_ascii=False))
+
+
 def _csv(value: str) -> list[str]:
     return [v.strip() for v in value.split(",") if v.strip()]
 
@@ -44,6 +62,13 @@ def _non_negative_int(value: str) -> int:
     return n
 
 
+#: The recognizer's systems and feature subsets (:data:`jsl.recognizer.experiment.METHODS`
+#: and ``FEATURES``; spelled out so that ``jsl --help`` need not import the recognizer,
+#: and checked against them by the tests).
+METHODS = ("proposed", "proposed_paper", "conventional")
+FEATURES = ("both", "arm", "hand")
+
+
 def _workers(value: str) -> int:
     n = _non_negative_int(value)
     return n or (os.cpu_count() or 1)
@@ -54,18 +79,22 @@ def _workers(value: str) -> int:
 def _cmd_signs(args: argparse.Namespace) -> None:
     from jsl.sim.signs import load_signs
     signs = load_signs()
+    if args.json:
+        _print_json([{"name": name, "ja": sign.ja, "hands": sign.hands,
+                      "duration_s": sign.duration_s, "description": sign.description}
+                     for name, sign in signs.items()])
+        return
     width = max(map(len, signs))
     for name, sign in signs.items():
         hands = "2 hands" if sign.hands == 2 else "1 hand "
         print(f"{name:<{width}}  {sign.ja}  {hands}  {sign.description}")
 
 
-def _dataset_config(args: argparse.Namespace):
+def _dataset_config(args: argparse.Namespace, **fixed):
+    """The :class:`~jsl.sim.dataset.DatasetConfig` of the generation options; ``fixed``
+    values (e.g. one sign for ``jsl preview``) replace the dataset-size options."""
     from jsl.sim.dataset import preset_config, resolve_subjects
     overrides = {
-        "signs": tuple(_csv(args.signs)) if args.signs else None,
-        "distances_mm": tuple(args.distances) if args.distances else None,
-        "repetitions": args.reps,
         "seed": args.seed,
         "sensor": args.sensor,
         "resolution": args.resolution,
@@ -74,29 +103,52 @@ def _dataset_config(args: argparse.Namespace):
         "skeleton_noise": args.skeleton_noise,
         "variation": False if args.no_variation else None,
     }
+    if fixed:
+        return preset_config("quick", **overrides, **fixed)
+    overrides.update({
+        "signs": tuple(_csv(args.signs)) if args.signs else None,
+        "distances_mm": tuple(args.distances) if args.distances else None,
+        "repetitions": args.reps,
+    })
     if args.subjects:
         overrides["subjects"] = resolve_subjects(_csv(args.subjects), seed=args.seed or 0)
     return preset_config(args.preset, **overrides)
 
 
-def _add_generation_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--preset", default="quick", help="paper (504 sequences) or quick "
-                   "(default: %(default)s); the options below override its values")
-    p.add_argument("--signs", help="comma-separated sign names (see `jsl signs`)")
-    p.add_argument("--subjects", help="built-in names, a count N (first N), or random:K")
+def _add_dataset_options(p: argparse.ArgumentParser) -> None:
+    """What a dataset holds: a preset and the options that override its values."""
+    p.add_argument("--preset", default="quick", help="paper: 14 signs x 4 subjects x 3 distances x 3 repetitions = 504 "
+                   "sequences; quick: 14 x 4 x 2 (2000, 3000 mm) x 2 = 224 (default: "
+                   "%(default)s); the options below override its values")
+    p.add_argument("--signs", help="comma-separated sign names (see `jsl signs`; default: "
+                   "all 14)")
+    p.add_argument("--subjects", help="built-in names, a count N (first N), or random:K "
+                   "(K sampled signers) (default: the four built-in subjects)")
     p.add_argument("--distances", type=_floats, help="sensor-to-hand distances in mm, e.g. "
-                   "2000,2500,3000")
+                   "2000,2500,3000 (default: the preset's)")
     p.add_argument("--reps", type=_non_negative_int, help="repetitions per sign, subject and "
-                   "distance")
-    p.add_argument("--seed", type=_non_negative_int, help="dataset seed (default 0)")
-    p.add_argument("--sensor", choices=("kinect_v1", "kinect_v2"), help="default kinect_v1")
+                   "distance (default: the preset's)")
+    _add_rendering_options(p)
+
+
+def _add_rendering_options(p: argparse.ArgumentParser) -> None:
+    """How each sequence is rendered: shared by ``generate``, ``ablate`` and ``preview``.
+    (Choices are spelled out here, not imported: building the parser must not import
+    the simulator; the simulator's own checks name the valid values too.)"""
+    p.add_argument("--seed", type=_non_negative_int, help="dataset seed; each sequence's "
+                   "seed derives from it and the sequence's identity (default 0)")
+    p.add_argument("--sensor", choices=("kinect_v1", "kinect_v2"), help="sensor model "
+                   "(default kinect_v1)")
     p.add_argument("--resolution", choices=("320x240", "640x480", "512x424"),
                    help="depth resolution (default 320x240)")
-    p.add_argument("--noise", help="depth noise preset: ideal, kinect_v1 (default), kinect_v2")
-    p.add_argument("--noise-scale", type=float, help="multiply the depth noise's random parts")
+    p.add_argument("--noise", help="depth noise preset: ideal, kinect_v1 or kinect_v2 "
+                   "(default kinect_v1)")
+    p.add_argument("--noise-scale", type=float, help="multiply the depth noise's random "
+                   "parts (default 1)")
     p.add_argument("--skeleton-noise", type=float, help="skeleton noise level (0 = clean, "
-                   "1 = Kinect v1 default)")
-    p.add_argument("--no-variation", action="store_true", help="perform every sign nominally")
+                   "1 = Kinect v1; default 1)")
+    p.add_argument("--no-variation", action="store_true", help="perform every sign "
+                   "nominally (no per-performance variation)")
 
 
 def _add_cluster_options(p: argparse.ArgumentParser) -> None:
@@ -135,41 +187,45 @@ def _sentence_settings(args: argparse.Namespace):
 
 
 def _cmd_generate(args: argparse.Namespace) -> None:
+    import time
     from dataclasses import replace
 
+    from jsl.core.dataset import Dataset
     from jsl.sim.dataset import generate
     config = _dataset_config(args)
     if args.sentences is not None:
         config = replace(config, sentences=_sentence_settings(args))
     print(f"generating {config.n_sequences()} sequences into {args.out}", file=sys.stderr)
-    generate(args.out, config, workers=args.workers, scheduler=args.scheduler,
-             cluster=args.cluster)
-    print(f"wrote {Path(args.out) / 'manifest.json'}")
+    t0 = time.perf_counter()
+    out = generate(args.out, config, workers=args.workers, scheduler=args.scheduler,
+                   cluster=args.cluster)
+    elapsed_s = time.perf_counter() - t0
+    ds = Dataset.open(out)
+    n_frames = sum(int(r.get("n_frames", 0)) for r in ds.rows)
+    print(f"{len(ds)} sequences, {n_frames} frames ({len(config.subjects)} subjects, "
+          f"{len(config.distances_mm)} distances) in {_duration(elapsed_s)}", file=sys.stderr)
+    print(f"wrote {Path(out) / 'manifest.json'}")
+
+
+def _duration(seconds: float) -> str:
+    minutes, seconds = divmod(seconds, 60)
+    return f"{int(minutes)} min {seconds:.0f} s" if minutes else f"{seconds:.1f} s"
 
 
 def _cmd_preview(args: argparse.Namespace) -> None:
     from jsl.sim.body import get_subject
-    from jsl.sim.camera import sensor_preset
-    from jsl.sim.dataset import sequence_seed
-    from jsl.sim.noise import noise_preset
-    from jsl.sim.perform import Variation
+    from jsl.sim.dataset import sequence_specs
     from jsl.sim.preview import export_point_cloud, write_animation, write_contact_sheet
-    from jsl.sim.sequence import SequenceSpec, simulate
-    from jsl.sim.signs import get_sign
-    from jsl.sim.skeleton_noise import SkeletonNoise
+    from jsl.sim.sequence import simulate
 
-    get_sign(args.sign)
-    subject = get_subject(args.subject)
     out = Path(args.out)
     if out.suffix.lower() not in (".gif", ".mp4"):
         raise CLIError(f"{out}: --out must end in .gif or .mp4")
-    spec = SequenceSpec(
-        sign=args.sign, subject=subject, distance_mm=args.distance, repetition=args.rep,
-        seed=sequence_seed(args.seed, args.sign, subject.name, args.distance, args.rep),
-        sensor=sensor_preset("kinect_v1", args.resolution), noise=noise_preset(args.noise),
-        skeleton_noise=SkeletonNoise(level=args.skeleton_noise),
-        variation=Variation(enabled=not args.no_variation))
-    rec = simulate(spec).recording
+    # The sequence `jsl generate` would render with the same options: the last
+    # repetition of a one-sign, one-subject, one-distance dataset.
+    config = _dataset_config(args, signs=(args.sign,), subjects=(get_subject(args.subject),),
+                             distances_mm=(args.distance,), repetitions=args.rep + 1)
+    rec = simulate(sequence_specs(config)[-1]).recording
     write_animation(rec, out)
     sheet = write_contact_sheet(rec, out.with_suffix(".png"))
     print(f"wrote {out} and {sheet}")
@@ -195,10 +251,49 @@ def _cmd_import(args: argparse.Namespace) -> None:
         options["body"] = args.body
     if args.format == "msrc12" and args.missing_tags:
         options["missing_tags"] = args.missing_tags
-    out = import_dataset(args.source, args.out, format=args.format,
-                         on_error="skip" if args.skip_bad else "raise",
-                         overwrite=args.overwrite, **options)
+    from tqdm.auto import tqdm
+
+    from jsl.core.dataset import Dataset
+    bars = []                              # opened once the inputs are found and checked
+
+    def advance(done: int, total: int) -> None:
+        if not bars:
+            bars.append(tqdm(total=total, desc=f"import {args.format}", unit="input",
+                             disable=args.quiet))
+        bars[0].update(done - bars[0].n)
+
+    try:
+        out = import_dataset(args.source, args.out, format=args.format,
+                             on_error="skip" if args.skip_bad else "raise",
+                             overwrite=args.overwrite, progress=advance, **options)
+    finally:
+        for bar in bars:
+            bar.close()
+    ds = Dataset.open(out)
+    skipped = ds.config.get("skipped", [])
+    n_inputs = ds.config.get("n_inputs", len(skipped))
+    print(f"imported {len(ds)} recordings from {n_inputs - len(skipped)} of {n_inputs} "
+          f"inputs; skipped {len(skipped)}", file=sys.stderr)
+    groups = _group_skips(skipped)
+    for message, sources in groups[:10]:
+        where = sources[0] if len(sources) == 1 else f"{sources[0]} and {len(sources) - 1} more"
+        print(f"  skipped {len(sources)}: {message} ({where})", file=sys.stderr)
+    if len(groups) > 10:
+        print("  ... (every skipped input and its reason: config.skipped in the manifest)",
+              file=sys.stderr)
     print(f"wrote {Path(out) / 'manifest.json'}")
+
+
+def _group_skips(skipped: list[dict[str, str]]) -> list[tuple[str, list[str]]]:
+    """Skipped inputs grouped by their reason (the message without the file and line it
+    names, numbers aside), largest group first: ``[(first message, [sources])]``."""
+    import re
+    groups: dict[str, tuple[str, list[str]]] = {}
+    for item in skipped:
+        message = re.sub(r"^\S*?(:\d+)?: ", "", item["error"], count=1)
+        key = re.sub(r"\d+", "N", message)
+        groups.setdefault(key, (message, []))[1].append(item["source"])
+    return sorted(groups.values(), key=lambda g: -len(g[1]))
 
 
 # ---------------------------------------------------------------------------- recognizer
@@ -211,14 +306,36 @@ def _cmd_train(args: argparse.Namespace) -> None:
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> None:
+    from tqdm.auto import tqdm
+
+    from jsl.core.dataset import write_json_atomic
     from jsl.recognizer.experiment import evaluate, format_table
-    results = evaluate(args.dataset, methods=args.method, features=args.features,
-                       protocol=args.protocol, train_distance_mm=args.distance, seed=args.seed,
-                       plots_dir=args.plots, workers=args.workers)
+    finished: list[dict] = []
+    partial = Path(args.json).with_suffix(".partial.json") if args.json else None
+
+    def report(fold: dict) -> None:
+        finished.append(fold)
+        case = "Case 1, held out " + fold["fold"] if fold["case"] == "case1" else "Case 2"
+        tqdm.write(f"{fold['method']} ({fold['features']}), {case}: "
+                   f"{100 * fold['accuracy']:.1f} % of {fold['n']}", file=sys.stderr)
+        if partial is not None:
+            write_json_atomic(partial, {"dataset": str(Path(args.dataset).resolve()),
+                                        "finished": finished})
+
+    try:
+        results = evaluate(args.dataset, methods=args.method, features=args.features,
+                           protocol=args.protocol, train_distance_mm=args.distance,
+                           seed=args.seed, plots_dir=args.plots, workers=args.workers,
+                           held_out=_csv(args.folds) if args.folds else None, on_fold=report)
+    except KeyboardInterrupt:
+        if partial is not None and finished:
+            print(f"jsl: kept the {len(finished)} finished folds in {partial}", file=sys.stderr)
+        raise
     print(format_table(results))
     if args.json:
-        from jsl.core.dataset import write_json_atomic
         write_json_atomic(args.json, results)
+        if partial is not None:
+            partial.unlink(missing_ok=True)
         print(f"wrote {args.json}")
 
 
@@ -232,6 +349,10 @@ def _cmd_recognize(args: argparse.Namespace) -> None:
         return
     scores = model.decision_function([rec])[0]
     order = sorted(zip(model.classes_, scores), key=lambda kv: -kv[1])
+    if args.json:
+        _print_json({"sequence": str(args.sequence), "sign": str(order[0][0]),
+                     "scores": {str(name): float(score) for name, score in order}})
+        return
     print(order[0][0])
     for name, score in order:
         print(f"  {name:<10} {score:12.2f}")
@@ -269,13 +390,22 @@ def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
         raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
                        "uses hand features")
     spotter = StreamRecognizer(model, _spotter_config(args), intrinsics=rec.intrinsics)
-    print("sign\tstart_frame\tend_frame\tdecided_at_frame\tscore\tmargin", flush=True)
+    if not args.json:
+        print("sign\tstart_frame\tend_frame\tdecided_at_frame\tscore\tmargin", flush=True)
     n = 0
     with _one_thread():
         for event in spotter.iter_events(rec):
-            print(f"{event.sign}\t{event.start_frame}\t{event.end_frame}\t"
-                  f"{event.decided_at_frame}\t{event.score:.2f}\t{event.margin:.2f}",
-                  flush=True)
+            if args.json:                     # one JSON object per line, as decided
+                import json
+                print(json.dumps({"sign": str(event.sign), "start_frame": int(event.start_frame),
+                                  "end_frame": int(event.end_frame),
+                                  "decided_at_frame": int(event.decided_at_frame),
+                                  "score": float(event.score), "margin": float(event.margin)}),
+                      flush=True)
+            else:
+                print(f"{event.sign}\t{event.start_frame}\t{event.end_frame}\t"
+                      f"{event.decided_at_frame}\t{event.score:.2f}\t{event.margin:.2f}",
+                      flush=True)
             n += 1
     print(f"{n} sign(s) in {rec.n_frames} frames", file=sys.stderr)
 
@@ -377,6 +507,7 @@ def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
     from jsl.ablate import DEFAULT_LEVELS, SWEEPS
 
     p = sub.add_parser("ablate", help="sweep one nuisance, train and test at each level, plot",
+                       formatter_class=_HelpFormatter,
                        description="Sweeps: " + "; ".join(f"{k} (default levels {v})"
                                                           for k, v in DEFAULT_LEVELS.items()))
     p.add_argument("sweep", metavar="SWEEP", help=", ".join(SWEEPS))
@@ -385,7 +516,7 @@ def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
                    "points/ for resuming)")
     p.add_argument("--data-cache", help="where datasets are generated, one folder per "
                    "config hash, shared between sweeps (default OUT/data)")
-    _add_generation_options(p)
+    _add_dataset_options(p)
     p.add_argument("--seeds", type=lambda v: [_non_negative_int(x) for x in _csv(v)],
                    help="dataset seeds, comma-separated; each is its own dataset and the error "
                    "bars pool them (default: --seed)")
@@ -398,11 +529,11 @@ def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
                    help="body-size: the built-in subjects to train on (default %(default)s)")
     p.add_argument("--per-level", type=_non_negative_int, default=2,
                    help="body-size: unseen test signers per stature (default %(default)s)")
-    p.add_argument("--workers", type=_workers, default=1, help="processes; 0 = all cores")
+    p.add_argument("--workers", type=_workers, default="1", help="processes; 0 = all cores")
     p.set_defaults(func=_cmd_ablate)
 
     p = sub.add_parser("report", help="one self-contained HTML page of results, sweeps and "
-                       "example frames")
+                       "example frames", formatter_class=_HelpFormatter)
     p.add_argument("results_dir", metavar="RESULTS_DIR", help="holds results.json (jsl "
                    "reproduce or jsl evaluate --json), plots/ and/or sweep outputs")
     p.add_argument("--dataset", help="dataset for the example frames (default: the one "
@@ -414,109 +545,142 @@ def _add_ablation_commands(sub: argparse._SubParsersAction) -> None:
 # ---------------------------------------------------------------------------- parser
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="jsl", description=__doc__.split("\n")[0])
+    from jsl import __version__
+    from jsl.core.readers import READERS
+
+    parser = argparse.ArgumentParser(
+        prog="jsl", formatter_class=_HelpFormatter,
+        description="Simulate a Kinect v1 depth sensor and a signing humanoid, and recognise "
+        "14 Japanese Sign Language words from depth frames and skeletons (Takimoto, Lee & "
+        "Kanagawa 2013, reproduced).",
+        epilog="`jsl COMMAND --help` shows a command's options and their defaults.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("signs", help="list the 14 signs")
+    def command(name: str, help: str, **kwargs) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=help, description=kwargs.pop("description", help),
+                              formatter_class=_HelpFormatter, **kwargs)
+
+    p = command("signs", "list the 14 signs (name, Japanese, hands, description)")
+    p.add_argument("--json", action="store_true", help="print them as JSON")
     p.set_defaults(func=_cmd_signs)
 
-    p = sub.add_parser("generate", help="render a simulated dataset")
+    p = command("generate", "render a simulated dataset")
     p.add_argument("--out", required=True, help="dataset directory (new, empty, or a "
                    "dataset to complete)")
-    _add_generation_options(p)
+    _add_dataset_options(p)
     _add_sentence_options(p)
-    p.add_argument("--workers", type=_workers, default=1, help="processes; 0 = all cores")
+    p.add_argument("--workers", type=_workers, default="1", help="processes; 0 = all cores")
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_generate)
 
-    p = sub.add_parser("preview", help="GIF/MP4 + PNG contact sheet of one simulated sign")
-    p.add_argument("sign")
-    p.add_argument("--subject", default="ken")
-    p.add_argument("--distance", type=float, default=2000.0, help="mm (default %(default)s)")
-    p.add_argument("--out", required=True, help="animation file, .gif or .mp4")
-    p.add_argument("--ply", help="also export one frame as a coloured point cloud")
-    p.add_argument("--frame", type=_non_negative_int, help="frame for --ply (default: middle)")
-    p.add_argument("--rep", type=_non_negative_int, default=0)
-    p.add_argument("--seed", type=_non_negative_int, default=0)
-    p.add_argument("--resolution", default="320x240", choices=("320x240", "640x480"))
-    p.add_argument("--noise", default="kinect_v1")
-    p.add_argument("--skeleton-noise", type=float, default=1.0)
-    p.add_argument("--no-variation", action="store_true")
+    p = command("preview", "GIF/MP4 + PNG contact sheet of one simulated sign",
+                description="Renders one sequence exactly as `jsl generate` would with the "
+                "same options (sign, subject, distance, repetition, seed, sensor, noise).")
+    p.add_argument("sign", help="a sign name (see `jsl signs`)")
+    p.add_argument("--subject", default="ken", help="a built-in subject")
+    p.add_argument("--distance", type=float, default=2000.0, help="sensor-to-hand distance "
+                   "in mm")
+    p.add_argument("--rep", type=_non_negative_int, default=0, help="repetition index "
+                   "(each has its own seed and performance variation)")
+    p.add_argument("--out", required=True, help="animation file, .gif or .mp4 (the contact "
+                   "sheet goes beside it as .png)")
+    p.add_argument("--ply", help="also export one frame as a coloured point cloud (.ply)")
+    p.add_argument("--frame", type=_non_negative_int, help="frame for --ply (default: the "
+                   "middle one)")
+    _add_rendering_options(p)
     p.set_defaults(func=_cmd_preview)
 
-    p = sub.add_parser("import", help="convert real Kinect recordings into a dataset")
-    p.add_argument("source", help="a file or a folder of recordings")
-    p.add_argument("--format", required=True, choices=("capture", "msrc12", "ntu", "text"))
+    p = command("import", "convert real Kinect recordings into a dataset")
+    p.add_argument("source", help="a file or a folder of recordings (searched recursively)")
+    p.add_argument("--format", required=True, choices=tuple(READERS),
+                   help="; ".join(f"{name}: {r.summary}" for name, r in READERS.items()))
     p.add_argument("--out", required=True, help="dataset directory to create")
-    p.add_argument("--joints", help="text: joint names in column order (Kinect v1 or v2 names)")
-    p.add_argument("--units", default="m", choices=("m", "mm", "cm"), help="text: coordinates")
+    p.add_argument("--joints", help="text: joint names in column order (Kinect v1 or v2 "
+                   "names, comma-separated)")
+    p.add_argument("--units", default="m", choices=("m", "mm", "cm"),
+                   help="text: unit of the coordinates")
     p.add_argument("--timestamp-column", action="store_true",
                    help="text: the first column is a timestamp or frame number")
     p.add_argument("--pattern", help="text: file-name regex with named groups sign, subject, "
                    "repetition")
-    p.add_argument("--fps", type=float, default=30.0, help="text: frame rate (default 30)")
+    p.add_argument("--fps", type=float, default=30.0, help="text: frame rate")
     p.add_argument("--flip-x", action="store_true", help="text: the skeleton is mirrored")
     p.add_argument("--body", choices=("most_tracked", "most_motion", "all"),
                    help="ntu: which body to keep (default most_tracked)")
     p.add_argument("--missing-tags", choices=("error", "whole"),
-                   help="msrc12: a csv without .tagstream is an error, or one whole instance")
+                   help="msrc12: a csv without .tagstream is an error (default), or one "
+                   "whole instance")
     p.add_argument("--skip-bad", action="store_true", help="leave out unreadable inputs "
-                   "(listed in the manifest) instead of stopping")
+                   "(listed with their reasons at the end and in the manifest) instead of "
+                   "stopping at the first")
     p.add_argument("--overwrite", action="store_true", help="replace an earlier import in --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_import)
 
-    methods = ("proposed", "proposed_paper", "conventional")
-    feats = ("both", "arm", "hand")
-    p = sub.add_parser("train", help="train one recognizer on a dataset")
-    p.add_argument("dataset")
+    p = command("train", "train one recognizer on a dataset")
+    p.add_argument("dataset", help="dataset directory (jsl generate or jsl import)")
     p.add_argument("--out", required=True, help="model file (.npz)")
-    p.add_argument("--method", choices=methods, default="proposed")
-    p.add_argument("--features", choices=feats, default="both")
+    p.add_argument("--method", choices=METHODS, default="proposed",
+                   help="proposed: the paper's method with this project's improvements; "
+                   "proposed_paper: exactly the paper's; conventional: the 2-D baseline")
+    p.add_argument("--features", choices=FEATURES, default="both",
+                   help="arm and hand features, or one of them")
     p.add_argument("--distance", type=float, default=None,
                    help="train only on this distance in mm (default: every sequence)")
-    p.add_argument("--seed", type=_non_negative_int, default=0)
+    p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
     p.set_defaults(func=_cmd_train)
 
-    p = sub.add_parser("evaluate", help="Case 1 (cross-validation) and Case 2 (distance)")
-    p.add_argument("dataset")
-    p.add_argument("--json", help="write the results here")
-    p.add_argument("--method", choices=methods, action="append",
+    p = command("evaluate", "Case 1 (cross-validation) and Case 2 (distance)",
+                description="Case 1 (cross-validation at the training distance) and Case 2 "
+                "(train at the training distance, test at the others). Each fold's accuracy "
+                "is printed as it finishes.")
+    p.add_argument("dataset", help="dataset directory (jsl generate or jsl import)")
+    p.add_argument("--json", help="write the results here (and, while running, the "
+                   "finished folds to NAME.partial.json)")
+    p.add_argument("--method", choices=METHODS, action="append",
                    help="repeatable (default: all three; proposed_paper is the paper's exact "
                    "pipeline, proposed adds this project's documented improvements)")
-    p.add_argument("--features", choices=feats, action="append",
+    p.add_argument("--features", choices=FEATURES, action="append",
                    help="repeatable (default: both; for proposed also the arm and hand "
                    "ablations)")
     p.add_argument("--protocol", choices=("loso", "kfold"), default="loso",
                    help="Case 1 cross-validation: leave one subject out, or k-fold over "
                    "repetitions (the paper's reading)")
+    p.add_argument("--folds", help="run only the Case 1 folds that hold out these subjects "
+                   "(loso) or repetitions (kfold), comma-separated; skips Case 2 (default: "
+                   "every fold and Case 2)")
     p.add_argument("--distance", type=float, default=2000.0, help="training distance in mm")
-    p.add_argument("--plots", help="directory for confusion-matrix PNGs")
-    p.add_argument("--seed", type=_non_negative_int, default=0)
-    p.add_argument("--workers", type=_workers, default=1)
+    p.add_argument("--plots", help="directory for confusion-matrix PNGs (default: none)")
+    p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
+    p.add_argument("--workers", type=_workers, default="1", help="processes; 0 = all cores")
     p.set_defaults(func=_cmd_evaluate)
 
-    p = sub.add_parser("recognize", help="print the sign a model sees in a sequence file")
-    p.add_argument("model")
-    p.add_argument("sequence")
+    p = command("recognize", "print the sign a model sees in a sequence file")
+    p.add_argument("model", help="model file of jsl train")
+    p.add_argument("sequence", help="a recording (.npz, e.g. DATASET/sequences/...)")
     p.add_argument("--stream", action="store_true", help="continuous recognition: feed the "
                    "frames one at a time and print each sign with its start and end frame "
                    "as soon as it is decided")
+    p.add_argument("--json", action="store_true", help="print JSON: the sign and every "
+                   "sign's score; with --stream one object per decided sign and line")
     _add_spotter_options(p)
     p.set_defaults(func=_cmd_recognize)
 
-    p = sub.add_parser("evaluate-stream", help="continuous recognition on a sentence dataset: "
-                       "segment P/R/F1, WER and latency per distance")
-    p.add_argument("model")
+    p = command("evaluate-stream", "continuous recognition on a sentence dataset: "
+                "segment P/R/F1, WER and latency per distance")
+    p.add_argument("model", help="model file of jsl train")
     p.add_argument("dataset", help="made with `jsl generate --sentences N`")
     p.add_argument("--json", help="write the results (per sentence too) here")
     _add_spotter_options(p)
     p.set_defaults(func=_cmd_evaluate_stream)
 
-    p = sub.add_parser("reproduce", help="generate -> train -> evaluate: the paper's Table IV")
-    p.add_argument("--quick", action="store_true", help="a small version (for CI)")
-    p.add_argument("--out", default="results", help="output directory (default %(default)s)")
-    p.add_argument("--workers", type=_workers, default="0", help="processes (0 = all cores)")
-    p.add_argument("--seed", type=_non_negative_int, default=0)
+    p = command("reproduce", "generate -> train -> evaluate: the paper's Table IV")
+    p.add_argument("--quick", action="store_true", help="the quick preset (224 sequences, "
+                   "two distances, a few minutes) instead of the paper's (504 sequences)")
+    p.add_argument("--out", default="results", help="output directory")
+    p.add_argument("--workers", type=_workers, default="0", help="processes; 0 = all cores")
+    p.add_argument("--seed", type=_non_negative_int, default=0, help="dataset and HMM seed")
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_reproduce)
 

@@ -314,15 +314,29 @@ def _examples(dataset_dir: Path, signs: Sequence[str], distances_mm: Sequence[fl
 
 # ---------------------------------------------------------------------------- page
 
+def _locate(recorded: str, root: Path) -> Path:
+    """A dataset path a results file records: absolute as written; a relative one (older
+    results) as seen from the working directory, else from the results folder or its
+    parent, whichever holds a dataset (so the report works from any directory)."""
+    path = Path(recorded)
+    if path.is_absolute():
+        return path
+    for candidate in (path, root / path, root.parent / path):
+        if (candidate / "manifest.json").is_file():
+            return candidate
+    return path
+
+
 def _default_dataset(results: dict[str, Any] | None,
-                     sweeps: list[tuple[Path, dict[str, Any]]]) -> Path | None:
+                     sweeps: list[tuple[Path, dict[str, Any]]], root: Path) -> Path | None:
     """The dataset results.json names, else the first sweep's first dataset still there."""
     if results and results["settings"].get("dataset"):
-        return Path(results["settings"]["dataset"])
+        return _locate(results["settings"]["dataset"], root)
     for _, doc in sweeps:
         for run in doc.get("runs", []):
-            if (Path(run["data_dir"]) / "manifest.json").is_file():
-                return Path(run["data_dir"])
+            data_dir = _locate(run["data_dir"], root)
+            if (data_dir / "manifest.json").is_file():
+                return data_dir
     return None
 
 
@@ -347,7 +361,7 @@ def build_report(results_dir: str | os.PathLike[str], *, dataset: str | os.PathL
     if results is None and not sweeps:
         raise ReportError(f"{root}: nothing to report (no results.json and no sweep results "
                           "of jsl ablate)")
-    data_dir = Path(dataset) if dataset is not None else _default_dataset(results, sweeps)
+    data_dir = Path(dataset) if dataset is not None else _default_dataset(results, sweeps, root)
 
     parts = [(f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">"
              f"<title>jsl report: {_esc(root.name)}</title><style>{_CSS}</style></head><body>"),

@@ -107,11 +107,17 @@ Mapper = Callable[[Callable, list], list]
 
 
 def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress: bool,
-              mapper: Mapper | None = None) -> list:
+              mapper: Mapper | None = None,
+              on_result: Callable[[int, Any], None] | None = None) -> list:
     """``[func(x) for x in items]``: through ``mapper`` when given, else in a spawn
-    process pool when ``workers > 1``, else here."""
+    process pool when ``workers > 1``, else here. ``on_result(i, result)`` is called as
+    each result arrives, in order (with ``mapper``: once all have)."""
     if mapper is not None:
-        return list(mapper(func, items))
+        out = list(mapper(func, items))
+        for i, result in enumerate(out):
+            if on_result is not None:
+                on_result(i, result)
+        return out
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -121,6 +127,8 @@ def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress:
         if workers <= 1 or len(items) <= 1:
             for item in items:
                 out.append(func(item))
+                if on_result is not None:
+                    on_result(len(out) - 1, out[-1])
                 if bar is not None:
                     bar.update(1)
         else:
@@ -128,6 +136,8 @@ def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress:
             with ProcessPoolExecutor(max_workers=min(workers, len(items)), mp_context=ctx) as ex:
                 for result in ex.map(func, items):
                     out.append(result)
+                    if on_result is not None:
+                        on_result(len(out) - 1, result)
                     if bar is not None:
                         bar.update(1)
     finally:
@@ -216,6 +226,19 @@ def _case1_folds(train: Dataset, protocol: str, train_subjects: Sequence[str] | 
     return folds
 
 
+def _chosen_folds(train: Dataset, folds: list[tuple[str, list[int], list[int]]],
+                  held_out: Sequence[str]) -> list[tuple[str, list[int], list[int]]]:
+    """The folds whose held-out group (the part of the fold name after ``=``) is one of
+    ``held_out``, in the folds' order; an unknown group is an error listing them."""
+    groups = {name.partition("=")[2]: (name, fit, test) for name, fit, test in folds}
+    unknown = [str(g) for g in held_out if str(g) not in groups]
+    if unknown or not held_out:
+        raise ExperimentError(f"{train.root}: no fold holds out "
+                              f"{unknown[0] if unknown else '(none given)'}; folds hold out "
+                              f"{', '.join(groups)}")
+    return [groups[g] for g in groups if g in {str(h) for h in held_out}]
+
+
 def _check_classes(ds: Dataset, train_rows: Sequence[dict], test_rows: Sequence[dict]) -> None:
     known = {r["sign"] for r in train_rows}
     missing = sorted({r["sign"] for r in test_rows} - known)
@@ -231,7 +254,9 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
              plots_dir: str | os.PathLike[str] | None = None, workers: int = 1,
              params: dict[str, Any] | None = None, progress: bool = True,
              mapper: Mapper | None = None,
-             train_subjects: Sequence[str] | None = None) -> dict[str, Any]:
+             train_subjects: Sequence[str] | None = None,
+             held_out: Sequence[str] | None = None,
+             on_fold: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
     """Case 1 and Case 2 for each method and feature subset; a JSON-ready dict.
 
     ``features`` is one list for every system, or a dict system -> list. ``mapper``
@@ -242,6 +267,10 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     test on every other subject (Case 1 at the training distance, Case 2 at the others;
     ``protocol`` is then ignored): the body-size ablation. Every summary has
     ``per_subject`` accuracies when the rows name their subjects.
+    ``held_out``: run only the Case 1 folds that hold out these groups (subjects for
+    ``"loso"``, repetitions for ``"kfold"``), and no Case 2. ``on_fold(record)`` is
+    called as each fold (and each Case 2 training) finishes, with ``method``,
+    ``features``, ``case``, ``fold``, ``accuracy`` and ``n`` (test sequences).
     """
     methods = tuple(methods or METHODS)
     if features is None:
@@ -277,6 +306,9 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
         train_subjects = tuple(train_subjects)
         protocol = "subjects"
     folds = _case1_folds(train_ds, protocol, train_subjects)
+    if held_out is not None:
+        folds = _chosen_folds(train_ds, folds, held_out)
+        test_distances = []
     case2_idx = {d: [i for i, r in enumerate(ds.rows) if r.get("distance_mm") == d
                      and (train_subjects is None or r.get("subject") not in train_subjects)]
                  for d in test_distances}
@@ -309,8 +341,21 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                               {f"{d:g}": [fm[i] for i in idx] for d, idx in case2_idx.items()},
                               seed))
                 keys.append((m, f, "case2", None, None))
+
+    def finished(i: int, out: dict[str, Any]) -> None:
+        if on_fold is None:
+            return
+        m, f, case, name, test_rows = keys[i]
+        if case == "case1":
+            truth, pred = [labels[j] for j in test_rows], out["test"]
+        else:
+            truth = [labels[j] for idx in case2_idx.values() for j in idx]
+            pred = [p for d in case2_idx for p in out[f"{d:g}"]]
+        on_fold({"method": m, "features": f, "case": case, "fold": name, "n": len(truth),
+                 "accuracy": float(np.mean(np.asarray(truth) == np.asarray(pred)))})
+
     preds = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress,
-                      mapper=mapper)
+                      mapper=mapper, on_result=finished)
 
     results: dict[str, Any] = {}
     for m in methods:
@@ -353,12 +398,14 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     results["classes"] = classes
     results["settings"] = {"protocol": protocol, "train_distance_mm": train_distance_mm,
                            "train_subjects": None if train_subjects is None else list(train_subjects),
+                           "held_out": None if held_out is None else [str(g) for g in held_out],
                            "test_distances_mm": test_distances, "seed": seed,
                            "methods": list(methods),
                            "features": {m: list(features[m]) for m in methods},
                            "params": {m: _system(m, params)[1] for m in methods},
                            "n_sequences": len(ds),
-                           "manifest_sha256": ds.manifest_hash(), "dataset": str(ds.root)}
+                           "manifest_sha256": ds.manifest_hash(),
+                           "dataset": str(ds.root.resolve())}
     results["versions"] = _versions()
     if plots_dir is not None:
         results["plots"] = plot_confusions(results, plots_dir)

@@ -53,8 +53,8 @@ from .signs import SIGN_NAMES
 from .skeleton_noise import SkeletonNoise
 
 __all__ = ["DatasetConfig", "PRESETS", "preset_config", "generate", "sequence_seed",
-           "spec_from_row", "resolve_subjects", "GenerationError", "MIN_DISTANCE_MM",
-           "MAX_DISTANCE_MM"]
+           "sequence_specs", "spec_from_row", "resolve_subjects", "GenerationError",
+           "MIN_DISTANCE_MM", "MAX_DISTANCE_MM"]
 
 MIN_DISTANCE_MM, MAX_DISTANCE_MM = 800.0, 4000.0
 _MARKER = ".jsl-dataset.json"
@@ -247,6 +247,12 @@ def _specs(config: DatasetConfig) -> list[tuple[str, Spec]]:
                                                            distance, rep))
                     jobs.append((_file_name(sign, subject.name, distance, rep), spec))
     return jobs
+
+
+def sequence_specs(config: DatasetConfig) -> list[SequenceSpec | SentenceSpec]:
+    """What :func:`generate` renders for ``config``, one spec per sequence, in file order
+    (e.g. to render one of them alone, as ``jsl preview`` does)."""
+    return [spec for _, spec in _specs(config)]
 
 
 def _row(file: str, spec: Spec, n_frames: int, ik_error_mm: float,

@@ -268,6 +268,7 @@ def import_dataset(source: str | os.PathLike[str], out_dir: str | os.PathLike[st
     on_error : ``"raise"`` (default) or ``"skip"``: inputs that raise a
         :class:`RealDataError` / ``RecordingError`` are left out and listed in
         ``config["skipped"]`` with their message.
+    progress : called as ``progress(done, total)`` after each input, read or skipped.
     options : the format reader's keyword options (see :func:`read_any`).
 
     Every recording needs a ``sign`` label (from the file name, tags or sidecar);
@@ -304,6 +305,8 @@ def import_dataset(source: str | os.PathLike[str], out_dir: str | os.PathLike[st
                 if on_error == "raise":
                     raise
                 skipped.append({"source": rel, "error": str(exc)})
+                if progress is not None:
+                    progress(i + 1, len(files))
                 continue
             stem = _slug(Path(rel).stem if f.is_file() else rel)
             for k, rec in enumerate(recs):
