@@ -117,9 +117,10 @@ def _dataset_config(args: argparse.Namespace, **fixed):
 
 def _add_dataset_options(p: argparse.ArgumentParser) -> None:
     """What a dataset holds: a preset and the options that override its values."""
-    p.add_argument("--preset", default="quick", help="paper: 14 signs x 4 subjects x 3 distances x 3 repetitions = 504 "
-                   "sequences; quick: 14 x 4 x 2 (2000, 3000 mm) x 2 = 224 (default: "
-                   "%(default)s); the options below override its values")
+    p.add_argument("--preset", default="quick", help="paper: 14 signs x 4 subjects x 3 "
+                   "distances x 3 repetitions = 504 sequences; quick: 14 x 4 x 2 (2000, 3000 "
+                   "mm) x 1 = 112 (default: %(default)s); the options below override its "
+                   "values")
     p.add_argument("--signs", help="comma-separated sign names (see `jsl signs`; default: "
                    "all 14)")
     p.add_argument("--subjects", help="built-in names, a count N (first N), or random:K "
@@ -464,6 +465,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
                            plots_dir=out / "plots", workers=args.workers, mapper=mapper)
     write_json_atomic(out / "results.json", results)
     print(format_table(results))
+    if args.quick:
+        def per_sign(c) -> int:               # training sequences per sign in a Case 1 fold
+            return (len(c.subjects) - 1) * c.repetitions
+        print(f"(quick preset: {config.n_sequences()} sequences; each Case 1 fold trains on "
+              f"{per_sign(config)} sequences per sign, the paper preset's on "
+              f"{per_sign(preset_config('paper'))}, so expect lower accuracies than the "
+              "full run)")
     print(f"wrote {out / 'results.json'} and plots in {out / 'plots'}")
 
 
@@ -676,8 +684,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_evaluate_stream)
 
     p = command("reproduce", "generate -> train -> evaluate: the paper's Table IV")
-    p.add_argument("--quick", action="store_true", help="the quick preset (224 sequences, "
-                   "two distances, a few minutes) instead of the paper's (504 sequences)")
+    p.add_argument("--quick", action="store_true", help="the quick preset (112 sequences: "
+                   "4 signers, 2000 and 3000 mm, one repetition) instead of the paper's (504)")
     p.add_argument("--out", default="results", help="output directory")
     p.add_argument("--workers", type=_workers, default="0", help="processes; 0 = all cores")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="dataset and HMM seed")

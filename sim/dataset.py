@@ -143,14 +143,14 @@ class DatasetConfig:
 
 
 #: Named dataset sizes. ``paper``: the paper's protocol (14 x 4 x 3 x 3 = 504 sequences).
-#: ``quick``: 14 signs x 4 subjects x 2 distances x 2 repetitions = 224 sequences; all four
-#: signers, so that leave-one-subject-out trains on three bodies (with two, each fold trains
-#: on one body and the accuracies say little).
+#: ``quick``: 14 signs x 4 subjects x 2 distances x 1 repetition = 112 sequences: all four
+#: signers, so that leave-one-subject-out trains on three bodies (with two, each fold
+#: trained on one body and the accuracies said little), one repetition to stay small.
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"signs": SIGN_NAMES, "subjects": tuple(SUBJECTS),
               "distances_mm": (2000.0, 2500.0, 3000.0), "repetitions": 3},
     "quick": {"signs": SIGN_NAMES, "subjects": tuple(SUBJECTS),
-              "distances_mm": (2000.0, 3000.0), "repetitions": 2},
+              "distances_mm": (2000.0, 3000.0), "repetitions": 1},
 }
 
 
