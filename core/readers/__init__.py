@@ -144,7 +144,7 @@ def source_files(source: str | os.PathLike[str], format: str, **options: Any
     root = Path(source)
     if not root.exists():
         raise RealDataError(f"{root}: no such file or folder")
-    if root.is_file() and format != "capture":
+    if root.is_file() and not reader.folder_inputs:
         return [root], []
     return reader.find(root, options)
 
@@ -180,6 +180,7 @@ def read_any(path: str | os.PathLike[str], format: str, **options: Any) -> list[
     for f in files:
         out.extend(reader.read_all(f, **opts))
     return out
+
 
 # --------------------------------------------------------------------------- import_dataset
 

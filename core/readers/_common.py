@@ -331,6 +331,7 @@ class Reader:
         out for not matching ``options`` (e.g. a file-name pattern).
     sign_hint : how an input gets its sign label (said when one has none).
     search_options : options that only choose the inputs (seen by ``find`` alone).
+    folder_inputs : an input is a folder (a capture), so a file is never one.
     """
 
     name: str
@@ -339,6 +340,7 @@ class Reader:
     find: Callable[[Path, dict[str, Any]], tuple[list[Path], list[Path]]]
     sign_hint: str
     search_options: tuple[str, ...] = ()
+    folder_inputs: bool = False
     options: tuple[str, ...] = field(init=False)
 
     def __post_init__(self) -> None:

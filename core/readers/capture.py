@@ -604,4 +604,5 @@ def write_capture(folder: str | os.PathLike[str], recording: Recording, *,
 READER = Reader(
     name="capture", summary="capture folders: depth PNGs, optional masks, a skeleton file "
     "and a recording.json sidecar",
-    read=read_capture, find=find_captures, sign_hint="set labels.sign in recording.json")
+    read=read_capture, find=find_captures, sign_hint="set labels.sign in recording.json",
+    folder_inputs=True)
