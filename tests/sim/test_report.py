@@ -3,10 +3,12 @@
 import base64
 import html
 import json
+import os
 import re
 import shutil
 import subprocess
 from html.parser import HTMLParser
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -178,3 +180,21 @@ def test_a_sweep_alone_is_reported_with_frames_from_its_dataset(results_dir, tmp
     alts = [img.get("alt", "") for img in page.images]
     assert "skeleton-noise sweep plot" in alts             # redrawn from the JSON
     assert alts.count("depth with skeleton") == 2 and not page.table_iv
+
+
+def test_results_with_a_relative_dataset_path_report_from_any_directory(results_dir, tmp_path,
+                                                                        monkeypatch):
+    """Results record absolute dataset paths; older ones with a path relative to where
+    jsl evaluate ran (here: the results folder's parent) are found from anywhere too."""
+    out, results = results_dir
+    dataset = Path(results["settings"]["dataset"])
+    assert dataset.is_absolute()
+    mine = tmp_path / "results"
+    mine.mkdir()
+    relative = {**results, "settings": {**results["settings"],
+                                        "dataset": os.path.relpath(dataset, tmp_path)}}
+    (mine / "results.json").write_text(json.dumps(relative))
+    monkeypatch.chdir("/")
+    page = _page(build_report(mine))
+    alts = [img.get("alt", "") for img in page.images]
+    assert alts.count("depth with skeleton") >= 1
