@@ -53,8 +53,8 @@ from .signs import SIGN_NAMES
 from .skeleton_noise import SkeletonNoise
 
 __all__ = ["DatasetConfig", "PRESETS", "preset_config", "generate", "sequence_seed",
-           "spec_from_row", "resolve_subjects", "GenerationError", "MIN_DISTANCE_MM",
-           "MAX_DISTANCE_MM"]
+           "sequence_specs", "spec_from_row", "resolve_subjects", "GenerationError",
+           "MIN_DISTANCE_MM", "MAX_DISTANCE_MM"]
 
 MIN_DISTANCE_MM, MAX_DISTANCE_MM = 800.0, 4000.0
 _MARKER = ".jsl-dataset.json"
@@ -143,11 +143,14 @@ class DatasetConfig:
 
 
 #: Named dataset sizes. ``paper``: the paper's protocol (14 x 4 x 3 x 3 = 504 sequences).
+#: ``quick``: 14 signs x 4 subjects x 2 distances x 1 repetition = 112 sequences: all four
+#: signers, so that leave-one-subject-out trains on three bodies (with two, each fold
+#: trained on one body and the accuracies said little), one repetition to stay small.
 PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"signs": SIGN_NAMES, "subjects": tuple(SUBJECTS),
               "distances_mm": (2000.0, 2500.0, 3000.0), "repetitions": 3},
-    "quick": {"signs": SIGN_NAMES, "subjects": ("aiko", "daichi"),
-              "distances_mm": (2000.0, 3000.0), "repetitions": 2},
+    "quick": {"signs": SIGN_NAMES, "subjects": tuple(SUBJECTS),
+              "distances_mm": (2000.0, 3000.0), "repetitions": 1},
 }
 
 
@@ -244,6 +247,12 @@ def _specs(config: DatasetConfig) -> list[tuple[str, Spec]]:
                                                            distance, rep))
                     jobs.append((_file_name(sign, subject.name, distance, rep), spec))
     return jobs
+
+
+def sequence_specs(config: DatasetConfig) -> list[SequenceSpec | SentenceSpec]:
+    """What :func:`generate` renders for ``config``, one spec per sequence, in file order
+    (e.g. to render one of them alone, as ``jsl preview`` does)."""
+    return [spec for _, spec in _specs(config)]
 
 
 def _row(file: str, spec: Spec, n_frames: int, ik_error_mm: float,

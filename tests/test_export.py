@@ -16,7 +16,7 @@ import pytest
 from jsl.cli import main
 from jsl.core.dataset import Dataset, write_manifest
 from jsl.core.readers.capture import read_capture
-from jsl.core.readers.importers import import_dataset
+from jsl.core.readers import import_dataset
 from jsl.core.recording import BONES, JOINTS, save_recording
 from jsl.export import ExportError, coco_rle, export_dataset
 

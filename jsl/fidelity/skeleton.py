@@ -227,10 +227,11 @@ def real_skeleton_statistics(msrc12_dir: str | os.PathLike[str], *, every: int =
 
     Raises
     ------
-    jsl.core.readers.importers.RealDataError
+    jsl.core.readers.RealDataError
         When the folder holds no csv file or none can be read.
     """
-    from jsl.core.readers.importers import RealDataError, read_msrc12, source_files
+    from jsl.core.readers import RealDataError, source_files
+    from jsl.core.readers.msrc12 import read_msrc12
 
     if every < 1:
         raise ValueError(f"every must be >= 1, got {every}")
