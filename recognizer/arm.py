@@ -11,14 +11,14 @@ Per arm, with 1 = shoulder, 2 = elbow, 3 = hand in skeleton space (metres):
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
 
 from jsl.core.recording import JOINT_INDEX
 
-__all__ = ["ARMS", "ARM_JOINTS", "ArmVariant", "arm_angles_rad", "angular_velocity",
+__all__ = ["ARMS", "ARM_JOINTS", "ARM_VARIANTS", "ArmVariant", "arm_angles_rad", "angular_velocity",
            "arm_features", "arm_feature_names", "n_arm_features"]
 
 #: Arm order used by every multi-arm output of this package.
@@ -30,7 +30,8 @@ ARM_JOINTS: dict[str, tuple[int, int, int]] = {
 }
 
 ArmVariant = Literal["paper", "atan2", "unit"]
-_VARIANTS = ("paper", "atan2", "unit")
+#: The stage 3 variants (:func:`arm_angles_rad`), the paper's first.
+ARM_VARIANTS: tuple[str, ...] = get_args(ArmVariant)
 
 
 def _atan_ratio(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -74,8 +75,8 @@ def arm_angles_rad(shoulder_m: NDArray[np.floating], elbow_m: NDArray[np.floatin
     at the camera or straight up), which is common in signing. The paper's text names
     "wrist" once; the equations use the elbow, which is what is used here.
     """
-    if variant not in _VARIANTS:
-        raise ValueError(f"variant must be one of {_VARIANTS}, got {variant!r}")
+    if variant not in ARM_VARIANTS:
+        raise ValueError(f"variant must be one of {ARM_VARIANTS}, got {variant!r}")
     s = np.asarray(shoulder_m, dtype=np.float64)
     e = np.asarray(elbow_m, dtype=np.float64)
     h = np.asarray(hand_m, dtype=np.float64)

@@ -36,8 +36,10 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-from .features import (HANDS, FeatureConfig, FrameFeatures, _HAND_IDX, arm_validity,
-                       _segmented_hands, fill_invalid, fill_joints)
+from .config import FeatureConfig
+from .frames import HAND_JOINTS, HANDS, FrameFeatures
+from .hand import segmented_hands
+from .missing import arm_validity, fill_invalid, fill_joints
 from jsl.core.recording import Recording
 
 __all__ = ["SHAPE_FEATURES", "MOVEMENT_FEATURES", "hand_shape_features", "hand_centroid_px",
@@ -160,9 +162,9 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
         hand = np.zeros((n, nh, len(SHAPE_FEATURES)))
         user = recording.user_mask if cfg.use_user_mask else None
         for t in range(n):
-            for h, crop, mask, _ in _segmented_hands(recording.depth_mm[t],
-                                                  None if user is None else user[t], sk[t],
-                                                  valid[t], recording.intrinsics, cfg):
+            for h, crop, mask, _ in segmented_hands(recording.depth_mm[t],
+                                                    None if user is None else user[t], sk[t],
+                                                    valid[t], recording.intrinsics, cfg):
                 g = crop.geometry
                 hand[t, h] = hand_shape_features(mask, axes_unit=cfg.axes_unit)
                 centroid[t, h] = hand_centroid_px(mask, g.row0, g.col0)
@@ -174,8 +176,8 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
         if recording.intrinsics is None:
             raise ValueError(f"{recording.source}: the conventional method needs depth or, "
                              "for arm features only, intrinsics to project the hand joints")
-        centroid = recording.intrinsics.project(sk[:, list(_HAND_IDX)])
-        centroid_valid = valid[:, list(_HAND_IDX)] & np.isfinite(centroid).all(axis=-1)
+        centroid = recording.intrinsics.project(sk[:, list(HAND_JOINTS)])
+        centroid_valid = valid[:, list(HAND_JOINTS)] & np.isfinite(centroid).all(axis=-1)
     for h in range(nh):
         centroid[:, h] = fill_invalid(np.nan_to_num(centroid[:, h]), centroid_valid[:, h],
                                       mode=cfg.joint_fill)

@@ -26,49 +26,20 @@ from typing import Any
 import numpy as np
 
 from jsl.core.dataset import Dataset, DatasetError
-from .features import FrameFeatures, extract_frames
+from .config import SUBSETS, SYSTEMS, HmmConfig
+from .features import extract_frames
+from .frames import FrameFeatures
 from .pipeline import SignRecognizer
 
 __all__ = ["PAPER_TABLE_IV", "evaluate", "format_table", "train_model", "extract_dataset",
-           "ExperimentError"]
+           "system_recognizer", "ExperimentError"]
 
 #: Table IV of the paper, digits repaired (see shared/paper/README.md).
 PAPER_TABLE_IV = {"proposed": {"case1": 0.818, "case2": 0.819},
                   "conventional": {"case1": 0.776, "case2": 0.684}}
 
-#: The proposed method with this project's departures from the paper, each documented
-#: where it is implemented (jsl.recognizer.features.FeatureConfig, jsl.recognizer.segment,
-#: jsl.recognizer.pipeline.SignRecognizer): atan2 arm angles, hand positions relative to the
-#: shoulders, a 5-frame skeleton smoothing, a hand keypoint and orientation measured on
-#: the depth image instead of taken from the noisy skeleton (searched in a 400 mm window,
-#: and also the arm features' hand point), Otsu restricted to 400 mm
-#: around the hand joint's depth and to 150 mm behind the hand, only the connected part
-#: of the hand mask at the keypoint (not the other hand), a 30 mm silhouette step and a
-#: 1.5 px smoothing of the hand's depth in the descriptor, 16 PCA components per hand
-#: instead of 8, and separate arm and hand HMM streams whose log-likelihoods are summed
-#: with the arm weighted 0.35, its Gaussians widened 3x for scoring (chosen on the paper
-#: preset, seeds 0 and 1, checked on seeds 2 and 3; see the README). HMM topology, states and
-#: mixtures stay the paper's.
-IMPROVED: dict[str, Any] = {"arm_variant": "atan2", "hand_position": True, "smooth_frames": 5,
-                            "keypoint": "tip", "orientation": "blob",
-                            "gate_behind_joint_mm": 400.0, "max_behind_joint_mm": 150.0,
-                            "component": "nearest", "edge_step_mm": 30.0, "n_pca": 16,
-                            "hand_point": "measured", "tip_search_mm": 400.0,
-                            "patch_sigma_px": 1.5, "arm_covar_scale": 3.0,
-                            "arm_weight": 0.35}
-
-#: HMM training in the experiment: one EM start per sign model. Three starts (the
-#: classifier's default) cost 3x the time and changed no Case 1 fold's accuracy in our runs.
-EXPERIMENT_HMM: dict[str, Any] = {"n_restarts": 1}
-
-#: Systems evaluated: name -> (method, recognizer parameters).
-SYSTEMS: dict[str, tuple[str, dict[str, Any]]] = {
-    "proposed": ("proposed", {**EXPERIMENT_HMM, **IMPROVED}),
-    "proposed_paper": ("proposed", dict(EXPERIMENT_HMM)),
-    "conventional": ("conventional", dict(EXPERIMENT_HMM)),
-}
 METHODS = tuple(SYSTEMS)
-FEATURES = ("both", "arm", "hand")
+FEATURES = SUBSETS
 #: What `jsl evaluate` and `jsl reproduce` run by default: Table IV's rows, and the
 #: arm-only and hand-only ablations of the proposed method.
 DEFAULT_FEATURES: dict[str, tuple[str, ...]] = {"proposed": FEATURES, "proposed_paper": ("both",),
@@ -81,24 +52,20 @@ class ExperimentError(ValueError):
 
 # ---------------------------------------------------------------------------- features
 
-def _system(name: str, params: dict[str, Any] | None) -> tuple[str, dict[str, Any]]:
-    """(method, parameters) of a system name, with ``params`` overriding its defaults."""
+def system_recognizer(name: str, hmm: HmmConfig | None = None) -> SignRecognizer:
+    """The (unfitted) recognizer of a system of :data:`SYSTEMS`: its preset, with ``hmm``
+    replacing the preset's HMM training settings when given."""
     if name not in SYSTEMS:
         raise ExperimentError(f"unknown method {name!r}; choose from {', '.join(SYSTEMS)}")
-    method, defaults = SYSTEMS[name]
-    return method, {**defaults, **(params or {})}
+    est = SignRecognizer.preset(SYSTEMS[name])
+    return est if hmm is None else est.set_params(hmm=hmm)
 
 
-def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...], dict[str, Any]]
-                 ) -> dict[str, FrameFeatures]:
-    root, row, systems, params = args
+def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...]]) -> dict[str, FrameFeatures]:
+    root, row, systems = args
     ds = Dataset(Path(root), (row,), {}, {})
     rec = ds.load(row)
-    out = {}
-    for name in systems:
-        method, p = _system(name, params)
-        out[name] = extract_frames(rec, SignRecognizer(method=method, **p).feature_config())
-    return out
+    return {name: extract_frames(rec, system_recognizer(name).features) for name in systems}
 
 
 #: ``mapper(func, items) -> list`` in order: how evaluation can run its tasks elsewhere,
@@ -136,12 +103,12 @@ def _pool_map(func: Callable, items: list, workers: int, *, desc: str, progress:
     return out
 
 
-def extract_dataset(ds: Dataset, methods: Sequence[str], *, params: dict[str, Any] | None = None,
-                    workers: int = 1, progress: bool = True,
-                    mapper: Mapper | None = None) -> dict[str, list[FrameFeatures]]:
+def extract_dataset(ds: Dataset, methods: Sequence[str], *, workers: int = 1,
+                    progress: bool = True, mapper: Mapper | None = None
+                    ) -> dict[str, list[FrameFeatures]]:
     """Per-frame features of every row of ``ds`` for each system of :data:`SYSTEMS`
     (one file read per row)."""
-    items = [(str(ds.root), row, tuple(methods), params or {}) for row in ds.rows]
+    items = [(str(ds.root), row, tuple(methods)) for row in ds.rows]
     per_row = _pool_map(_extract_row, items, workers, desc="features", progress=progress,
                         mapper=mapper)
     return {m: [r[m] for r in per_row] for m in methods}
@@ -150,9 +117,8 @@ def extract_dataset(ds: Dataset, methods: Sequence[str], *, params: dict[str, An
 # ---------------------------------------------------------------------------- fitting
 
 def _fit_predict(task: tuple) -> dict[str, Any]:
-    name, features, params, train, train_labels, tests, seed = task
-    method, p = _system(name, params)
-    est = SignRecognizer(method=method, features=features, random_state=seed, **p)
+    name, features, hmm, train, train_labels, tests, seed = task
+    est = system_recognizer(name, hmm).set_params(subset=features, random_state=seed)
     est.fit_features(train, train_labels)
     out = {}
     for name, frames in tests.items():
@@ -229,12 +195,13 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
              protocol: str = "loso",
              train_distance_mm: float | None = 2000.0, seed: int = 0,
              plots_dir: str | os.PathLike[str] | None = None, workers: int = 1,
-             params: dict[str, Any] | None = None, progress: bool = True,
+             hmm: HmmConfig | None = None, progress: bool = True,
              mapper: Mapper | None = None,
              train_subjects: Sequence[str] | None = None) -> dict[str, Any]:
     """Case 1 and Case 2 for each method and feature subset; a JSON-ready dict.
 
-    ``features`` is one list for every system, or a dict system -> list. ``mapper``
+    ``features`` is one list for every system, or a dict system -> list. ``hmm``
+    replaces every system's HMM training settings (e.g. fewer EM iterations). ``mapper``
     runs the per-recording and per-fold tasks somewhere else (a Dask cluster).
     ``train_distance_mm=None`` (or a dataset without distances, such as most real
     data) runs Case 1 on every sequence and skips Case 2.
@@ -249,7 +216,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     elif not isinstance(features, dict):
         features = {m: tuple(features) for m in methods}
     for m in methods:
-        _system(m, None)
+        system_recognizer(m)
         for f in features.get(m, ()):
             if f not in FEATURES:
                 raise ExperimentError(f"unknown features {f!r}; choose from "
@@ -262,7 +229,6 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
         raise ExperimentError(str(exc)) from None
     if len(ds) == 0:
         raise ExperimentError(f"{ds.root}: dataset has no sequences")
-    params = dict(params or {})
     distances = sorted({r["distance_mm"] for r in ds.rows if r.get("distance_mm") is not None})
     if train_distance_mm is not None and distances:
         if train_distance_mm not in distances:
@@ -286,8 +252,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     for name, fit, _ in folds:
         _check_classes(ds, [train_ds.rows[i] for i in fit], train_ds.rows)
 
-    frames = extract_dataset(ds, methods, params=params, workers=workers, progress=progress,
-                             mapper=mapper)
+    frames = extract_dataset(ds, methods, workers=workers, progress=progress, mapper=mapper)
     labels = [r["sign"] for r in ds.rows]
     subjects = [r.get("subject") for r in ds.rows]
     classes = sorted(set(labels))
@@ -299,12 +264,12 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
             for name, fit, test in folds:
                 fit_rows = [train_idx[i] for i in fit]
                 test_rows = [train_idx[i] for i in test]
-                tasks.append((m, f, params, [fm[i] for i in fit_rows],
+                tasks.append((m, f, hmm, [fm[i] for i in fit_rows],
                               [labels[i] for i in fit_rows],
                               {"test": [fm[i] for i in test_rows]}, seed))
                 keys.append((m, f, "case1", name, test_rows))
             if case2_idx:
-                tasks.append((m, f, params, [fm[i] for i in case2_fit],
+                tasks.append((m, f, hmm, [fm[i] for i in case2_fit],
                               [labels[i] for i in case2_fit],
                               {f"{d:g}": [fm[i] for i in idx] for d, idx in case2_idx.items()},
                               seed))
@@ -356,7 +321,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                            "test_distances_mm": test_distances, "seed": seed,
                            "methods": list(methods),
                            "features": {m: list(features[m]) for m in methods},
-                           "params": {m: _system(m, params)[1] for m in methods},
+                           "params": {m: system_recognizer(m, hmm).to_json() for m in methods},
                            "n_sequences": len(ds),
                            "manifest_sha256": ds.manifest_hash(), "dataset": str(ds.root)}
     results["versions"] = _versions()
@@ -427,7 +392,7 @@ def format_table(results: dict[str, Any]) -> str:
     for m in METHODS:
         if m not in results:
             continue
-        p = PAPER_TABLE_IV.get(SYSTEMS[m][0] if m != "proposed_paper" else "proposed")
+        p = PAPER_TABLE_IV.get(system_recognizer(m).method)
         lines.append(f"| {m:<14} | {_pct(results[m]['case1'])}  | {_pct(results[m]['case2'])}  |"
                      f"     {_pct(p['case1'])}    |     {_pct(p['case2'])}    |")
     lines += ["", "By feature subset and distance (%):",
@@ -452,7 +417,7 @@ def format_table(results: dict[str, Any]) -> str:
 def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str], *,
                 method: str = "proposed", features: str = "both",
                 distance_mm: float | None = None, seed: int = 0,
-                params: dict[str, Any] | None = None, workers: int = 1) -> Path:
+                hmm: HmmConfig | None = None, workers: int = 1) -> Path:
     """Fit one recognizer on a dataset (optionally one distance) and save it."""
     from .model_io import save_model
 
@@ -465,9 +430,8 @@ def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str]
     if len(ds) == 0:
         raise ExperimentError(f"{dataset_dir}: no sequences to train on"
                               + (f" at {distance_mm:g} mm" if distance_mm is not None else ""))
-    frames = extract_dataset(ds, (method,), params=params, workers=workers, progress=True)[method]
-    base, p = _system(method, params)
-    est = SignRecognizer(method=base, features=features, random_state=seed, **p)
+    est = system_recognizer(method, hmm).set_params(subset=features, random_state=seed)
+    frames = extract_dataset(ds, (method,), workers=workers, progress=True)[method]
     est.fit_features(frames, [r["sign"] for r in ds.rows])
     return Path(save_model(out, est, manifest_hash=ds.manifest_hash(),
                            extra={"dataset": str(ds.root), "distance_mm": distance_mm,

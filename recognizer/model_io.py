@@ -22,11 +22,15 @@ key                         content
 The JSON header holds ``format`` (``"jsl-sign-recognizer"``), ``format_version``,
 ``estimator`` (``"SignRecognizer"`` or ``"HmmSignClassifier"``), the library versions
 (numpy, scikit-learn, hmmlearn, python), every constructor parameter
-(``get_params``), the class names, per-class state counts, the feature dimension,
+(:meth:`~jsl.recognizer.pipeline.SignRecognizer.to_json`: the feature and HMM configs as
+objects), the class names, per-class state counts, the feature dimension,
 the dataset manifest hash and a free ``extra`` object; ``hand_classifier`` holds the
 hand stream's parameters, state counts and dimension (null with one stream), and
 ``n_arm_features`` where the per-frame vector splits. Version 2 added the hand stream;
-version 1 files still load.
+version 3 stores the recognizer's parameters as configs (``features``, ``hmm``) instead of
+43 flat ones. Version 1 and 2 files still load: their flat parameters are converted
+(:func:`convert_flat_params`) to the same settings, including the ones the old recognizer
+forced for the conventional method.
 
 A truncated, foreign or inconsistent file raises :class:`ModelFileError` (a
 ``ValueError``) whose one-line message names the file.
@@ -45,15 +49,48 @@ import numpy as np
 from numpy.typing import NDArray
 
 from jsl.core.atomic import atomic_path
-from .features import HandPCA
+from .config import FeatureConfig, HmmConfig
 from .hmm import HmmSignClassifier
 from .pipeline import SignRecognizer
+from .reduce import HandPCA
 
 __all__ = ["ModelFileError", "save_model", "load_model", "read_model_header",
-           "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
+           "convert_flat_params", "MODEL_FORMAT", "MODEL_FORMAT_VERSION"]
 
 MODEL_FORMAT = "jsl-sign-recognizer"
-MODEL_FORMAT_VERSION = 2
+MODEL_FORMAT_VERSION = 3
+
+#: Flat parameters of format versions 1-2 whose FeatureConfig field has another name.
+_RENAMED = {"descriptor_size": "out_size", "descriptor_normalize": "normalize"}
+#: Flat parameters of format versions 1-2 that were the recognizer's own.
+_OWN = ("n_pca", "pca_shared", "arm_weight", "arm_covar_scale", "hand_covar_scale",
+        "random_state")
+
+
+def convert_flat_params(old: dict[str, Any]) -> dict[str, Any]:
+    """A version 1-2 header's ``params`` (one flat dict) as version 3 ``params``.
+
+    The old recognizer built its features from its flat parameters and replaced three for
+    the conventional method (no hand positions, no skeleton smoothing, the joint as the
+    hand point); the converted :class:`FeatureConfig` is the one it really used.
+    """
+    old = dict(old)
+    method = old.get("method", "proposed")
+    feats = {_RENAMED.get(k, k): v for k, v in old.items()
+             if _RENAMED.get(k, k) in FeatureConfig.names()}
+    if method != "proposed":
+        feats.update(hand_position=False, smooth_frames=1, hand_point="joint",
+                     arm_variant=FeatureConfig().arm_variant)
+    hmm = {k: v for k, v in old.items() if k in HmmConfig.names()}
+    new = {k: old[k] for k in _OWN if k in old}
+    new.update(features=FeatureConfig(**feats).to_dict(), hmm=HmmConfig(**hmm).to_dict(),
+               subset=old.get("features", "both"))
+    # defaults of the old recognizer where an old file did not store a parameter
+    new.setdefault("n_pca", 8)
+    new.setdefault("arm_weight", None)
+    new.setdefault("arm_covar_scale", 1.0)
+    new.setdefault("hand_covar_scale", 1.0)
+    return new
 
 
 class ModelFileError(ValueError):
@@ -146,7 +183,8 @@ def save_model(path: str | os.PathLike[str], recognizer: SignRecognizer | HmmSig
         "format": MODEL_FORMAT, "format_version": MODEL_FORMAT_VERSION,
         "estimator": type(recognizer).__name__,
         "versions": _versions(),
-        "params": _jsonable(recognizer.get_params()),
+        "params": _jsonable(recognizer.to_json() if isinstance(recognizer, SignRecognizer)
+                            else recognizer.get_params()),
         **main,
         "hand_classifier": hand_info,
         "n_arm_features": int(getattr(recognizer, "n_arm_features_", 0)),
@@ -273,7 +311,10 @@ def load_model(path: str | os.PathLike[str]) -> SignRecognizer | HmmSignClassifi
                 return clf
             if header["estimator"] != "SignRecognizer":
                 raise ValueError(f"unknown estimator {header['estimator']!r}")
-            rec = SignRecognizer(**header["params"])
+            params = header["params"]
+            if int(header.get("format_version", 1)) < 3:
+                params = convert_flat_params(params)
+            rec = SignRecognizer.from_json(params)
             rec.classifier_ = clf
             hand = header.get("hand_classifier")
             rec.hand_classifier_ = (None if hand is None

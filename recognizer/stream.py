@@ -41,8 +41,10 @@ Method (gesture spotting in three steps):
 
 Features: a piece's features are those :func:`~jsl.recognizer.features.extract_frames`
 gives for the piece cut out as its own recording (what the HMMs were trained on), so
-spotting on clean, rest-delimited signs reproduces isolated recognition. The expensive
-per-frame part (hand crop, segmentation, descriptor: :func:`~jsl.recognizer.features.hand_frame`)
+spotting on clean, rest-delimited signs reproduces isolated recognition; both go through
+the same per-frame hand path and the same recording-level assembly
+(:func:`~jsl.recognizer.features.proposed_frames`). The expensive
+per-frame part (hand crop, segmentation, descriptor: :func:`~jsl.recognizer.hand.hand_frame`)
 is computed once per frame as it arrives; the arm features, fills, PCA and HMM scores
 are computed when a candidate closes. Where the causal stream differs from
 ``extract_frames`` on the cut-out piece: in a frame whose elbow joint is invalid (not
@@ -76,17 +78,11 @@ from numpy.typing import NDArray
 from scipy.special import logsumexp
 
 from .descriptor import UP_RAD, n_descriptor_features
-from .features import (
-    HANDS,
-    FrameFeatures,
-    arm_block,
-    fill_invalid,
-    fill_joints,
-    hand_frame,
-    joint_validity,
-    moving_average,
-)
+from .features import proposed_frames
+from .frames import ELBOW_JOINTS, HAND_JOINTS, HANDS, FrameFeatures
+from .hand import hand_frame
 from .hmm import HmmNetwork
+from .missing import joint_validity
 from .pipeline import SignRecognizer
 from jsl.core.recording import JOINT_INDEX, Intrinsics, Recording
 
@@ -94,8 +90,6 @@ __all__ = ["SignEvent", "SpotterConfig", "StreamNetworks", "StreamRecognizer"]
 
 _HIP = JOINT_INDEX["HIP_CENTER"]
 _SHOULDERS = (JOINT_INDEX["SHOULDER_LEFT"], JOINT_INDEX["SHOULDER_RIGHT"])
-_HAND_JOINTS = tuple(JOINT_INDEX[f"HAND_{s.upper()}"] for s in HANDS)
-_ELBOW_JOINTS = tuple(JOINT_INDEX[f"ELBOW_{s.upper()}"] for s in HANDS)
 
 
 @dataclass(frozen=True)
@@ -265,8 +259,8 @@ class StreamRecognizer:
         self.recognizer = recognizer
         self.config = config if config is not None else SpotterConfig()
         self.intrinsics = intrinsics
-        self.feature_config = recognizer.feature_config()
-        self.uses_hand = recognizer.features in ("both", "hand")
+        self.feature_config = recognizer.features
+        self.uses_hand = recognizer.subset in ("both", "hand")
         #: Depth frames are needed for the hand features or the measured hand points.
         self.uses_depth = self.uses_hand or self.feature_config.hand_point == "measured"
         if self.uses_depth and intrinsics is None:
@@ -305,12 +299,12 @@ class StreamRecognizer:
             self._width_sum += float(np.linalg.norm(skeleton_m[_SHOULDERS[0]]
                                                     - skeleton_m[_SHOULDERS[1]]))
             self._width_n += 1
-        needed = [_HIP, *_HAND_JOINTS]
+        needed = [_HIP, *HAND_JOINTS]
         if self._width_n == 0 or not self._seen[needed].all():
             return -np.inf
         width = max(self._width_sum / self._width_n, 1e-3)
         hip_y = self._last_joint[_HIP, 1]
-        return float(max(self._last_joint[j, 1] - hip_y for j in _HAND_JOINTS) / width)
+        return float(max(self._last_joint[j, 1] - hip_y for j in HAND_JOINTS) / width)
 
     def push(self, skeleton_m: NDArray[np.floating], tracking_state: NDArray[np.integer],
              depth_mm: NDArray[np.uint16] | None = None,
@@ -349,10 +343,10 @@ class StreamRecognizer:
         intr = self.intrinsics
         out = np.zeros((len(HANDS), n_descriptor_features(cfg.n_blocks)), np.float32)
         points = np.full((len(HANDS), 3), np.nan)
-        elbows = self._last_joint[list(_ELBOW_JOINTS)].copy()
-        now = valid[list(_ELBOW_JOINTS)]
-        elbows[now] = sk[list(_ELBOW_JOINTS)][now]
-        known = self._seen[list(_ELBOW_JOINTS)] | now
+        elbows = self._last_joint[list(ELBOW_JOINTS)].copy()
+        now = valid[list(ELBOW_JOINTS)]
+        elbows[now] = sk[list(ELBOW_JOINTS)][now]
+        known = self._seen[list(ELBOW_JOINTS)] | now
         measured = hand_frame(np.asarray(depth_mm), user_mask if cfg.use_user_mask else None,
                               sk.astype(np.float64), valid, intr.project(elbows), known,
                               self._last_angle, intr, cfg, out=out, points_out=points)
@@ -470,23 +464,14 @@ class StreamRecognizer:
         if a < 0 or b > len(self._skeleton) or a >= b:
             raise ValueError(f"frames {start}-{end} are not buffered (have {self._base}-"
                              f"{self._base + len(self._skeleton) - 1})")
-        cfg = self.feature_config
-        sk = np.stack(self._skeleton[a:b]).astype(np.float64)
-        ts = np.stack(self._tracking[a:b])
-        skf, valid = fill_joints(sk, ts, min_state=cfg.min_state, mode=cfg.joint_fill)
+        n = b - a
+        hand = np.stack(self._hand[a:b]) if self.uses_hand else None
+        hand_valid = (np.stack(self._hand_valid[a:b]) if self.uses_hand
+                      else np.zeros((n, len(HANDS)), bool))
         points = np.stack(self._points[a:b]) if self.uses_depth else None
-        arm, arm_valid = arm_block(skf, valid, cfg, points)
-        hand = None
-        hand_valid = np.zeros((b - a, len(HANDS)), bool)
-        if self.uses_hand:
-            hand = np.stack(self._hand[a:b])
-            hand_valid = np.stack(self._hand_valid[a:b])
-            for h in range(len(HANDS)):
-                hand[:, h] = moving_average(
-                    fill_invalid(hand[:, h], hand_valid[:, h], mode=cfg.hand_fill),
-                    cfg.hand_smooth_frames)
-        return FrameFeatures(arm, hand, hand_valid, arm_valid, None, f"<stream {start}-{end}>",
-                             cfg.to_dict())
+        return proposed_frames(np.stack(self._skeleton[a:b]), np.stack(self._tracking[a:b]),
+                               hand, hand_valid, points, self.feature_config,
+                               source=f"<stream {start}-{end}>")
 
     def _emissions(self, start: int, end: int) -> list[NDArray[np.float64]]:
         ff = self.clip_features(start, end)
