@@ -28,9 +28,8 @@ os.environ.setdefault("OPENCV_FOR_THREADS_NUM", "1")   # OpenCV's own pool: one 
 import numpy as np  # noqa: E402
 
 from jsl.core.dataset import Dataset  # noqa: E402
-from jsl.recognizer.experiment import SYSTEMS  # noqa: E402
+from jsl.recognizer.experiment import system_recognizer  # noqa: E402
 from jsl.recognizer.features import extract_frames  # noqa: E402
-from jsl.recognizer.pipeline import SignRecognizer  # noqa: E402
 
 from _table import report  # noqa: E402  (beside this script)
 
@@ -50,20 +49,18 @@ def main() -> None:
     out: dict[str, object] = {"machine": f"{platform.machine()}, {os.cpu_count()} cores",
                               "frames_timed": n_frames}
     for name in ("proposed_paper", "proposed", "conventional"):
-        method, params = SYSTEMS[name]
-        cfg = SignRecognizer(method=method, **params).feature_config()
+        cfg = system_recognizer(name).features
         t0 = time.perf_counter()
         for rec in recs:
             extract_frames(rec, cfg)
         out[f"extract_fps_{name}"] = n_frames / (time.perf_counter() - t0)
 
-    method, params = SYSTEMS["proposed"]
+    est = system_recognizer("proposed")
     train = ds.select(distance_mm=2000.0)
-    frames = [extract_frames(ds.load(r), SignRecognizer(method=method, **params).feature_config())
-              for r in train.rows]
+    frames = [extract_frames(ds.load(r), est.features) for r in train.rows]
     labels = [r["sign"] for r in train.rows]
     t0 = time.perf_counter()
-    est = SignRecognizer(method=method, **params).fit_features(frames, labels)
+    est.fit_features(frames, labels)
     out["train_s_14_hmms"] = time.perf_counter() - t0
     out["train_sequences"] = len(frames)
     lat = []

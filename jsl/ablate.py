@@ -62,6 +62,7 @@ import numpy as np
 
 from jsl.core.atomic import atomic_path
 from jsl.core.dataset import write_json_atomic
+from jsl.recognizer.config import HmmConfig
 
 if TYPE_CHECKING:           # the simulator is imported where a sweep runs, not to plan one
     from jsl.sim.body import Anthropometry
@@ -130,17 +131,18 @@ class Run:
     level_subjects: tuple[tuple[str, tuple[str, ...]], ...] = ()
     lines: tuple[tuple[str, str], ...] = tuple(LINES)
 
-    def settings(self, params: dict[str, Any] | None = None) -> dict[str, Any]:
-        """What determines this run's results (compared when resuming); ``params``: the
-        recognizer parameter overrides given to :func:`jsl.recognizer.experiment.evaluate`."""
-        return {"data_key": data_key(self.config), "seed": self.seed, "params": params or {},
+    def settings(self, hmm: HmmConfig | None = None) -> dict[str, Any]:
+        """What determines this run's results (compared when resuming); ``hmm``: the HMM
+        settings given to :func:`jsl.recognizer.experiment.evaluate` (None: the systems')."""
+        return {"data_key": data_key(self.config), "seed": self.seed,
+                "params": {} if hmm is None else hmm.to_dict(),
                 "train_distance_mm": self.train_distance_mm,
                 "train_subjects": None if self.train_subjects is None else list(self.train_subjects),
                 "lines": [list(k) for k in self.lines]}
 
-    def eval_key(self, params: dict[str, Any] | None = None) -> str:
+    def eval_key(self, hmm: HmmConfig | None = None) -> str:
         """The name of this run's stored results: a hash of :meth:`settings`."""
-        text = json.dumps(self.settings(params), sort_keys=True)
+        text = json.dumps(self.settings(hmm), sort_keys=True)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -289,7 +291,7 @@ def _safe(label: str) -> str:
 
 # ---------------------------------------------------------------------------- running
 
-def _evaluate(data_dir: Path, run: Run, workers: int, params: dict[str, Any] | None
+def _evaluate(data_dir: Path, run: Run, workers: int, hmm: HmmConfig | None
               ) -> dict[str, Any]:
     from jsl.recognizer.experiment import evaluate
     features: dict[str, list[str]] = {}
@@ -297,27 +299,27 @@ def _evaluate(data_dir: Path, run: Run, workers: int, params: dict[str, Any] | N
         features.setdefault(system, []).append(feats)
     return evaluate(data_dir, methods=tuple(features), features=features, protocol="loso",
                     train_distance_mm=run.train_distance_mm, seed=run.seed, workers=workers,
-                    progress=False, train_subjects=run.train_subjects, params=params)
+                    progress=False, train_subjects=run.train_subjects, hmm=hmm)
 
 
-def _load_point(path: Path, run: Run, params: dict[str, Any] | None) -> dict[str, Any] | None:
+def _load_point(path: Path, run: Run, hmm: HmmConfig | None) -> dict[str, Any] | None:
     """A finished run's stored results, or None if absent, unreadable or made otherwise."""
     try:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, json.JSONDecodeError):
         return None
-    if not isinstance(doc, dict) or doc.get("settings") != run.settings(params):
+    if not isinstance(doc, dict) or doc.get("settings") != run.settings(hmm):
         return None
     return doc
 
 
 def run_sweep(sweep: str, runs: Sequence[Run], out_dir: str | os.PathLike[str], *,
               data_cache: str | os.PathLike[str] | None = None, workers: int = 1,
-              params: dict[str, Any] | None = None, progress: bool = True,
+              hmm: HmmConfig | None = None, progress: bool = True,
               log: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Generate and evaluate every run not finished yet, then write the sweep's files.
 
-    ``params`` overrides recognizer parameters of every system (e.g. fewer EM
+    ``hmm`` replaces the HMM training settings of every system (e.g. fewer EM
     iterations in tests); ``workers`` is used for generation and evaluation alike.
 
     Returns ``{"json", "csv", "png"}`` (paths), ``"computed"`` and ``"reused"`` (run
@@ -332,7 +334,7 @@ def run_sweep(sweep: str, runs: Sequence[Run], out_dir: str | os.PathLike[str], 
     say = log or (lambda msg: print(msg, file=sys.stderr))
     done: dict[str, dict[str, Any]] = {}
     for run in runs:
-        doc = _load_point(points_dir / f"{run.eval_key(params)}.json", run, params)
+        doc = _load_point(points_dir / f"{run.eval_key(hmm)}.json", run, hmm)
         if doc is not None:
             done[run.name] = doc
     todo = [r for r in runs if r.name not in done]
@@ -372,13 +374,13 @@ def run_sweep(sweep: str, runs: Sequence[Run], out_dir: str | os.PathLike[str], 
             t1 = time.perf_counter()
             if bar is not None:
                 bar.set_postfix_str(f"{where}: training and testing")
-            results = _evaluate(data_dir, run, workers, params)
+            results = _evaluate(data_dir, run, workers, hmm)
             t2 = time.perf_counter()
             doc = {"sweep": sweep, "run": run.name, "levels": list(run.levels),
-                   "settings": run.settings(params), "data_dir": str(data_dir),
+                   "settings": run.settings(hmm), "data_dir": str(data_dir),
                    "config": run.config.to_dict(), "elapsed_s": {"generate": round(t1 - t0, 1), "evaluate": round(t2 - t1, 1)},
                    "rendered_sequences": counted["n"], "results": results}
-            write_json_atomic(points_dir / f"{run.eval_key(params)}.json", doc)
+            write_json_atomic(points_dir / f"{run.eval_key(hmm)}.json", doc)
             done[run.name] = doc
             if bar is not None:
                 bar.update(1)

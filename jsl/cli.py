@@ -16,6 +16,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from jsl.core.sensors import NOISE_PRESETS, RESOLUTIONS, SENSORS
+from jsl.recognizer.config import PROTOCOLS, SUBSETS, SYSTEMS
+
 __all__ = ["main"]
 
 
@@ -89,10 +92,11 @@ def _add_generation_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--reps", type=_non_negative_int, help="repetitions per sign, subject and "
                    "distance")
     p.add_argument("--seed", type=_non_negative_int, help="dataset seed (default 0)")
-    p.add_argument("--sensor", choices=("kinect_v1", "kinect_v2"), help="default kinect_v1")
-    p.add_argument("--resolution", choices=("320x240", "640x480", "512x424"),
+    p.add_argument("--sensor", choices=SENSORS, help="default kinect_v1")
+    p.add_argument("--resolution", choices=tuple(RESOLUTIONS),
                    help="depth resolution (default 320x240)")
-    p.add_argument("--noise", help="depth noise preset: ideal, kinect_v1 (default), kinect_v2")
+    p.add_argument("--noise", choices=NOISE_PRESETS, help="depth noise preset (default "
+                   "kinect_v1)")
     p.add_argument("--noise-scale", type=float, help="multiply the depth noise's random parts")
     p.add_argument("--skeleton-noise", type=float, help="skeleton noise level (0 = clean, "
                    "1 = Kinect v1 default)")
@@ -265,7 +269,7 @@ def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
     from jsl.recognizer.stream import StreamRecognizer
     if not isinstance(model, SignRecognizer):
         raise CLIError(f"{args.model}: a bare HMM classifier cannot read recordings")
-    if model.features != "arm" and rec.depth_mm is None:
+    if model.subset != "arm" and rec.depth_mm is None:
         raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
                        "uses hand features")
     spotter = StreamRecognizer(model, _spotter_config(args), intrinsics=rec.intrinsics)
@@ -329,7 +333,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
         print(f"[1/2] generating {config.n_sequences()} sequences into {data}", file=sys.stderr)
         generate(data, config, workers=args.workers, scheduler=client)
         print("[2/2] training and evaluating (Case 1 and Case 2)", file=sys.stderr)
-        results = evaluate(data, methods=("proposed", "proposed_paper", "conventional"),
+        results = evaluate(data, methods=tuple(SYSTEMS),
                            protocol="loso", train_distance_mm=2000.0, seed=args.seed,
                            plots_dir=out / "plots", workers=args.workers, mapper=mapper)
     write_json_atomic(out / "results.json", results)
@@ -438,8 +442,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frame", type=_non_negative_int, help="frame for --ply (default: middle)")
     p.add_argument("--rep", type=_non_negative_int, default=0)
     p.add_argument("--seed", type=_non_negative_int, default=0)
-    p.add_argument("--resolution", default="320x240", choices=("320x240", "640x480"))
-    p.add_argument("--noise", default="kinect_v1")
+    p.add_argument("--resolution", default="320x240", choices=tuple(RESOLUTIONS))
+    p.add_argument("--noise", default="kinect_v1", choices=NOISE_PRESETS)
     p.add_argument("--skeleton-noise", type=float, default=1.0)
     p.add_argument("--no-variation", action="store_true")
     p.set_defaults(func=_cmd_preview)
@@ -465,8 +469,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--overwrite", action="store_true", help="replace an earlier import in --out")
     p.set_defaults(func=_cmd_import)
 
-    methods = ("proposed", "proposed_paper", "conventional")
-    feats = ("both", "arm", "hand")
+    methods = tuple(SYSTEMS)
+    feats = SUBSETS
     p = sub.add_parser("train", help="train one recognizer on a dataset")
     p.add_argument("dataset")
     p.add_argument("--out", required=True, help="model file (.npz)")
@@ -486,7 +490,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--features", choices=feats, action="append",
                    help="repeatable (default: both; for proposed also the arm and hand "
                    "ablations)")
-    p.add_argument("--protocol", choices=("loso", "kfold"), default="loso",
+    p.add_argument("--protocol", choices=PROTOCOLS, default="loso",
                    help="Case 1 cross-validation: leave one subject out, or k-fold over "
                    "repetitions (the paper's reading)")
     p.add_argument("--distance", type=float, default=2000.0, help="training distance in mm")

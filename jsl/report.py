@@ -82,29 +82,23 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
     ``"<h>_crop"`` (the 250 mm crop, stage 1), ``"<h>_segmentation"`` (Otsu's hand
     pixels in colour over the crop in grey, stage 2) and ``"<h>_patch"`` (the rotated,
     normalised depth patch the descriptor's gradients are taken on, stage 4).
-    Stages 1-2 and the orientation are the pipeline's own functions
-    (:func:`jsl.recognizer.features._segmented_hands`, :func:`~jsl.recognizer.features.blob_axis`,
-    :func:`~jsl.recognizer.descriptor.normalize_hand`); one difference: where the blob is
-    degenerate, the pipeline keeps the previous frame's orientation, this single frame
-    takes the elbow-to-hand direction.
+    Every step is the pipeline's own public per-frame function
+    (:func:`jsl.recognizer.hand.segmented_hands`, :func:`~jsl.recognizer.hand.hand_angle_rad`,
+    :func:`~jsl.recognizer.hand.hand_patch`); one difference: where the frame defines no
+    orientation (degenerate blob and too short a forearm), the pipeline keeps the previous
+    frame's, this single frame takes the upright one.
     """
-    from jsl.recognizer.descriptor import normalize_hand
-    from jsl.recognizer.experiment import SYSTEMS
-    from jsl.recognizer.features import (
-        _ELBOW_IDX,
-        HANDS,
-        _segmented_hands,
-        blob_axis,
-        fill_joints,
-    )
+    from jsl.recognizer.descriptor import UP_RAD
+    from jsl.recognizer.frames import ELBOW_JOINTS, HANDS
+    from jsl.recognizer.hand import hand_angle_rad, hand_patch, segmented_hands
+    from jsl.recognizer.missing import fill_joints
     from jsl.recognizer.pipeline import SignRecognizer
 
     if rec.depth_mm is None or rec.intrinsics is None:
         raise ValueError(f"{rec.source}: has no depth frames to draw")
     if not 0 <= frame < rec.n_frames:
         raise ValueError(f"{rec.source}: frame {frame} is outside 0-{rec.n_frames - 1}")
-    method, params = SYSTEMS["proposed"]
-    cfg = SignRecognizer(method=method, **params).feature_config()
+    cfg = SignRecognizer.preset("proposed").features
     intr = rec.intrinsics
 
     img = _upscale(depth_image(rec.depth_mm[frame]), rec.depth_mm.shape[2] * scale)
@@ -117,17 +111,13 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
 
     sk = np.asarray(rec.skeleton_m, dtype=np.float64)
     skf, valid = fill_joints(sk, rec.tracking_state, min_state=cfg.min_state, mode=cfg.joint_fill)
+    elbow_known = valid[:, list(ELBOW_JOINTS)].any(axis=0)
     user = None if rec.user_mask is None or not cfg.use_user_mask else rec.user_mask[frame]
-    for h, crop, mask, _ in _segmented_hands(rec.depth_mm[frame], user, sk[frame], valid[frame],
-                                          intr, cfg):
+    for h, crop, mask, _ in segmented_hands(rec.depth_mm[frame], user, sk[frame], valid[frame],
+                                            intr, cfg):
         name = HANDS[h]
-        g = crop.geometry
-        elbow_px = intr.project(skf[frame, _ELBOW_IDX[h]])
-        blob = blob_axis(crop, mask, elbow_px) if cfg.orientation == "blob" else None
-        if blob is not None:
-            angle = float(np.arctan2(blob[1][1], blob[1][0]))
-        else:
-            angle = float(np.arctan2(g.center_px[1] - elbow_px[1], g.center_px[0] - elbow_px[0]))
+        elbow_px = intr.project(skf[frame, ELBOW_JOINTS[h]])
+        angle = hand_angle_rad(crop, mask, elbow_px, bool(elbow_known[h]), UP_RAD, cfg)
         depth = crop.depth_mm
         hand_mm = depth[mask]
         near = float(hand_mm.min()) - 20.0 if hand_mm.size else 800.0
@@ -136,10 +126,7 @@ def example_panels(rec: Recording, frame: int, *, scale: int = 1, tile_px: int =
         grey = cv2.cvtColor(np.where(depth > 0, 90, 0).astype(np.uint8), cv2.COLOR_GRAY2BGR)
         grey[mask] = (60, 200, 255)
         panels[f"{name}_segmentation"] = _upscale(grey, tile_px)
-        patch, pmask = normalize_hand(depth, angle, mask=mask, out_size=cfg.out_size,
-                                      center_px=g.center_in_crop_px, side_px=g.side_exact_px,
-                                      edge_step_mm=cfg.edge_step_mm,
-                                      sigma_px=cfg.patch_sigma_px)
+        patch, pmask = hand_patch(crop, mask, angle, cfg)
         relief = -patch[pmask] if pmask.any() else np.zeros(1, np.float32)
         span = max(float(relief.max()), 1.0)
         grey_patch = np.where(pmask, 60 + 195 * np.clip(-patch / span, 0, 1), 0).astype(np.uint8)

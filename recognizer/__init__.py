@@ -3,7 +3,10 @@
 Stages (one module each): :mod:`~jsl.recognizer.crop` (1, hand crop),
 :mod:`~jsl.recognizer.segment` (2, Otsu segmentation), :mod:`~jsl.recognizer.arm` (3, arm
 angles), :mod:`~jsl.recognizer.descriptor` (4, gradient descriptor),
-:mod:`~jsl.recognizer.features` (per-recording extraction, PCA),
+:mod:`~jsl.recognizer.hand` (the per-frame hand path), :mod:`~jsl.recognizer.missing`
+(missing joints and hands), :mod:`~jsl.recognizer.features` (per-recording extraction),
+:mod:`~jsl.recognizer.reduce` (the hand PCA), :mod:`~jsl.recognizer.config` (settings,
+presets and lists),
 :mod:`~jsl.recognizer.conventional` (the Sato et al. baseline), :mod:`~jsl.recognizer.hmm`
 (one left-right GMM-HMM per sign), :mod:`~jsl.recognizer.pipeline` (the whole recognizer),
 :mod:`~jsl.recognizer.model_io` (pickle-free model files), :mod:`~jsl.recognizer.stream` and
@@ -26,7 +29,8 @@ __all__ = [
     "Recording", "load_recording", "Intrinsics", "JOINTS", "RecordingError",
     "Dataset", "DatasetError",
     "SignRecognizer", "HmmSignClassifier", "save_model", "load_model", "ModelFileError",
-    "extract_features", "extract_frames", "FeatureConfig", "FrameFeatures", "HandPCA",
+    "FeatureConfig", "HmmConfig", "PRESETS",
+    "extract_features", "extract_frames", "FrameFeatures", "HandPCA",
     "crop_hand", "hand_window", "segment_hand", "otsu_threshold_mm", "arm_angles_rad",
     "arm_features", "angular_velocity", "hand_orientation_rad", "hand_descriptor",
     "hand_shape_features", "conventional_frames",
@@ -36,7 +40,8 @@ _LAZY = {
     "SignRecognizer": "pipeline", "HmmSignClassifier": "hmm",
     "save_model": "model_io", "load_model": "model_io", "ModelFileError": "model_io",
     "extract_features": "features", "extract_frames": "features",
-    "FeatureConfig": "features", "FrameFeatures": "features", "HandPCA": "features",
+    "FeatureConfig": "config", "HmmConfig": "config", "PRESETS": "config",
+    "FrameFeatures": "frames", "HandPCA": "reduce",
     "crop_hand": "crop", "hand_window": "crop",
     "segment_hand": "segment", "otsu_threshold_mm": "segment",
     "arm_angles_rad": "arm", "arm_features": "arm", "angular_velocity": "arm",

@@ -10,7 +10,7 @@ pipeline exactly, §III) and ``"conventional"`` (the Sato et al. baseline, §IV)
 
 Every list of names the recognizer accepts is defined here once (:data:`METHODS`,
 :data:`SUBSETS`, :data:`ARM_VARIANTS`, :data:`FILLS`, :data:`SYSTEMS`); the command line
-reads its choices from here. This module imports no OpenCV, scikit-learn or hmmlearn.
+reads its choices from here (and the sensor names from :mod:`jsl.core.sensors`). This module imports no OpenCV, scikit-learn or hmmlearn.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from .arm import ARM_VARIANTS, ArmVariant
 from .crop import HAND_SIZE_MM
 from jsl.core.recording import INFERRED
 
-__all__ = ["FeatureConfig", "HmmConfig", "PRESETS", "SYSTEMS", "METHODS", "SUBSETS",
-           "ARM_VARIANTS", "FILLS", "Subset"]
+__all__ = ["FeatureConfig", "HmmConfig", "PRESETS", "PROPOSED_FEATURES", "SYSTEMS",
+           "PROTOCOLS", "METHODS", "SUBSETS", "ARM_VARIANTS", "FILLS", "Subset"]
 
 Fill = Literal["hold", "interpolate", "zero"]
 Method = Literal["proposed", "conventional"]
@@ -44,7 +44,8 @@ _PROPOSED_ONLY = ("arm_variant", "hand_position", "smooth_frames", "hand_point")
 @dataclass(frozen=True)
 class FeatureConfig:
     """Every choice of the per-frame feature extraction (all have the paper's value or a
-    documented default). Field names are the keyword options of :func:`extract_frames`.
+    documented default). Field names are the keyword options of
+    :func:`~jsl.recognizer.features.extract_frames`.
 
     Attributes
     ----------
@@ -72,14 +73,14 @@ class FeatureConfig:
     hand_position : bool
         Proposed method, departure: append the hands' positions relative to
         SHOULDER_CENTER in units of the recording's median shoulder width (their mean
-        and half difference, :func:`hand_positions`) and their frame differences
+        and half difference, :func:`~jsl.recognizer.features.hand_positions`) and their frame differences
         (12 values). Where a sign is made (face, chest, belly) is part of it,
         and the paper's angles only see it through the arm's shape; these values are
         invariant to the sensor distance and the signer's size, like the angles.
     keypoint : {"joint", "tip"}
         Where stage 1 centres the crop: the hand joint (the paper) or, departure, a
         keypoint measured on the segmented hand itself ``tip_offset_mm`` back from
-        its far end (:func:`_tip_keypoint_m`), which the skeleton's noise does not move.
+        its far end (:func:`~jsl.recognizer.hand.tip_keypoint_m`), which the skeleton's noise does not move.
     tip_offset_mm : float
         See ``keypoint``: about half a hand length.
     tip_search_mm : float or None
@@ -89,7 +90,7 @@ class FeatureConfig:
         per-sequence bias) cuts the fingertips out of a 250 mm window centred on it, and
         the keypoint then lands short of them by as much. With a search window, the
         final ``hand_size_mm`` window around the keypoint takes its mask from the search
-        window's segmentation (:func:`_cut_from_search`): one segmentation per hand.
+        window's segmentation: one segmentation per hand.
     hand_point : {"joint", "measured"}
         Proposed method, departure: the hand point of the arm features (eqs. 3-4 and
         ``hand_position``): the skeleton's hand joint (the paper) or, with
@@ -105,7 +106,7 @@ class FeatureConfig:
     orientation : {"elbow", "blob"}
         Stage 4's orientation: the elbow→hand angle in the image (the paper) or,
         departure, the segmented blob's principal axis pointed away from the elbow
-        (:func:`blob_axis`), which skeleton noise does not turn.
+        (:func:`~jsl.recognizer.hand.blob_axis`), which skeleton noise does not turn.
     smooth_frames : int
         Proposed method, departure: centred moving average of the (filled) skeleton over
         this many frames before the arm features (1 = off, the paper). Kinect skeletons
@@ -279,7 +280,7 @@ PROPOSED_FEATURES = FeatureConfig(
 #: ``"proposed"`` adds to :data:`PROPOSED_FEATURES` 16 PCA components per hand instead of
 #: 8 and separate arm and hand HMM streams whose log-likelihoods are summed with the arm
 #: weighted 0.35, its Gaussians widened 3x for scoring (chosen on the paper's dataset
-#: preset, seeds 0 and 1, checked on seeds 2 and 3; see docs/api.md). HMM topology, states
+#: preset, seeds 0 and 1, checked on seeds 2 and 3). HMM topology, states
 #: and mixtures stay the paper's in every preset.
 PRESETS: dict[str, dict[str, Any]] = {
     "proposed": {"features": PROPOSED_FEATURES, "hmm": HmmConfig(), "n_pca": 16,
@@ -292,6 +293,10 @@ PRESETS: dict[str, dict[str, Any]] = {
                      "n_pca": 8, "pca_shared": False, "arm_weight": None,
                      "arm_covar_scale": 1.0, "hand_covar_scale": 1.0},
 }
+
+#: Case 1 cross-validation protocols of the experiment: leave one subject out, or leave
+#: one repetition out (k-fold; the paper's reading).
+PROTOCOLS: tuple[str, ...] = ("loso", "kfold")
 
 #: The systems the experiment compares (Table IV's rows and this project's): name ->
 #: preset. ``proposed_paper`` is the paper's exact pipeline, ``proposed`` adds the

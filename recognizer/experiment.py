@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from jsl.core.dataset import Dataset, DatasetError
-from .config import SUBSETS, SYSTEMS, HmmConfig
+from .config import PROTOCOLS, SUBSETS, SYSTEMS, HmmConfig
 from .features import extract_frames
 from .frames import FrameFeatures
 from .pipeline import SignRecognizer
@@ -221,8 +221,8 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
             if f not in FEATURES:
                 raise ExperimentError(f"unknown features {f!r}; choose from "
                                       f"{', '.join(FEATURES)}")
-    if protocol not in ("loso", "kfold"):
-        raise ExperimentError(f"unknown protocol {protocol!r}; choose loso or kfold")
+    if protocol not in PROTOCOLS:
+        raise ExperimentError(f"unknown protocol {protocol!r}; choose {' or '.join(PROTOCOLS)}")
     try:
         ds = Dataset.open(dataset_dir)
     except DatasetError as exc:

@@ -305,7 +305,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
 
     def predict(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[Any]:
         """The sign with the highest HMM likelihood for each recording."""
-        return self.classes_[np.argmax(self.decision_function(X), axis=1)]
+        scores = self.decision_function(X)
+        return self.classes_[np.argmax(scores, axis=1)]
 
     def predict_log_proba(self, X: Sequence[Recording | FrameFeatures]) -> NDArray[np.float64]:
         """Log posterior over signs with equal priors: the scores normalised per recording."""

@@ -18,10 +18,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from jsl.core.recording import Intrinsics
+from jsl.core.sensors import RESOLUTIONS, SENSOR_FOCAL, SENSORS
 
 __all__ = ["DepthSensor", "KINECT_V1", "KINECT_V2", "sensor_preset"]
 
-_SDK_FOCAL_320_PX = 285.63  # NUI_CAMERA_DEPTH_NOMINAL_FOCAL_LENGTH_IN_PIXELS
+_SDK_FOCAL_320_PX = SENSOR_FOCAL["kinect_v1"][1]  # NUI_CAMERA_DEPTH_NOMINAL_FOCAL_LENGTH_IN_PIXELS
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,20 +79,21 @@ class DepthSensor:
 #: Kinect v1 through the SDK at 320x240, the paper's setting (Table I).
 KINECT_V1 = DepthSensor("kinect_v1", 320, 240, _SDK_FOCAL_320_PX, 800.0, 4000.0)
 #: Kinect v2 (time of flight), 512x424; the baseline is irrelevant (no projector shadow).
-KINECT_V2 = DepthSensor("kinect_v2", 512, 424, 365.456, 500.0, 4500.0,
-                        baseline_m=0.0, disparity_focal_px=365.456)
+KINECT_V2 = DepthSensor("kinect_v2", 512, 424, SENSOR_FOCAL["kinect_v2"][1], 500.0, 4500.0,
+                        baseline_m=0.0, disparity_focal_px=SENSOR_FOCAL["kinect_v2"][1])
 
-_RESOLUTIONS = {"320x240": (320, 240), "640x480": (640, 480), "512x424": (512, 424)}
+_SENSORS = {"kinect_v1": KINECT_V1, "kinect_v2": KINECT_V2}
+assert tuple(_SENSORS) == SENSORS
 
 
 def sensor_preset(name: str = "kinect_v1", resolution: str | None = None) -> DepthSensor:
     """A named sensor, optionally at another resolution string such as ``"640x480"``."""
-    base = {"kinect_v1": KINECT_V1, "kinect_v2": KINECT_V2}.get(name)
+    base = _SENSORS.get(name)
     if base is None:
-        raise ValueError(f"unknown sensor {name!r}; choose kinect_v1 or kinect_v2")
+        raise ValueError(f"unknown sensor {name!r}; choose one of {', '.join(SENSORS)}")
     if resolution is None:
         return base
-    if resolution not in _RESOLUTIONS:
+    if resolution not in RESOLUTIONS:
         raise ValueError(f"unknown resolution {resolution!r}; choose one of "
-                         f"{', '.join(_RESOLUTIONS)}")
-    return base.at_resolution(*_RESOLUTIONS[resolution])
+                         f"{', '.join(RESOLUTIONS)}")
+    return base.at_resolution(*RESOLUTIONS[resolution])

@@ -47,6 +47,8 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from jsl.core.sensors import NOISE_PRESETS  # names accepted by noise_preset
+
 from .camera import DepthSensor
 
 __all__ = [
@@ -682,8 +684,6 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
     raise ValueError(f"unknown noise preset {name!r}; choose one of {', '.join(NOISE_PRESETS)}")
 
 
-#: Names accepted by :func:`noise_preset`.
-NOISE_PRESETS: tuple[str, ...] = ("ideal", "kinect_v1", "kinect_v2")
 
 
 def noise_preset(name: str = "kinect_v1") -> DepthNoise:

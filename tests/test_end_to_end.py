@@ -7,11 +7,12 @@ import pytest
 
 from jsl.core.dataset import Dataset, write_manifest
 from jsl.cli import main
+from jsl.recognizer.config import HmmConfig
 from jsl.sim.dataset import generate, preset_config
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
-FAST = {"n_restarts": 1, "n_iter": 15}
+FAST = HmmConfig(n_restarts=1, n_iter=15)
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +24,7 @@ def tiny(tmp_path_factory):
 
 def test_evaluate_reports_both_cases_for_every_system(tiny, tmp_path):
     from jsl.recognizer.experiment import evaluate, format_table
-    results = evaluate(tiny, features=("both", "arm"), params=FAST, plots_dir=tmp_path,
+    results = evaluate(tiny, features=("both", "arm"), hmm=FAST, plots_dir=tmp_path,
                        progress=False)
     for system in ("proposed", "proposed_paper", "conventional"):
         assert 0.0 <= results[system]["case1"] <= 1.0
@@ -97,7 +98,7 @@ def test_evaluation_on_a_dask_cluster_matches_local(tiny):
     from jsl.recognizer.experiment import evaluate
     from jsl.sim.distributed import connect, map_on_cluster
 
-    kwargs = dict(methods=("proposed",), features=("arm",), params=FAST, progress=False)
+    kwargs = dict(methods=("proposed",), features=("arm",), hmm=FAST, progress=False)
     local = evaluate(tiny, **kwargs)
     with connect(cluster="local:2") as client:
         remote = evaluate(tiny, mapper=partial(map_on_cluster, scheduler=client), **kwargs)

@@ -40,7 +40,7 @@ def clean_model(tmp_path_factory):
     config = preset_config("quick", signs=WORDS, subjects=("aiko",), distances_mm=(2000.0,),
                            repetitions=3, seed=2, noise="ideal", skeleton_noise=0.0)
     data = generate(root / "signs", config, workers=1, progress=False)
-    path = train_model(data, root / "model.npz", params={"n_restarts": 1})
+    path = train_model(data, root / "model.npz")
     return path, data
 
 
@@ -82,7 +82,7 @@ def test_frames_one_at_a_time_equal_the_whole_recording(clean_model, clean_sente
     whole = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec)
     live = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics)
     events = []
-    cfg = model.feature_config()
+    cfg = model.features
     for t in range(rec.n_frames):
         # fresh copies, as a sensor would hand over new buffers every frame
         new = live.push(rec.skeleton_m[t].copy(), rec.tracking_state[t].copy(),

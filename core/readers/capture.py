@@ -101,6 +101,7 @@ from numpy.typing import NDArray
 from .importers import UNITS, RealDataError, check_handedness, fps_from_step, joint_mapping, \
     map_to_v1, select_bodies, trim_untracked_frames
 from ..recording import JOINTS, Intrinsics, Recording
+from ..sensors import SENSOR_FOCAL
 
 __all__ = ["CAPTURE_FORMAT", "CAPTURE_VERSION", "SIDECAR_NAME", "SENSOR_FOCAL",
            "sensor_intrinsics", "is_capture", "read_capture", "write_capture"]
@@ -108,9 +109,6 @@ __all__ = ["CAPTURE_FORMAT", "CAPTURE_VERSION", "SIDECAR_NAME", "SENSOR_FOCAL",
 CAPTURE_FORMAT = "jsl-capture"
 CAPTURE_VERSION = 1
 SIDECAR_NAME = "recording.json"
-#: Nominal depth focal length per sensor: (reference width in px, focal length there).
-SENSOR_FOCAL: dict[str, tuple[int, float]] = {"kinect_v1": (320, 285.63),
-                                              "kinect_v2": (512, 365.456)}
 _MAX_PACKED_MM = (1 << 13) - 1
 _PNG = re.compile(r"^(\d+)\.png$", re.IGNORECASE)
 

@@ -224,13 +224,13 @@ def test_search_window_segments_once_and_agrees_with_segmenting_twice(rec):
     """With ``tip_search_mm`` the final mask is cut out of the search window's
     segmentation; on a clean frame it is the mask a second segmentation at the keypoint
     finds."""
-    from jsl.recognizer.features import _crop_and_segment, _segmented_hands
+    from jsl.recognizer.hand import _crop_and_segment, segmented_hands
     cfg = FeatureConfig(keypoint="tip", orientation="blob", component="nearest",
                         max_behind_joint_mm=150.0, gate_behind_joint_mm=400.0,
                         tip_search_mm=400.0)
     sk, valid = fill_joints(rec.skeleton_m, rec.tracking_state)
     for t in (0, 7, 15):
-        found = list(_segmented_hands(rec.depth_mm[t], rec.user_mask[t], sk[t], valid[t],
+        found = list(segmented_hands(rec.depth_mm[t], rec.user_mask[t], sk[t], valid[t],
                                       rec.intrinsics, cfg))
         assert [h for h, *_ in found] == [0, 1]
         for _, crop, mask, point in found:

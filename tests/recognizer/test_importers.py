@@ -362,12 +362,14 @@ def test_import_needs_a_sign(tmp_path):
 
 def test_imported_skeletons_feed_the_recognizer(tmp_path):
     from jsl.recognizer.features import extract_frames
+    from jsl.recognizer.config import HmmConfig
     from jsl.recognizer.pipeline import SignRecognizer
     out = import_dataset(FIX / "msrc12", tmp_path / "ds", format="msrc12", missing_tags="whole")
     ds, recs = _load_all(out)
     frames = extract_frames(recs[1])
     assert frames.hand is None and np.isfinite(frames.arm).all()
-    model = SignRecognizer(features="arm", n_states=2, n_mix=1, n_restarts=1, n_iter=5)
+    model = SignRecognizer.preset("paper", subset="arm",
+                                  hmm=HmmConfig(n_states=2, n_mix=1, n_iter=5))
     model.fit(recs, [r["sign"] for r in ds.rows])
     assert set(model.predict(recs)) <= {"G5", "G12"}
 

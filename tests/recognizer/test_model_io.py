@@ -4,15 +4,22 @@ from __future__ import annotations
 
 import json
 import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from jsl_synth import make_recording
 from jsl.recognizer import HmmSignClassifier, SignRecognizer, load_model, save_model
-from jsl.recognizer.model_io import ModelFileError, read_model_header
+from jsl.recognizer.config import HmmConfig
+from jsl.recognizer.model_io import ModelFileError, convert_flat_params, read_model_header
 
-FAST = dict(n_mix=2, n_restarts=1, n_iter=20)
+FAST = HmmConfig(n_mix=2, n_restarts=1, n_iter=20)
+FIXTURES = Path(__file__).parent.parent / "fixtures" / "models"
+
+
+def paper(**params):
+    return SignRecognizer.preset("paper", hmm=FAST, **params)
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +35,8 @@ def recordings():
                                                 ("proposed", 0.5)])
 def test_round_trip_identical_decisions(tmp_path, recordings, method, arm_weight):
     train, test = recordings
-    rec = SignRecognizer(method=method, arm_weight=arm_weight, **FAST).fit(train)
+    preset = "paper" if method == "proposed" else "conventional"
+    rec = SignRecognizer.preset(preset, arm_weight=arm_weight, hmm=FAST).fit(train)
     assert (rec.hand_classifier_ is None) == (arm_weight is None)
     path = save_model(tmp_path / "model.npz", rec, manifest_hash="abc123",
                       extra={"fold": 2, "seed": np.int64(5)})
@@ -41,16 +49,16 @@ def test_round_trip_identical_decisions(tmp_path, recordings, method, arm_weight
     h = loaded.model_header_
     assert h["manifest_hash"] == "abc123" and h["extra"] == {"fold": 2, "seed": 5}
     assert set(h["versions"]) >= {"numpy", "scikit-learn", "hmmlearn"}
-    assert h["params"]["method"] == method and h["classes"] == list(rec.classes_)
+    assert h["params"]["features"]["method"] == method and h["classes"] == list(rec.classes_)
 
 
 def test_file_needs_no_pickle(tmp_path, recordings):
     train, _ = recordings
-    path = save_model(tmp_path / "m.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    path = save_model(tmp_path / "m.npz", paper(subset="arm").fit(train))
     with np.load(path, allow_pickle=False) as npz:
         assert "header" in npz.files and "hmm.0.transmat" in npz.files
         header = json.loads(str(npz["header"][()]))
-    assert header["format"] == "jsl-sign-recognizer" and header["format_version"] == 2
+    assert header["format"] == "jsl-sign-recognizer" and header["format_version"] == 3
     assert header["hand_classifier"] is None and not any(k.startswith("hand.") for k in npz.files)
     assert read_model_header(path)["estimator"] == "SignRecognizer"
 
@@ -69,7 +77,7 @@ def test_bare_classifier_round_trip(tmp_path):
 
 def test_truncated_file_raises_naming_the_file(tmp_path, recordings):
     train, _ = recordings
-    path = save_model(tmp_path / "good.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    path = save_model(tmp_path / "good.npz", paper(subset="arm").fit(train))
     data = path.read_bytes()
     for cut in (10, len(data) // 2, len(data) - 30):
         bad = tmp_path / f"cut{cut}.npz"
@@ -100,7 +108,7 @@ def test_foreign_files_raise(tmp_path):
 
 def test_newer_format_and_inconsistent_arrays_raise(tmp_path, recordings):
     train, _ = recordings
-    path = save_model(tmp_path / "m.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    path = save_model(tmp_path / "m.npz", paper(subset="arm").fit(train))
     with np.load(path, allow_pickle=False) as npz:
         arrays = {k: npz[k] for k in npz.files}
     header = json.loads(str(arrays["header"][()]))
@@ -129,7 +137,7 @@ def test_unfitted_or_wrong_object(tmp_path):
 
 def test_zip_member_corruption(tmp_path, recordings):
     train, _ = recordings
-    path = save_model(tmp_path / "m.npz", SignRecognizer(features="arm", **FAST).fit(train))
+    path = save_model(tmp_path / "m.npz", paper(subset="arm").fit(train))
     data = bytearray(path.read_bytes())
     with zipfile.ZipFile(path) as zf:
         info = zf.getinfo("hmm.0.means.npy")
@@ -141,3 +149,28 @@ def test_zip_member_corruption(tmp_path, recordings):
         load_model(bad)           # uncompressed .npz: flipped bytes may still parse
     except ModelFileError as exc:
         assert "flipped.npz" in str(exc)
+
+
+def test_version_2_files_load_with_their_settings(tmp_path):
+    """A model written by the format-2 writer (43 flat parameters) loads with the same
+    settings as configs and scores as it was saved to (the file stores its test scores)."""
+    path = FIXTURES / "v2_arm.npz"
+    assert read_model_header(path)["format_version"] == 2
+    model = load_model(path)
+    assert model.subset == "arm" and model.arm_weight == 0.35
+    assert model.features.arm_variant == "atan2" and model.features.smooth_frames == 5
+    assert model.hmm.n_states == 2 and model.hmm.n_restarts == 1
+    expect = read_model_header(path)["extra"]
+    x = [np.asarray(s, np.float64) for s in expect["sequences"]]
+    np.testing.assert_allclose(model.score_sequences(x), expect["scores"], rtol=1e-12)
+    again = load_model(save_model(tmp_path / "v3.npz", model))
+    assert again.get_params() == model.get_params()
+    assert again.model_header_["format_version"] == 3
+
+
+def test_flat_conventional_params_get_the_features_they_really_used():
+    new = convert_flat_params({"method": "conventional", "features": "both",
+                               "hand_position": True, "smooth_frames": 5,
+                               "descriptor_size": 32})
+    assert new["features"]["hand_position"] is False and new["features"]["smooth_frames"] == 1
+    assert new["features"]["out_size"] == 32 and new["subset"] == "both"

@@ -10,9 +10,15 @@ from sklearn.base import clone
 
 from jsl_synth import make_recording
 from jsl.recognizer import SignRecognizer, extract_features
+from jsl.recognizer.config import PRESETS, FeatureConfig, HmmConfig
 
 KINDS = [("circle", "disc"), ("circle", "bar"), ("updown", "disc"), ("updown", "bar")]
-FAST = dict(n_mix=2, n_restarts=1, n_iter=30)
+FAST = HmmConfig(n_mix=2, n_restarts=1, n_iter=30)
+
+
+def paper(**params):
+    """The paper's pipeline (the toy recordings are made for it), with fast HMM training."""
+    return SignRecognizer.preset("paper", hmm=FAST, **params)
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +34,7 @@ def data():
 @pytest.fixture(scope="module")
 def proposed(data):
     train, _ = data
-    return SignRecognizer(**FAST).fit(train)
+    return paper().fit(train)
 
 
 def test_proposed_recognises_shape_and_motion(data, proposed):
@@ -43,7 +49,8 @@ def test_proposed_recognises_shape_and_motion(data, proposed):
     ("conventional", "both", 20), ("conventional", "arm", 8), ("conventional", "hand", 12)])
 def test_feature_dimensions(data, method, features, dim):
     train, test = data
-    r = SignRecognizer(method=method, features=features, **FAST).fit(train)
+    preset = "paper" if method == "proposed" else "conventional"
+    r = SignRecognizer.preset(preset, subset=features, hmm=FAST).fit(train)
     assert r.n_features_ == dim
     assert r.decision_function(test).shape == (len(test), 4)
     if features != "arm":      # arm motion alone cannot tell disc from bar
@@ -52,15 +59,15 @@ def test_feature_dimensions(data, method, features, dim):
 
 def test_arm_variants_dimensions(data):
     train, _ = data
-    assert SignRecognizer(features="arm", arm_variant="unit", **FAST).fit(train).n_features_ == 24
-    assert SignRecognizer(features="arm", arm_variant="atan2", **FAST).fit(train).n_features_ \
-        == 16
+    for variant, dim in (("unit", 24), ("atan2", 16)):
+        r = paper(subset="arm", features=FeatureConfig(arm_variant=variant)).fit(train)
+        assert r.n_features_ == dim
 
 
 def test_pre_extracted_features_give_the_same_model(data, proposed):
     train, test = data
     r = clone(proposed)
-    f_train = extract_features(train, r.feature_config())
+    f_train = extract_features(train, r.features)
     f_test = r.extract(test)
     r.fit_features(f_train)
     np.testing.assert_array_equal(r.decision_function_features(f_test),
@@ -92,19 +99,19 @@ def test_pca_fitted_on_training_frames_only(data, proposed):
 def test_labels_default_to_meta_and_can_be_given(data):
     train, _ = data
     labels = [f"L{i // 3}" for i in range(len(train))]
-    r = SignRecognizer(features="arm", **FAST).fit(train, labels)
+    r = paper(subset="arm").fit(train, labels)
     assert set(r.classes_) == {"L0", "L1", "L2", "L3"}
     unlabeled = [dataclasses.replace(train[0], meta={})] + train[1:]
     with pytest.raises(ValueError, match="no label"):
-        SignRecognizer(features="arm", **FAST).fit(unlabeled)
+        paper(subset="arm").fit(unlabeled)
 
 
 def test_skeleton_only_recordings(data):
     train, test = data
     sk_train = [dataclasses.replace(r, depth_mm=None, user_mask=None) for r in train]
     with pytest.raises(ValueError, match="no depth"):
-        SignRecognizer(**FAST).fit(sk_train)
-    r = SignRecognizer(features="arm", **FAST).fit(sk_train)
+        paper().fit(sk_train)
+    r = paper(subset="arm").fit(sk_train)
     assert r.predict([dataclasses.replace(test[0], depth_mm=None, user_mask=None)]).shape == (1,)
 
 
@@ -112,8 +119,10 @@ def test_sklearn_conventions(proposed):
     c = clone(proposed)
     assert c.get_params() == proposed.get_params()
     assert not hasattr(c, "classifier_")
-    with pytest.raises(ValueError, match="features must be"):
-        SignRecognizer(features="legs").fit([make_recording("circle", 4)])
+    with pytest.raises(ValueError, match="subset"):
+        paper(subset="legs").fit([make_recording("circle", 4)])
+    with pytest.raises(TypeError, match="features"):
+        SignRecognizer(features={"method": "proposed"}).fit([make_recording("circle", 4)])
     with pytest.raises(ValueError, match="single one"):
         proposed.predict(make_recording("circle", 4))
 
@@ -122,16 +131,16 @@ def test_two_streams_are_the_weighted_sum_of_the_arm_and_hand_recognizers(data):
     """arm_weight: the score is w log p(arm) + log p(hand) of two separately fitted
     streams, exactly what the arm-only and hand-only recognizers give."""
     train, test = data
-    fused = SignRecognizer(arm_weight=0.5, **FAST).fit(train)
-    arm = SignRecognizer(features="arm", **FAST).fit(train)
-    hand = SignRecognizer(features="hand", **FAST).fit(train)
+    fused = paper(arm_weight=0.5).fit(train)
+    arm = paper(subset="arm").fit(train)
+    hand = paper(subset="hand").fit(train)
     assert fused.n_features_ == 32 and fused.n_arm_features_ == 16
     np.testing.assert_allclose(fused.decision_function(test),
                                0.5 * arm.decision_function(test) + hand.decision_function(test))
     assert fused.score(test) == 1.0
     proba = np.exp(fused.predict_log_proba(test))
     np.testing.assert_allclose(proba.sum(axis=1), 1.0)
-    alone = SignRecognizer(features="arm", arm_weight=0.5, **FAST).fit(train)   # ignored
+    alone = paper(subset="arm", arm_weight=0.5).fit(train)   # ignored
     assert alone.hand_classifier_ is None
     np.testing.assert_array_equal(alone.decision_function(test), arm.decision_function(test))
 
@@ -141,14 +150,45 @@ def test_covar_scales_reach_each_streams_columns(data):
     the two streams and in the one HMM on both, and mean the same in each."""
     train, test = data
     scales = dict(arm_covar_scale=2.0, hand_covar_scale=3.0)
-    fused = SignRecognizer(arm_weight=0.5, **scales, **FAST).fit(train)
+    fused = paper(arm_weight=0.5, **scales).fit(train)
     assert fused.classifier_.covar_scale == [2.0] * 16
     assert fused.hand_classifier_.covar_scale == [3.0] * 16
-    arm = SignRecognizer(features="arm", **scales, **FAST).fit(train)
-    hand = SignRecognizer(features="hand", **scales, **FAST).fit(train)
+    arm = paper(subset="arm", **scales).fit(train)
+    hand = paper(subset="hand", **scales).fit(train)
     np.testing.assert_allclose(fused.decision_function(test),
                                0.5 * arm.decision_function(test) + hand.decision_function(test))
-    one = SignRecognizer(**scales, **FAST).fit(train)
+    one = paper(**scales).fit(train)
     assert one.classifier_.covar_scale == [2.0] * 16 + [3.0] * 16
-    plain = SignRecognizer(**FAST).fit(train)
+    plain = paper().fit(train)
     assert not np.allclose(one.decision_function(test), plain.decision_function(test))
+
+
+def test_configs_are_parameters_not_copies(proposed):
+    """Every feature setting is reached through one FeatureConfig; clone and set_params work
+    on the nested configs; a preset is the same recognizer as its parameters."""
+    params = proposed.get_params()
+    assert set(params) == {"features", "subset", "hmm", "n_pca", "pca_shared", "arm_weight",
+                           "arm_covar_scale", "hand_covar_scale", "random_state"}
+    other = clone(proposed).set_params(features=FeatureConfig(min_hand_px=50))
+    assert other.features.min_hand_px == 50 and proposed.features.min_hand_px == 10
+    assert SignRecognizer().get_params() == SignRecognizer.preset("proposed").get_params()
+    assert SignRecognizer().features == PRESETS["proposed"]["features"]
+    assert SignRecognizer.preset("paper").features == FeatureConfig()
+    with pytest.raises(ValueError, match="unknown preset"):
+        SignRecognizer.preset("best")
+    assert SignRecognizer.from_json(proposed.to_json()).get_params() == params
+
+
+def test_unfitted_and_proba(data, proposed):
+    from sklearn.exceptions import NotFittedError
+    _, test = data
+    with pytest.raises(NotFittedError):
+        paper().predict(test)
+    proba = proposed.predict_proba(test)
+    np.testing.assert_allclose(proba.sum(axis=1), 1.0)
+    np.testing.assert_array_equal(proposed.classes_[proba.argmax(axis=1)], proposed.predict(test))
+
+
+def test_conventional_rejects_proposed_only_options():
+    with pytest.raises(ValueError, match="hand_position"):
+        FeatureConfig(method="conventional", hand_position=True)

@@ -119,10 +119,12 @@ def test_two_stream_networks_score_as_the_recognizer():
     """StreamNetworks: the weighted arm + hand forward scores are the model's own scores."""
     from jsl_synth import make_recording
     from jsl.recognizer import SignRecognizer
+    from jsl.recognizer.config import HmmConfig
     from jsl.recognizer.stream import StreamNetworks
     train = [make_recording(k, 14, seed=s, hand_shape=h)
              for k, h in (("circle", "disc"), ("updown", "bar")) for s in range(3)]
-    rec = SignRecognizer(arm_weight=0.35, n_mix=2, n_restarts=1, n_iter=20).fit(train)
+    rec = SignRecognizer.preset("paper", arm_weight=0.35,
+                                hmm=HmmConfig(n_mix=2, n_iter=20)).fit(train)
     x = rec.transform_sequences([make_recording("updown", 14, seed=70, hand_shape="bar")])[0]
     nets = StreamNetworks(rec)
     assert len(nets.parts) == 2

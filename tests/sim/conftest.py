@@ -3,16 +3,17 @@
 import pytest
 
 from jsl.ablate import plan, run_sweep
+from jsl.recognizer.config import HmmConfig
 from jsl.sim.dataset import preset_config
 
 #: 2 signs x 2 subjects x 2 distances x 2 repetitions = 16 sequences per level.
 TINY = {"signs": ("meet", "come"), "subjects": ("aiko", "daichi"),
         "distances_mm": (2000.0, 3000.0), "repetitions": 2, "seed": 3}
-FAST = {"n_restarts": 1, "n_iter": 8}
+FAST = HmmConfig(n_restarts=1, n_iter=8)
 LEVELS = ("0", "1")
 #: Two of the four lines keep the evaluations short (each line is 3 fits here).
 METHODS = ("proposed", "conventional")
-QUIET = {"params": FAST, "progress": False, "log": lambda msg: None}
+QUIET = {"hmm": FAST, "progress": False, "log": lambda msg: None}
 
 
 @pytest.fixture(scope="session")

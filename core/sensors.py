@@ -1,0 +1,23 @@
+"""The depth sensors a recording can come from, by name: the one list the simulator, the
+real-data readers and the command line share.
+
+Nominal values from the SDKs (see ``docs/`` for the sources): the Kinect v1 depth stream
+at 320x240 has a focal length of 285.63 px (scaled by width / 320 at other widths), the
+Kinect v2 one 365.456 px at 512x424.
+"""
+
+from __future__ import annotations
+
+__all__ = ["SENSOR_FOCAL", "SENSORS", "RESOLUTIONS", "NOISE_PRESETS"]
+
+#: Nominal depth focal length per sensor: (reference width in px, focal length there).
+SENSOR_FOCAL: dict[str, tuple[int, float]] = {"kinect_v1": (320, 285.63),
+                                              "kinect_v2": (512, 365.456)}
+#: Sensor names.
+SENSORS: tuple[str, ...] = tuple(SENSOR_FOCAL)
+#: Depth resolutions by name: (width, height) in pixels.
+RESOLUTIONS: dict[str, tuple[int, int]] = {"320x240": (320, 240), "640x480": (640, 480),
+                                           "512x424": (512, 424)}
+#: Depth noise models (``jsl.sim.noise.noise_preset``): none but the range limit, or one
+#: per sensor.
+NOISE_PRESETS: tuple[str, ...] = ("ideal", *SENSORS)
