@@ -18,8 +18,8 @@ from numpy.typing import NDArray
 
 from jsl.core.recording import JOINT_INDEX
 
-__all__ = ["ARMS", "ARM_JOINTS", "ARM_VARIANTS", "ArmVariant", "arm_angles_rad", "angular_velocity",
-           "arm_features", "arm_feature_names", "n_arm_features"]
+__all__ = ["ARMS", "ARM_JOINTS", "ARM_VARIANTS", "ArmVariant", "arm_angles_rad",
+           "angular_velocity", "arm_features", "arm_feature_names", "n_arm_features"]
 
 #: Arm order used by every multi-arm output of this package.
 ARMS: tuple[str, ...] = ("left", "right")
@@ -149,7 +149,7 @@ def arm_features(skeleton_m: NDArray[np.floating], *, variant: ArmVariant = "pap
     ----------
     skeleton_m : ndarray of shape (T, 20, 3)
         Joints in skeleton space, metres, SDK order (missing joints must already be
-        filled, see :func:`jsl.recognizer.features.fill_joints`).
+        filled, see :func:`jsl.recognizer.missing.fill_joints`).
     variant : {"paper", "atan2", "unit"}
         See :func:`arm_angles_rad`. Velocities of ``"atan2"`` angles are wrapped to
         (−π, π]; those of ``"paper"`` are not (the reference behaviour).

@@ -10,7 +10,8 @@ pipeline exactly, §III) and ``"conventional"`` (the Sato et al. baseline, §IV)
 
 Every list of names the recognizer accepts is defined here once (:data:`METHODS`,
 :data:`SUBSETS`, :data:`ARM_VARIANTS`, :data:`FILLS`, :data:`SYSTEMS`); the command line
-reads its choices from here (and the sensor names from :mod:`jsl.core.sensors`). This module imports no OpenCV, scikit-learn or hmmlearn.
+reads its choices from here (and the sensor names from :mod:`jsl.core.sensors`). This
+module imports no OpenCV, scikit-learn or hmmlearn.
 """
 
 from __future__ import annotations
@@ -73,14 +74,15 @@ class FeatureConfig:
     hand_position : bool
         Proposed method, departure: append the hands' positions relative to
         SHOULDER_CENTER in units of the recording's median shoulder width (their mean
-        and half difference, :func:`~jsl.recognizer.features.hand_positions`) and their frame differences
-        (12 values). Where a sign is made (face, chest, belly) is part of it,
-        and the paper's angles only see it through the arm's shape; these values are
+        and half difference, :func:`~jsl.recognizer.features.hand_positions`) and their
+        frame differences (12 values). Where a sign is made (face, chest, belly) is part
+        of it, and the paper's angles only see it through the arm's shape; these values are
         invariant to the sensor distance and the signer's size, like the angles.
     keypoint : {"joint", "tip"}
         Where stage 1 centres the crop: the hand joint (the paper) or, departure, a
         keypoint measured on the segmented hand itself ``tip_offset_mm`` back from
-        its far end (:func:`~jsl.recognizer.hand.tip_keypoint_m`), which the skeleton's noise does not move.
+        its far end (:func:`~jsl.recognizer.hand.tip_keypoint_m`), which the skeleton's
+        noise does not move.
     tip_offset_mm : float
         See ``keypoint``: about half a hand length.
     tip_search_mm : float or None

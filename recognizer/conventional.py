@@ -142,7 +142,7 @@ def conventional_frames(recording: Recording, config: FeatureConfig | None = Non
     -----
     Without depth, the centroid is replaced by the projected hand joint (needs
     intrinsics; else ValueError); hand-shape features are then unavailable. Invalid
-    frames are filled as in :mod:`jsl.recognizer.features`; a hand never valid gets zeros.
+    frames are filled as in :mod:`jsl.recognizer.missing`; a hand never valid gets zeros.
 
     Departures from the paper: hands are found and segmented with the proposed
     method's stages 1-2 (Sato et al. used a time-of-flight camera and their own hand

@@ -97,7 +97,7 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
     edge_step_mm : float, default 0
         With the default background rule, put the background this much farther than
         the far-most hand pixel (departure, see
-        :class:`jsl.recognizer.features.FeatureConfig`); ignored with ``background_mm``.
+        :class:`jsl.recognizer.config.FeatureConfig`); ignored with ``background_mm``.
     sigma_px : float, default 0
         Departure (0 = off): smooth the hand's depth in the patch with a Gaussian of
         this standard deviation (patch pixels), over hand pixels only (normalised

@@ -198,8 +198,8 @@ def extract_frames(recording: Recording, config: FeatureConfig | None = None,
     stage 2 :func:`~jsl.recognizer.segment.segment_hand` (§III-B), orientation from the
     projected elbow and hand joints (§III-C-2, Fig. 6), stage 4
     :func:`~jsl.recognizer.descriptor.hand_descriptor` (eqs. 8-11); per recording, stage 3
-    :func:`~jsl.recognizer.arm.arm_features` (eqs. 3-7). Missing data never raises: see the
-    module docstring for what each case gives.
+    :func:`~jsl.recognizer.arm.arm_features` (eqs. 3-7). Missing data never raises: see
+    :mod:`jsl.recognizer.missing` for what each case gives.
 
     Departures from the paper: (I) missing joints and hands are filled over time and
     flagged (the paper does not discuss them); (II) the descriptor resamples the exact

@@ -81,7 +81,7 @@ class HandPCA(TransformerMixin, BaseEstimator):
             if rows.shape[0] == 0:
                 names = ", ".join(HANDS[h] if nh == len(HANDS) else str(h) for h in g)
                 raise ValueError(f"HandPCA: no valid training frames for hand(s) {names}; "
-                                 "cannot fit the hand-shape PCA (use features='arm')")
+                                 "cannot fit the hand-shape PCA (use subset='arm')")
             k = max(1, min(self.n_components, rows.shape[0], d))
             self.pcas_.append(PCA(n_components=k, svd_solver="full").fit(rows))
         self.n_features_in_ = nh * d

@@ -239,7 +239,7 @@ class StreamRecognizer:
     Parameters
     ----------
     recognizer : SignRecognizer
-        Fitted, ``method="proposed"`` (any ``features``).
+        Fitted, ``method="proposed"`` (any ``subset``).
     config : SpotterConfig, optional
     intrinsics : Intrinsics, optional
         The depth camera's; needed when the recognizer uses hand features or measures
