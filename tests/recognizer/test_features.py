@@ -261,3 +261,20 @@ def test_hand_positions_split_moving_together_from_moving_against():
     np.testing.assert_allclose(pt[:, 3], -0.15 / 0.4)                 # half difference x
     np.testing.assert_allclose(pa[1:, 10], np.diff(pa[:, 4]))         # its frame difference
     np.testing.assert_allclose(hand_positions(2 * against), pa)        # scale-free
+
+
+def test_orientation_is_the_elbow_to_hand_angle_or_else_the_previous_one(rec):
+    """One orientation rule (jsl.recognizer.hand.hand_angle_rad) for batch, stream and report:
+    the paper's elbow→hand angle; the previous orientation where the forearm is too short
+    in the image or the elbow was never seen."""
+    from jsl.recognizer.descriptor import hand_orientation_rad
+    from jsl.recognizer.hand import hand_angle_rad, segmented_hands
+    cfg = FeatureConfig()
+    sk, valid = fill_joints(rec.skeleton_m, rec.tracking_state)
+    _, crop, mask, _ = next(segmented_hands(rec.depth_mm[0], rec.user_mask[0], sk[0], valid[0],
+                                            rec.intrinsics, cfg))
+    centre = np.asarray(crop.geometry.center_px, float)
+    elbow = centre + np.array([-30.0, 40.0])
+    assert hand_angle_rad(crop, mask, elbow, True, 0.7, cfg) == hand_orientation_rad(elbow, centre)
+    assert hand_angle_rad(crop, mask, centre + 0.5, True, 0.7, cfg) == 0.7
+    assert hand_angle_rad(crop, mask, elbow, False, 0.7, cfg) == 0.7
