@@ -57,7 +57,7 @@ def test_evaluation_key_names_everything_that_changes_the_results(base):
     (run,) = plan("skeleton-noise", ["1"], base)
     (same,) = plan("distance", ["2000", "3000"], base)     # the same dataset and evaluation
     assert run.eval_key(FAST) == same.eval_key(FAST)
-    assert run.eval_key(FAST) != run.eval_key({**FAST, "n_iter": 9})
+    assert run.eval_key(FAST) != run.eval_key(replace(FAST, n_iter=9))
     assert run.eval_key() != plan("skeleton-noise", ["1"], base, methods=["arm"])[0].eval_key()
     assert run.eval_key() != plan("skeleton-noise", ["1"], base, train_distance_mm=3000.0)[0].eval_key()
     assert run.eval_key() != plan("skeleton-noise", ["1"], base, seeds=[4])[0].eval_key()
