@@ -16,6 +16,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from jsl.core.sensors import NOISE_PRESETS, RESOLUTIONS, SENSORS
+from jsl.recognizer.config import PROTOCOLS, SUBSETS, SYSTEMS
+
 __all__ = ["main"]
 
 
@@ -62,11 +65,9 @@ def _non_negative_int(value: str) -> int:
     return n
 
 
-#: The recognizer's systems and feature subsets (:data:`jsl.recognizer.experiment.METHODS`
-#: and ``FEATURES``; spelled out so that ``jsl --help`` need not import the recognizer,
-#: and checked against them by the tests).
-METHODS = ("proposed", "proposed_paper", "conventional")
-FEATURES = ("both", "arm", "hand")
+#: The recognizer's systems and feature subsets (``--method``, ``--features``).
+METHODS: tuple[str, ...] = tuple(SYSTEMS)
+FEATURES: tuple[str, ...] = SUBSETS
 
 
 def _workers(value: str) -> int:
@@ -134,16 +135,16 @@ def _add_dataset_options(p: argparse.ArgumentParser) -> None:
 
 def _add_rendering_options(p: argparse.ArgumentParser) -> None:
     """How each sequence is rendered: shared by ``generate``, ``ablate`` and ``preview``.
-    (Choices are spelled out here, not imported: building the parser must not import
-    the simulator; the simulator's own checks name the valid values too.)"""
+    (Choices come from :mod:`jsl.core.sensors`: building the parser must not import
+    the simulator.)"""
     p.add_argument("--seed", type=_non_negative_int, help="dataset seed; each sequence's "
                    "seed derives from it and the sequence's identity (default 0)")
-    p.add_argument("--sensor", choices=("kinect_v1", "kinect_v2"), help="sensor model "
-                   "(default kinect_v1)")
-    p.add_argument("--resolution", choices=("320x240", "640x480", "512x424"),
+    p.add_argument("--sensor", choices=SENSORS, help="sensor model (default kinect_v1)")
+    p.add_argument("--resolution", choices=tuple(RESOLUTIONS),
                    help="depth resolution (default 320x240)")
-    p.add_argument("--noise", help="depth noise preset: ideal, kinect_v1 or kinect_v2 "
-                   "(default kinect_v1)")
+    p.add_argument("--noise", choices=NOISE_PRESETS, help="depth noise preset: ideal, "
+                   "kinect_v1 (calibrated on real Kinect v1 depth), kinect_v1_legacy (the "
+                   "model before that calibration) or kinect_v2 (default kinect_v1)")
     p.add_argument("--noise-scale", type=float, help="multiply the depth noise's random "
                    "parts (default 1)")
     p.add_argument("--skeleton-noise", type=float, help="skeleton noise level (0 = clean, "
@@ -387,7 +388,7 @@ def _recognize_stream(model, rec, args: argparse.Namespace) -> None:
     from jsl.recognizer.stream import StreamRecognizer
     if not isinstance(model, SignRecognizer):
         raise CLIError(f"{args.model}: a bare HMM classifier cannot read recordings")
-    if model.features != "arm" and rec.depth_mm is None:
+    if model.subset != "arm" and rec.depth_mm is None:
         raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
                        "uses hand features")
     spotter = StreamRecognizer(model, _spotter_config(args), intrinsics=rec.intrinsics)
@@ -460,7 +461,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> None:
         print(f"[1/2] generating {config.n_sequences()} sequences into {data}", file=sys.stderr)
         generate(data, config, workers=args.workers, scheduler=client)
         print("[2/2] training and evaluating (Case 1 and Case 2)", file=sys.stderr)
-        results = evaluate(data, methods=("proposed", "proposed_paper", "conventional"),
+        results = evaluate(data, methods=tuple(SYSTEMS),
                            protocol="loso", train_distance_mm=2000.0, seed=args.seed,
                            plots_dir=out / "plots", workers=args.workers, mapper=mapper)
     write_json_atomic(out / "results.json", results)
@@ -641,7 +642,7 @@ def _add_export_commands(sub: argparse._SubParsersAction) -> None:
                    "scene.xml is written beside it")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="dataset seed of a "
                    "sampled subject (default %(default)s)")
-    p.add_argument("--sensor", choices=("kinect_v1", "kinect_v2"), default="kinect_v1",
+    p.add_argument("--sensor", choices=SENSORS, default="kinect_v1",
                    help="the scene camera's field of view (default %(default)s)")
     p.set_defaults(func=_cmd_model)
 
@@ -748,7 +749,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--features", choices=FEATURES, action="append",
                    help="repeatable (default: both; for proposed also the arm and hand "
                    "ablations)")
-    p.add_argument("--protocol", choices=("loso", "kfold"), default="loso",
+    p.add_argument("--protocol", choices=PROTOCOLS, default="loso",
                    help="Case 1 cross-validation: leave one subject out, or k-fold over "
                    "repetitions (the paper's reading)")
     p.add_argument("--folds", help="run only the Case 1 folds that hold out these subjects "
