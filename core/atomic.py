@@ -8,6 +8,7 @@ is written through: its target file is replaced and the link stays.
 from __future__ import annotations
 
 import os
+import shutil
 import stat
 import tempfile
 import threading
@@ -15,7 +16,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "check_writable_target", "NotARegularFileError"]
+__all__ = ["atomic_path", "atomic_dir", "check_writable_target", "current_umask",
+           "NotARegularFileError"]
 
 _umask_lock = threading.Lock()
 
@@ -24,7 +26,7 @@ class NotARegularFileError(OSError):
     """The target of a write exists and is not a regular file."""
 
 
-def _umask() -> int:
+def current_umask() -> int:
     """The process's umask, read without changing it where the system can tell."""
     try:
         for line in Path("/proc/self/status").read_text().splitlines():
@@ -78,11 +80,47 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     os.close(fd)
     try:
         yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
+        os.chmod(tmp, 0o666 & ~current_umask())
         os.replace(tmp, path)
     except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
         if isinstance(exc, OSError) and not isinstance(exc, NotARegularFileError) \
                 and exc.errno is not None and exc.filename in (None, tmp, str(tmp)):
             raise OSError(exc.errno, f"{shown}: cannot write ({exc.strerror})") from None
+        raise
+
+
+@contextmanager
+def atomic_dir(path: str | os.PathLike[str], *, replace: bool = False,
+               tag: str = "writing") -> Iterator[Path]:
+    """Yield a new hidden folder beside ``path``; on success it becomes ``path``.
+
+    So a folder of many files (a dataset, a capture, an export) is complete or absent,
+    never half-written. An absent or empty ``path`` is taken over; an existing non-empty
+    folder only with ``replace=True``: it is swapped out in one rename and removed after.
+    On an exception the new folder is removed and ``path`` is left as it was. The folder
+    gets the usual permissions (0777 less the umask). ``tag`` names the temporary folder
+    (``.NAME.TAG-*``), so that one left by a killed process says what made it.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise NotARegularFileError(f"{path}: exists and is not a folder")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.{tag}-", dir=path.parent))
+    try:
+        yield tmp
+        os.chmod(tmp, 0o777 & ~current_umask())
+        if path.is_dir() and any(path.iterdir()):
+            if not replace:
+                raise FileExistsError(f"{path}: exists and is not empty")
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old-", dir=path.parent))
+            os.replace(path, old / "d")
+            os.replace(tmp, path)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            if path.is_dir():
+                path.rmdir()
+            os.replace(tmp, path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -38,8 +38,6 @@ import json
 import os
 import pickle
 import re
-import shutil
-import tempfile
 from dataclasses import replace
 from collections.abc import Callable
 from pathlib import Path
@@ -48,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from jsl.core.atomic import atomic_dir
 from jsl.core.dataset import Dataset
 from jsl.core.readers.capture import write_capture
 from jsl.core.recording import BONES, JOINTS, Recording
@@ -96,17 +95,8 @@ def export_dataset(dataset: str | os.PathLike[str], out_dir: str | os.PathLike[s
         raise ExportError(f"{out}: already exists; choose a new or empty output folder")
     names = _sample_names(data)
     writer = {"pyskl": _write_pyskl, "coco": _write_coco, "png16": _write_png16}[format]
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.exporting-", dir=out.parent))
-    try:
+    with atomic_dir(out, tag="exporting") as tmp:
         writer(data, names, tmp, progress)
-        os.chmod(tmp, 0o777 & ~_umask())
-        if out.is_dir():
-            out.rmdir()                    # empty, checked above
-        os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out
 
 
@@ -299,8 +289,3 @@ def _write_png16(data: Dataset, names: list[str], out: Path,
                 meta.setdefault(key, row[key])
         write_capture(out / names[i], replace(rec, meta=meta))
 
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask

@@ -75,7 +75,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import logsumexp
 
 from .descriptor import UP_RAD, n_descriptor_features
 from .features import proposed_frames

@@ -80,19 +80,18 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..atomic import atomic_dir
 from ..dataset import MANIFEST_NAME, DatasetError, read_manifest, write_manifest
 from ..recording import Recording, RecordingError, save_recording
 from . import capture, msrc12, ntu, text
 from ._common import (UNITS, V2_JOINTS, V2_TO_V1, RealDataError, Reader, check_handedness,
-                      current_umask, fps_from_step, joint_mapping, map_to_v1, select_bodies,
+                      fps_from_step, joint_mapping, map_to_v1, select_bodies,
                       trim_untracked_frames, v1_joint_name)
 from .capture import read_capture, write_capture
 from .msrc12 import (MSRC12_GESTURES, action_point_windows, msrc12_tick_to_us,
@@ -290,9 +289,7 @@ def import_dataset(source: str | os.PathLike[str], out_dir: str | os.PathLike[st
         raise RealDataError(f"{src_root}: no {format} input found"
                             + (f" ({len(unmatched)} files do not match the pattern)"
                                if unmatched else ""))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.importing-", dir=out.parent))
-    try:
+    with atomic_dir(out, replace=replace_old, tag="importing") as tmp:
         (tmp / "sequences").mkdir()
         rows: list[dict[str, Any]] = []
         for i, f in enumerate(files):
@@ -330,19 +327,6 @@ def import_dataset(source: str | os.PathLike[str], out_dir: str | os.PathLike[st
                   "options": _json_safe({**opts, **search}),
                   "n_inputs": len(files), "skipped": skipped}
         write_manifest(tmp, rows, generator=generator, config=config)
-        os.chmod(tmp, 0o777 & ~current_umask())
-        if replace_old:
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-            os.replace(out, old / "d")
-            os.replace(tmp, out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            if out.is_dir():
-                out.rmdir()              # empty (checked above)
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out
 
 

@@ -5,7 +5,6 @@ the :class:`Reader` entry each format module registers (see :mod:`jsl.core.reade
 from __future__ import annotations
 
 import inspect
-import os
 import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -21,7 +20,7 @@ __all__ = ["RealDataError", "Reader", "UNITS", "V2_JOINTS", "V2_TO_V1", "v1_join
            "joint_mapping", "map_to_v1", "trim_untracked_frames", "select_bodies",
            "check_handedness", "finish_recording", "parse_numbers", "text_lines",
            "parse_states", "fps_from_times", "fps_from_step", "files_under",
-           "is_hidden", "current_umask"]
+           "is_hidden"]
 
 #: Metres per unit of the ``units=`` options.
 UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -307,13 +306,6 @@ def files_under(root: Path, suffixes: Sequence[str]) -> list[Path]:
     want = {s.lower() for s in suffixes}
     return sorted(p for p in root.rglob("*")
                   if p.suffix.lower() in want and p.is_file() and not is_hidden(p, root))
-
-
-def current_umask() -> int:
-    """The process's file-creation mask (read without changing it for good)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 @dataclass(frozen=True)

@@ -90,16 +90,15 @@ import io
 import json
 import os
 import re
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..atomic import atomic_dir
 from ..recording import JOINTS, Intrinsics, Recording
-from ._common import UNITS, RealDataError, Reader, check_handedness, current_umask, \
+from ._common import UNITS, RealDataError, Reader, check_handedness, \
     fps_from_step, is_hidden, joint_mapping, map_to_v1, select_bodies, trim_untracked_frames
 from ..sensors import SENSOR_FOCAL
 
@@ -531,9 +530,7 @@ def write_capture(folder: str | os.PathLike[str], recording: Recording, *,
             raise ValueError(f"{folder}: directory is not empty; choose a new folder{hint}")
     if packed and rec.depth_mm is not None and int(rec.depth_mm.max(initial=0)) > _MAX_PACKED_MM:
         raise ValueError(f"{rec.source}: depths above {_MAX_PACKED_MM} mm cannot be packed")
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.writing-", dir=folder.parent))
-    try:
+    with atomic_dir(folder, replace=True, tag="writing") as tmp:
         if rec.depth_mm is not None:
             (tmp / "depth").mkdir()
             write_mask = rec.user_mask is not None and not packed
@@ -585,17 +582,6 @@ def write_capture(folder: str | os.PathLike[str], recording: Recording, *,
                                                 if k not in drop}, default=str))
         (tmp / SIDECAR_NAME).write_text(json.dumps(side, indent=1, sort_keys=True) + "\n",
                                         encoding="utf-8")
-        os.chmod(tmp, 0o777 & ~current_umask())
-        if folder.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old-", dir=folder.parent))
-            os.replace(folder, old / "d")
-            os.replace(tmp, folder)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return folder
 
 
