@@ -51,9 +51,25 @@ def _workers(value: str) -> int:
 
 # ---------------------------------------------------------------------------- simulator
 
+def _vocabulary(value: str | None) -> str:
+    """``--vocabulary``: a built-in name as given, a folder as an absolute path."""
+    from jsl.sim.signs import DEFAULT_VOCABULARY, builtin_vocabularies, resolve_vocabulary
+    if value is None:
+        return DEFAULT_VOCABULARY
+    path = resolve_vocabulary(value)
+    return value if value in builtin_vocabularies() and not Path(value).is_dir() \
+        else str(path.resolve())
+
+
+def _add_vocabulary_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--vocabulary", help="gesture scripts: a built-in vocabulary (signs = the "
+                   "14 JSL signs, the default; msrc12 = the 12 MSRC-12 gestures) or a folder "
+                   "of <name>.yaml scripts with a _vocabulary.yaml")
+
+
 def _cmd_signs(args: argparse.Namespace) -> None:
     from jsl.sim.signs import load_signs
-    signs = load_signs()
+    signs = load_signs(_vocabulary(args.vocabulary))
     width = max(map(len, signs))
     for name, sign in signs.items():
         hands = "2 hands" if sign.hands == 2 else "1 hand "
@@ -73,6 +89,7 @@ def _dataset_config(args: argparse.Namespace):
         "noise_scale": args.noise_scale,
         "skeleton_noise": args.skeleton_noise,
         "variation": False if args.no_variation else None,
+        "vocabulary": _vocabulary(args.vocabulary),
     }
     if args.subjects:
         overrides["subjects"] = resolve_subjects(_csv(args.subjects), seed=args.seed or 0)
@@ -97,6 +114,7 @@ def _add_generation_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--skeleton-noise", type=float, help="skeleton noise level (0 = clean, "
                    "1 = Kinect v1 default)")
     p.add_argument("--no-variation", action="store_true", help="perform every sign nominally")
+    _add_vocabulary_option(p)
 
 
 def _add_cluster_options(p: argparse.ArgumentParser) -> None:
@@ -158,7 +176,8 @@ def _cmd_preview(args: argparse.Namespace) -> None:
     from jsl.sim.signs import get_sign
     from jsl.sim.skeleton_noise import SkeletonNoise
 
-    get_sign(args.sign)
+    vocabulary = _vocabulary(args.vocabulary)
+    get_sign(args.sign, vocabulary)
     subject = get_subject(args.subject)
     out = Path(args.out)
     if out.suffix.lower() not in (".gif", ".mp4"):
@@ -168,7 +187,7 @@ def _cmd_preview(args: argparse.Namespace) -> None:
         seed=sequence_seed(args.seed, args.sign, subject.name, args.distance, args.rep),
         sensor=sensor_preset("kinect_v1", args.resolution), noise=noise_preset(args.noise),
         skeleton_noise=SkeletonNoise(level=args.skeleton_noise),
-        variation=Variation(enabled=not args.no_variation))
+        variation=Variation(enabled=not args.no_variation), vocabulary=vocabulary)
     rec = simulate(spec).recording
     write_animation(rec, out)
     sheet = write_contact_sheet(rec, out.with_suffix(".png"))
@@ -417,7 +436,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jsl", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("signs", help="list the 14 signs")
+    p = sub.add_parser("signs", help="list the gestures of a vocabulary (default: the 14 "
+                       "JSL signs)")
+    _add_vocabulary_option(p)
     p.set_defaults(func=_cmd_signs)
 
     p = sub.add_parser("generate", help="render a simulated dataset")
@@ -442,6 +463,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--noise", default="kinect_v1")
     p.add_argument("--skeleton-noise", type=float, default=1.0)
     p.add_argument("--no-variation", action="store_true")
+    _add_vocabulary_option(p)
     p.set_defaults(func=_cmd_preview)
 
     p = sub.add_parser("import", help="convert real Kinect recordings into a dataset")

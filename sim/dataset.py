@@ -49,7 +49,7 @@ from .noise import noise_preset
 from .perform import Variation
 from .sentence import SentenceSettings, SentenceSpec, sentence_spec, simulate_sentence
 from .sequence import GENERATOR_VERSION, SequenceSpec, simulate
-from .signs import SIGN_NAMES
+from .signs import DEFAULT_VOCABULARY, SignSpecError, load_signs
 from .skeleton_noise import SkeletonNoise
 
 __all__ = ["DatasetConfig", "PRESETS", "preset_config", "generate", "sequence_seed",
@@ -66,7 +66,11 @@ class GenerationError(ValueError):
 
 @dataclass(frozen=True)
 class DatasetConfig:
-    """What to generate. ``subjects`` holds full anthropometry, so sampled ones are kept."""
+    """What to generate. ``subjects`` holds full anthropometry, so sampled ones are kept.
+
+    ``vocabulary``: the gesture scripts (a built-in name or a folder,
+    :func:`jsl.sim.signs.resolve_vocabulary`); ``signs`` are names of its scripts.
+    """
 
     signs: tuple[str, ...]
     subjects: tuple[Anthropometry, ...]
@@ -82,13 +86,19 @@ class DatasetConfig:
     #: Sentences instead of single signs (:mod:`jsl.sim.sentence`): ``count`` per subject,
     #: each rendered at every distance; ``repetitions`` is then unused.
     sentences: SentenceSettings | None = None
+    vocabulary: str = DEFAULT_VOCABULARY
 
     def __post_init__(self) -> None:
         if not self.signs:
             raise GenerationError("no signs selected")
-        unknown = [s for s in self.signs if s not in SIGN_NAMES]
+        try:
+            known = load_signs(self.vocabulary)
+        except SignSpecError as exc:
+            raise GenerationError(str(exc)) from None
+        unknown = [s for s in self.signs if s not in known]
         if unknown:
-            raise GenerationError(f"unknown sign {unknown[0]!r}; signs: {', '.join(SIGN_NAMES)}")
+            raise GenerationError(f"unknown sign {unknown[0]!r} in vocabulary "
+                                  f"{self.vocabulary}; signs: {', '.join(known)}")
         if not self.subjects:
             raise GenerationError("no subjects selected")
         names = [s.name for s in self.subjects]
@@ -124,6 +134,8 @@ class DatasetConfig:
             del d["sentences"]                 # single-sign configs read as before
         else:
             d["sentences"] = self.sentences.to_dict()
+        if self.vocabulary == DEFAULT_VOCABULARY:
+            del d["vocabulary"]                # JSL configs read as before
         return d
 
     @classmethod
@@ -143,10 +155,11 @@ class DatasetConfig:
 
 
 #: Named dataset sizes. ``paper``: the paper's protocol (14 x 4 x 3 x 3 = 504 sequences).
+#: ``signs: None`` means every gesture of the vocabulary.
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {"signs": SIGN_NAMES, "subjects": tuple(SUBJECTS),
+    "paper": {"signs": None, "subjects": tuple(SUBJECTS),
               "distances_mm": (2000.0, 2500.0, 3000.0), "repetitions": 3},
-    "quick": {"signs": SIGN_NAMES, "subjects": ("aiko", "daichi"),
+    "quick": {"signs": None, "subjects": ("aiko", "daichi"),
               "distances_mm": (2000.0, 3000.0), "repetitions": 2},
 }
 
@@ -189,6 +202,11 @@ def preset_config(name: str, **overrides: Any) -> DatasetConfig:
     seed = int(values.get("seed", 0))
     if not all(isinstance(s, Anthropometry) for s in values["subjects"]):
         values["subjects"] = resolve_subjects(values["subjects"], seed=seed)
+    if values["signs"] is None:
+        try:
+            values["signs"] = tuple(load_signs(values.get("vocabulary")))
+        except SignSpecError as exc:
+            raise GenerationError(str(exc)) from None
     values["signs"] = tuple(values["signs"])
     values["distances_mm"] = tuple(float(d) for d in values["distances_mm"])
     try:
@@ -230,7 +248,7 @@ def _specs(config: DatasetConfig) -> list[tuple[str, Spec]]:
                     spec = sentence_spec(config.signs, config.sentences, seed=config.seed,
                                          subject=subject, distance_mm=distance, index=index,
                                          sensor=sensor, noise=noise, skeleton_noise=skel,
-                                         variation=variation)
+                                         variation=variation, vocabulary=config.vocabulary)
                     jobs.append((_sentence_file_name(subject.name, distance, index), spec))
         return jobs
     for subject in config.subjects:
@@ -240,6 +258,7 @@ def _specs(config: DatasetConfig) -> list[tuple[str, Spec]]:
                     spec = SequenceSpec(sign=sign, subject=subject, distance_mm=distance,
                                         repetition=rep, sensor=sensor, noise=noise,
                                         skeleton_noise=skel, variation=variation,
+                                        vocabulary=config.vocabulary,
                                         seed=sequence_seed(config.seed, sign, subject.name,
                                                            distance, rep))
                     jobs.append((_file_name(sign, subject.name, distance, rep), spec))

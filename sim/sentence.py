@@ -263,13 +263,15 @@ def _fidget(arms: dict[str, _Arm], t0: float, t1: float, rng: np.random.Generato
 
 def compose_script(words: tuple[str, ...], settings: SentenceSettings, *,
                    rng: np.random.Generator, variation: Variation = _NOMINAL_RANGES,
-                   oov: str | None = None, oov_slot: int = 0) -> SentenceScript:
+                   oov: str | None = None, oov_slot: int = 0,
+                   vocabulary: str | None = None) -> SentenceScript:
     """A sentence script from sign names (see the module docstring for what it adds).
 
     ``oov``: name of an :data:`OOV_MOVEMENTS` entry inserted before word ``oov_slot``
-    (``len(words)`` = after the last); None for none.
+    (``len(words)`` = after the last); None for none. ``vocabulary``: where the words'
+    scripts are (:func:`jsl.sim.signs.resolve_vocabulary`; None = the default).
     """
-    items: list[tuple[str, str, Sign]] = [(w, "sign", get_sign(w)) for w in words]
+    items: list[tuple[str, str, Sign]] = [(w, "sign", get_sign(w, vocabulary)) for w in words]
     if oov is not None:
         items.insert(oov_slot, (oov, "oov", _oov_sign(oov)))
     arms = {s: _Arm() for s in SIDES}
@@ -363,6 +365,7 @@ class SentenceSpec:
     skeleton_noise: SkeletonNoise
     settings: SentenceSettings
     variation: Variation = field(default_factory=Variation)
+    vocabulary: str | None = None
 
 
 def script_seed(seed: int, subject: str, index: int) -> int:
@@ -380,7 +383,7 @@ def _script_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
 def sentence_spec(signs: tuple[str, ...], settings: SentenceSettings, *, seed: int,
                   subject: Anthropometry, distance_mm: float, index: int, sensor: DepthSensor,
                   noise: DepthNoise, skeleton_noise: SkeletonNoise,
-                  variation: Variation) -> SentenceSpec:
+                  variation: Variation, vocabulary: str | None = None) -> SentenceSpec:
     """The spec of sentence ``index`` of ``subject`` at ``distance_mm`` in a dataset of ``seed``.
 
     Words and script come from :func:`script_seed` (distance-free); the rendering seed
@@ -393,13 +396,14 @@ def sentence_spec(signs: tuple[str, ...], settings: SentenceSettings, *, seed: i
     return SentenceSpec(words=words, oov=oov, oov_slot=slot, index=index, subject=subject,
                         distance_mm=distance_mm, seed=render_seed, script_seed=sseed,
                         sensor=sensor, noise=noise, skeleton_noise=skeleton_noise,
-                        settings=settings, variation=variation)
+                        settings=settings, variation=variation, vocabulary=vocabulary)
 
 
 def simulate_sentence(spec: SentenceSpec, *, cache: Any = worker_cache) -> SimulatedSequence:
     """Compose, perform and render one sentence; ``meta["segments"]`` holds the labels."""
     script = compose_script(spec.words, spec.settings, rng=_script_rngs(spec.script_seed)[1],
-                            variation=spec.variation, oov=spec.oov, oov_slot=spec.oov_slot)
+                            variation=spec.variation, oov=spec.oov, oov_slot=spec.oov_slot,
+                            vocabulary=spec.vocabulary)
     rng_perf, rng_depth, rng_skel = (np.random.default_rng(s)
                                      for s in np.random.SeedSequence(spec.seed).spawn(3))
     # one performance per sentence: per-word timing and amplitude are in the script

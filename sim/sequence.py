@@ -28,7 +28,7 @@ from .camera import DepthSensor
 from .noise import DepthNoise, to_depth_mm
 from .perform import Performance, Variation, neutral_point_world, perform
 from .render import DepthRenderer
-from .signs import Sign, get_sign
+from .signs import DEFAULT_VOCABULARY, Sign, get_sign
 from .skeleton import camera_pose, joint_visibility, set_camera, world_to_sdk
 from .skeleton_noise import SkeletonNoise
 
@@ -61,6 +61,8 @@ class SequenceSpec:
     noise: DepthNoise
     skeleton_noise: SkeletonNoise
     variation: Variation = field(default_factory=Variation)
+    #: The vocabulary ``sign`` belongs to (a built-in name or a folder).
+    vocabulary: str = DEFAULT_VOCABULARY
 
 
 @dataclass(frozen=True)
@@ -108,7 +110,8 @@ def simulate(spec: SequenceSpec, *, cache: _WorkerCache = worker_cache) -> Simul
         "repetition": int(spec.repetition),
         "seed": int(spec.seed),
     }
-    return render_performance(spec, get_sign(spec.sign), perf, meta=meta, rng_depth=rng_depth,
+    sign = get_sign(spec.sign, spec.vocabulary)
+    return render_performance(spec, sign, perf, meta=meta, rng_depth=rng_depth,
                               rng_skel=rng_skel, cache=cache, source=f"<simulated {spec.sign}>")
 
 

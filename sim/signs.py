@@ -1,8 +1,13 @@
-"""The 14 JSL signs as keyframe scripts: loading, validation and interpolation.
+"""Gesture vocabularies as keyframe scripts: loading, validation and interpolation.
 
-Pure numpy / scipy / PyYAML (no MuJoCo). The data live in ``assets/signs/``: one
-``<sign>.yaml`` per sign plus ``_vocabulary.yaml`` (meta, handshapes, poses, landmarks),
-transcribed from ``/work/shared/reference/jsl_signs.md`` §3.
+Pure numpy / scipy / PyYAML (no MuJoCo). A *vocabulary* is a folder: one ``<name>.yaml``
+script per gesture (each script is one class; add a file, get a class) plus
+``_vocabulary.yaml`` (meta, handshapes, poses, landmarks, optional display ``order``).
+Built-in vocabularies are the folders of ``assets/`` that hold a ``_vocabulary.yaml``
+(:func:`builtin_vocabularies`): ``signs``, the 14 JSL signs (the default, transcribed from
+``jsl_signs.md`` §3), and ``msrc12``, the 12 MSRC-12 gestures. Every loader takes
+``directory``: None (the default vocabulary), a built-in name or a folder
+(:func:`resolve_vocabulary`).
 
 Frames and units (spec §3.1-3.2)
 --------------------------------
@@ -97,7 +102,8 @@ __all__ = [
     "NEUTRAL_SPACE", "REST_POSITION", "REST_NORMAL", "REST_FINGER", "REST_HANDSHAPE",
     "HANDSHAPE_FIELDS", "HANDSHAPE_DIM", "THUMB_MODES",
     "SignSpecError", "Handshape", "Pose", "HandKey", "SampledHand", "Sign", "Vocabulary",
-    "default_directory", "load_vocabulary", "load_signs", "get_sign", "rest_pose",
+    "default_directory", "builtin_vocabularies", "resolve_vocabulary", "sign_names",
+    "load_vocabulary", "load_signs", "get_sign", "rest_pose",
     "key_rotation", "to_body_frame", "hand_axes", "finger_joint_angles", "frame_times",
 ]
 
@@ -109,11 +115,8 @@ def _ro(a: Any) -> np.ndarray:
     return arr
 
 
-#: The 14 words, in the order of the paper's Table III / the project brief.
-SIGN_NAMES: tuple[str, ...] = (
-    "meet", "marry", "study", "cheer_up", "size", "which", "compare",
-    "tanabata", "shougatsu", "cute", "come", "heavy", "west", "place",
-)
+#: Name of the default built-in vocabulary (``assets/signs``, the 14 JSL signs).
+DEFAULT_VOCABULARY = "signs"
 SIDES: tuple[str, str] = ("L", "R")
 W_REF = 0.32          # shoulder half-width / L the spec was authored for
 L_REF_M = 0.60        # reference L in metres
@@ -145,6 +148,7 @@ _MIRROR = np.diag([1.0, -1.0, 1.0])
 _VOCAB_FILE = "_vocabulary.yaml"
 _SIGN_REQUIRED = ("name", "ja", "description", "hands", "duration_s", "confidence", "keys")
 _SIGN_OPTIONAL = ("pair", "variants", "options", "notes")
+_SCRIPT_SUFFIXES = (".yaml", ".yml")
 _HAND_FIELDS = ("p", "n", "f", "hs")
 
 
@@ -255,6 +259,9 @@ class Vocabulary:
     poses: Mapping[str, Pose]
     landmarks: Mapping[str, np.ndarray]
     source: str = ""
+    #: Display order of the gestures (``order:`` in the file); unlisted ones follow
+    #: alphabetically, listed ones without a script are ignored.
+    order: tuple[str, ...] = ()
 
 
 class _Track:
@@ -473,25 +480,54 @@ def finger_joint_angles(handshape: Any) -> dict[str, np.ndarray]:
 # --------------------------------------------------------------------------- loading
 
 
-def default_directory() -> Path:
-    """The installed ``assets/signs`` (importlib.resources), else the checkout's."""
+def _assets_roots() -> list[Path]:
+    """Candidate ``assets`` folders: the installed package, else the checkout's."""
     candidates: list[Path] = []
     try:
-        candidates.append(Path(str(importlib.resources.files("assets") / "signs")))
+        candidates.append(Path(str(importlib.resources.files("assets"))))
     except Exception:  # namespace package quirks (editable installs), not installed, ...
         pass
     try:
         spec = importlib.util.find_spec("assets")
         for loc in (spec.submodule_search_locations or []) if spec else []:
-            candidates.append(Path(loc) / "signs")
+            candidates.append(Path(loc))
     except Exception:
         pass
-    candidates.append(Path(__file__).resolve().parents[1] / "assets" / "signs")
-    for c in candidates:
-        if (c / _VOCAB_FILE).is_file():
-            return c
-    raise FileNotFoundError(f"assets/signs/{_VOCAB_FILE} not found (looked in: "
-                            + ", ".join(str(c) for c in candidates) + ")")
+    candidates.append(Path(__file__).resolve().parents[1] / "assets")
+    return candidates
+
+
+def builtin_vocabularies() -> dict[str, Path]:
+    """Built-in vocabulary name -> folder: every ``assets/<name>/`` with a ``_vocabulary.yaml``."""
+    found: dict[str, Path] = {}
+    for root in _assets_roots():
+        if root.is_dir():
+            for d in sorted(root.iterdir()):
+                if d.name not in found and (d / _VOCAB_FILE).is_file():
+                    found[d.name] = d
+    return found
+
+
+def default_directory() -> Path:
+    """The folder of the default vocabulary (``assets/signs``, the 14 JSL signs)."""
+    return resolve_vocabulary(DEFAULT_VOCABULARY)
+
+
+def resolve_vocabulary(vocabulary: str | Path | None = None) -> Path:
+    """The folder of a vocabulary: None (the default), a built-in name
+    (:func:`builtin_vocabularies`) or a folder path. A name that is neither raises
+    :class:`SignSpecError`; a folder is checked when it is loaded."""
+    if vocabulary is None:
+        vocabulary = DEFAULT_VOCABULARY
+    text = str(vocabulary)
+    builtin = builtin_vocabularies()
+    if text in builtin and not Path(text).is_dir():
+        return builtin[text]
+    path = Path(text)
+    if path.is_dir() or any(c in text for c in "/\\") or path.suffix:
+        return path
+    names = ", ".join(builtin) or "none installed"
+    raise _fail(text, f"unknown vocabulary (not a folder; built-in vocabularies: {names})")
 
 
 def _read_yaml(path: Path) -> Any:
@@ -589,7 +625,7 @@ def _load_vocabulary(path: Path) -> Vocabulary:
     if not path.is_file():
         raise _fail(path, f"vocabulary file missing (every sign folder needs {_VOCAB_FILE})")
     d = _mapping(src, "the file", _read_yaml(path))
-    extra = sorted(set(d) - {"meta", "handshapes", "poses", "landmarks"})
+    extra = sorted(set(d) - {"meta", "handshapes", "poses", "landmarks", "order"})
     if extra:
         raise _fail(src, f"unknown top-level field(s) {extra}")
     for req in ("meta", "handshapes", "poses"):
@@ -606,9 +642,14 @@ def _load_vocabulary(path: Path) -> Vocabulary:
         raise _fail(src, "poses must define REST")
     marks = {str(k): _ro(_vec3(src, f"landmark {k}", v))
              for k, v in _mapping(src, "landmarks", d.get("landmarks") or {}).items()}
+    order = d.get("order") or []
+    if not isinstance(order, list) or not all(isinstance(n, str) for n in order):
+        raise _fail(src, "order must be a list of gesture names")
+    if len(set(order)) != len(order):
+        raise _fail(src, "order lists a gesture twice")
     return Vocabulary(meta=MappingProxyType(dict(meta)), handshapes=MappingProxyType(hs),
                       poses=MappingProxyType(poses), landmarks=MappingProxyType(marks),
-                      source=src)
+                      source=src, order=tuple(order))
 
 
 def _parse_sign(path: Path, vocab: Vocabulary) -> Sign:
@@ -702,7 +743,7 @@ def _parse_sign(path: Path, vocab: Vocabulary) -> Sign:
 
 
 def _resolve(directory: str | Path | None) -> Path:
-    return default_directory() if directory is None else Path(directory)
+    return resolve_vocabulary(directory)
 
 
 @lru_cache(maxsize=8)
@@ -711,46 +752,68 @@ def _load_vocab_cached(directory: str, mtime: float) -> Vocabulary:
 
 
 def load_vocabulary(directory: str | Path | None = None) -> Vocabulary:
-    """meta, handshapes, poses and landmarks of ``<directory>/_vocabulary.yaml``."""
+    """meta, handshapes, poses and landmarks of ``<directory>/_vocabulary.yaml``
+    (``directory``: see :func:`resolve_vocabulary`)."""
     d = _resolve(directory)
     path = d / _VOCAB_FILE
     mtime = path.stat().st_mtime if path.is_file() else -1.0
     return _load_vocab_cached(str(d), mtime)
 
 
+def _script_files(d: Path) -> list[Path]:
+    return sorted(p for p in d.iterdir() if p.suffix in _SCRIPT_SUFFIXES
+                  and not p.name.startswith(("_", ".")) and p.is_file())
+
+
 def _dir_stamp(d: Path) -> tuple:
-    return tuple(sorted((p.name, p.stat().st_mtime_ns) for p in d.glob("*.yaml")))
+    return tuple(sorted((p.name, p.stat().st_mtime_ns) for p in d.iterdir()
+                        if p.suffix in _SCRIPT_SUFFIXES))
 
 
 @lru_cache(maxsize=8)
 def _load_signs_cached(directory: str, stamp: tuple) -> Mapping[str, Sign]:
     d = Path(directory)
     if not d.is_dir():
-        raise _fail(d, "sign folder does not exist")
+        raise _fail(d, "vocabulary folder does not exist")
     vocab = _load_vocabulary(d / _VOCAB_FILE)
-    files = sorted(p for p in d.glob("*.yaml") if not p.name.startswith("_"))
-    signs = {p.stem: _parse_sign(p, vocab) for p in files}
+    signs: dict[str, Sign] = {}
+    seen: dict[str, Path] = {}                      # case-folded name -> file
+    for path in _script_files(d):
+        key = path.stem.casefold()
+        if key in seen:
+            raise _fail(path, f"duplicate gesture name {path.stem!r} (also defined by "
+                              f"{seen[key].name})")
+        seen[key] = path
+        signs[path.stem] = _parse_sign(path, vocab)
+    if not signs:
+        raise _fail(d, "vocabulary folder holds no gesture script (<name>.yaml)")
     for s in signs.values():
         if s.pair is not None and s.pair in signs and signs[s.pair].pair != s.name:
             raise _fail(s.source, f"pair {s.pair!r} is not reciprocal "
                                   f"({s.pair}.yaml has pair {signs[s.pair].pair!r})")
-    order = {n: i for i, n in enumerate(SIGN_NAMES)}
+    order = {n: i for i, n in enumerate(vocab.order)}
     names = sorted(signs, key=lambda n: (order.get(n, len(order)), n))
     return MappingProxyType({n: signs[n] for n in names})
 
 
 def load_signs(directory: str | Path | None = None) -> dict[str, Sign]:
-    """All ``<name>.yaml`` signs of ``directory`` (default: the installed assets/signs), in
-    ``SIGN_NAMES`` order then alphabetical. Raises :class:`SignSpecError` (a ValueError)
-    with a one-line message naming the file and the problem. Results are cached per folder
-    (invalidated when a file changes)."""
+    """Every gesture script of a vocabulary (``directory``: see :func:`resolve_vocabulary`),
+    in the vocabulary's ``order`` then alphabetical. Raises :class:`SignSpecError` (a
+    ValueError) with a one-line message naming the file and the problem (a broken script,
+    two scripts of one name, an unknown handshape or pose, ...). Results are cached per
+    folder (invalidated when a file changes)."""
     d = _resolve(directory)
     stamp = _dir_stamp(d) if d.is_dir() else ()
     return dict(_load_signs_cached(str(d), stamp))
 
 
+def sign_names(directory: str | Path | None = None) -> tuple[str, ...]:
+    """The class names of a vocabulary, in its order (:func:`load_signs`)."""
+    return tuple(load_signs(directory))
+
+
 def get_sign(name: str, directory: str | Path | None = None) -> Sign:
-    """One sign by name; ValueError listing the valid names if unknown."""
+    """One gesture by name; ValueError listing the valid names if unknown."""
     signs = load_signs(directory)
     if name not in signs:
         raise ValueError(f"unknown sign {name!r}; valid names: {', '.join(signs)}")
@@ -762,8 +825,9 @@ def rest_pose(directory: str | Path | None = None) -> Pose:
     return load_vocabulary(directory).poses["REST"]
 
 
-def __getattr__(name: str) -> Any:  # lazy module attribute ``REST``
+def __getattr__(name: str) -> Any:  # lazy module attributes ``REST`` and ``SIGN_NAMES``
     if name == "REST":
         return rest_pose()
+    if name == "SIGN_NAMES":        # the default vocabulary's names, read from its folder
+        return sign_names()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-

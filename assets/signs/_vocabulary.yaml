@@ -11,6 +11,11 @@ meta:
   time: "normalised 0..1 over rest-to-rest clip; duration_s = nominal clip length"
   signer: right-handed
 
+# Display order of the signs: the paper's Table III. Every <name>.yaml in this folder is a
+# class; signs not listed here follow alphabetically.
+order: [meet, marry, study, cheer_up, size, which, compare, tanabata, shougatsu, cute, come,
+        heavy, west, place]
+
 # flex = [thumb, index, middle, ring, little], 0 = straight, 1 = fully curled.
 # Suggested joints (§3.5): MCP = 90°·flex, PIP = 100°·flex, DIP = 70°·flex; thumb IP/MCP = 80°/60°·flex.
 # spread 0..1: finger abduction, up to ~15° between neighbours.
