@@ -229,8 +229,35 @@ def _cmd_train(args: argparse.Namespace) -> None:
     print(f"wrote {path}")
 
 
+def _cmd_evaluate_skeleton(args: argparse.Namespace) -> None:
+    """``jsl evaluate --features skeleton`` (LOSO) and ``jsl evaluate A --test-on B``."""
+    from jsl.core.dataset import write_json_atomic
+    from jsl.recognizer import skeleton_eval as se
+    if args.method or (args.features and args.features != ["skeleton"]):
+        raise CLIError("--features skeleton and --test-on use the skeleton recognizer; "
+                       "leave out --method and other --features")
+    if args.test_on:
+        label_map = se.read_label_map(args.label_map) if args.label_map else None
+        result = se.evaluate_transfer(args.dataset, args.test_on, label_map=label_map,
+                                      seed=args.seed)
+    else:
+        if args.label_map:
+            raise CLIError("--label-map is for --test-on")
+        result = se.evaluate_loso(args.dataset, held_out=_csv(args.held_out or ""),
+                                  seed=args.seed, workers=args.workers)
+    print(se.format_summary(result))
+    if args.json:
+        write_json_atomic(args.json, result)
+        print(f"wrote {args.json}")
+
+
 def _cmd_evaluate(args: argparse.Namespace) -> None:
     from jsl.recognizer.experiment import evaluate, format_table
+    if args.test_on or args.features == ["skeleton"]:
+        _cmd_evaluate_skeleton(args)
+        return
+    if args.held_out or args.label_map:
+        raise CLIError("--held-out and --label-map are for --features skeleton / --test-on")
     results = evaluate(args.dataset, methods=args.method, features=args.features,
                        protocol=args.protocol, train_distance_mm=args.distance, seed=args.seed,
                        plots_dir=args.plots, workers=args.workers)
@@ -499,15 +526,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_non_negative_int, default=0)
     p.set_defaults(func=_cmd_train)
 
-    p = sub.add_parser("evaluate", help="Case 1 (cross-validation) and Case 2 (distance)")
+    p = sub.add_parser("evaluate", help="Case 1 (cross-validation) and Case 2 (distance); "
+                       "skeleton-only LOSO; train on one dataset and test on another")
     p.add_argument("dataset")
     p.add_argument("--json", help="write the results here")
+    p.add_argument("--test-on", metavar="DIR", help="train on DATASET (every sequence), test on "
+                   "every sequence of DIR, with the skeleton recognizer (classes must overlap)")
+    p.add_argument("--held-out", help="--features skeleton: test only these subjects "
+                   "(comma-separated), each against all others (default: every subject)")
+    p.add_argument("--label-map", help="--test-on: YAML/JSON file renaming DATASET's classes "
+                   "to DIR's labels")
     p.add_argument("--method", choices=methods, action="append",
                    help="repeatable (default: all three; proposed_paper is the paper's exact "
                    "pipeline, proposed adds this project's documented improvements)")
-    p.add_argument("--features", choices=feats, action="append",
+    p.add_argument("--features", choices=(*feats, "skeleton"), action="append",
                    help="repeatable (default: both; for proposed also the arm and hand "
-                   "ablations)")
+                   "ablations); skeleton: the body-normalised skeleton recognizer alone, "
+                   "leave-one-subject-out (jsl.recognizer.skeleton)")
     p.add_argument("--protocol", choices=("loso", "kfold"), default="loso",
                    help="Case 1 cross-validation: leave one subject out, or k-fold over "
                    "repetitions (the paper's reading)")

@@ -1,0 +1,260 @@
+"""Body-normalised skeleton features and HMMs for whole-body gestures (skeleton only).
+
+The paper's features (§III-B arm angles, §III-C hand descriptor) describe the two arms
+of a signer seen in depth. Whole-body gestures (bow, duck, kick; MSRC-12) and skeleton-
+only recordings need the whole skeleton instead, made independent of where the person
+stands, how they face the sensor and how tall they are. This stage replaces §III-B/C
+with such a per-frame vector; the classifier is the paper's §III-D (one left-right
+GMM-HMM per class, :class:`~jsl.recognizer.hmm.HmmSignClassifier`).
+
+Per-frame vector (:func:`skeleton_features`, ``D = 3·J + 3 + 3·V`` with the defaults
+``J = 12`` posture joints and ``V = 5`` velocity joints: 54 values):
+
+1. *Body frame*, one per recording: origin HIP_CENTER of each frame; axes ``right``
+   (the median over the recording of SHOULDER_LEFT→SHOULDER_RIGHT plus
+   HIP_LEFT→HIP_RIGHT, made horizontal), ``up`` (the sensor's +y) and
+   ``forward = up × right`` (towards the sensor for a person facing it). One rotation
+   about the vertical for the whole recording keeps a bow or a turn visible.
+2. *Scale*: positions are divided by the torso length (median over the recording of
+   |SHOULDER_CENTER − HIP_CENTER|), so tall and short people give the same numbers.
+3. *Posture*: the posture joints relative to the hip centre, in torso lengths.
+4. *Displacement*: the hip centre relative to its median over the recording (a duck
+   moves it down, a kick a little sideways).
+5. *Velocity*: central differences of the velocity joints' body-frame positions (hip-
+   relative), in torso lengths per second.
+
+Positions are first smoothed with a centred moving average of ``smooth_frames``
+frames; joints reported at the origin or as NaN are filled by linear interpolation in
+time (held at the ends).
+
+Departures from the paper: this module is not in it (the paper's features need the
+depth image and describe arms only); its HMMs use ``n_states`` = 6 and ``n_mix`` = 2
+by default (whole-body gestures are longer than the paper's signs; chosen on held-out
+MSRC-12 subjects, see ``docs/msrc12.md``), a single EM start, and per-feature
+standardisation as :class:`~jsl.recognizer.hmm.HmmSignClassifier` does.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.utils.validation import check_is_fitted
+
+from jsl.core.recording import JOINT_INDEX, Recording
+
+from .hmm import HmmSignClassifier, log_posterior
+
+__all__ = ["SkeletonFeatureConfig", "skeleton_features", "SkeletonRecognizer",
+           "POSTURE_JOINTS", "VELOCITY_JOINTS"]
+
+#: Joints whose hip-relative positions form the posture part of the vector.
+POSTURE_JOINTS: tuple[str, ...] = (
+    "SPINE", "SHOULDER_CENTER", "HEAD", "ELBOW_LEFT", "HAND_LEFT", "ELBOW_RIGHT", "HAND_RIGHT",
+    "KNEE_LEFT", "ANKLE_LEFT", "KNEE_RIGHT", "ANKLE_RIGHT", "SHOULDER_LEFT",
+)
+#: Joints whose velocities are part of the vector.
+VELOCITY_JOINTS: tuple[str, ...] = ("HEAD", "HAND_LEFT", "HAND_RIGHT", "ANKLE_LEFT",
+                                    "ANKLE_RIGHT")
+_MIN_TORSO_M = 0.05
+
+
+@dataclass(frozen=True)
+class SkeletonFeatureConfig:
+    """Settings of :func:`skeleton_features` (see the module docstring)."""
+
+    posture_joints: tuple[str, ...] = POSTURE_JOINTS
+    velocity_joints: tuple[str, ...] = VELOCITY_JOINTS
+    smooth_frames: int = 5
+    displacement: bool = True
+
+    def __post_init__(self) -> None:
+        for name in (*self.posture_joints, *self.velocity_joints):
+            if name not in JOINT_INDEX:
+                raise ValueError(f"unknown joint {name!r}; joints: {', '.join(JOINT_INDEX)}")
+        if self.smooth_frames < 1:
+            raise ValueError(f"smooth_frames must be at least 1, got {self.smooth_frames}")
+
+    @property
+    def n_features(self) -> int:
+        return 3 * (len(self.posture_joints) + len(self.velocity_joints)) \
+            + (3 if self.displacement else 0)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+
+
+def _fill_missing(p: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Linear interpolation in time over frames where a joint is NaN or at the origin."""
+    p = p.copy()
+    bad = ~np.isfinite(p).all(axis=2) | (np.abs(p).sum(axis=2) == 0.0)      # (T, J)
+    t = np.arange(p.shape[0])
+    for j in np.flatnonzero(bad.any(axis=0)):
+        good = ~bad[:, j]
+        if not good.any():
+            p[:, j] = 0.0                    # never seen: left at the origin (hip-relative 0)
+            continue
+        for c in range(3):
+            p[bad[:, j], j, c] = np.interp(t[bad[:, j]], t[good], p[good, j, c])
+    return p
+
+
+def _smooth(p: NDArray[np.float64], frames: int) -> NDArray[np.float64]:
+    """Centred moving average along time, edges padded by repetition."""
+    if frames <= 1 or p.shape[0] < 2:
+        return p
+    half = frames // 2
+    padded = np.concatenate([np.repeat(p[:1], half, 0), p, np.repeat(p[-1:], frames - 1 - half, 0)])
+    c = np.cumsum(padded, axis=0)
+    c = np.concatenate([np.zeros_like(c[:1]), c])
+    return (c[frames:] - c[:-frames]) / frames
+
+
+def _body_axes(p: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(3, 3) rows right, up, forward in sensor space (module docstring, step 1)."""
+    j = JOINT_INDEX
+    across = (p[:, j["SHOULDER_RIGHT"]] - p[:, j["SHOULDER_LEFT"]]
+              + p[:, j["HIP_RIGHT"]] - p[:, j["HIP_LEFT"]])
+    right = np.median(across, axis=0)
+    right[1] = 0.0
+    if np.linalg.norm(right) < 1e-6:        # no width seen: assume the person faces the sensor
+        right = np.array([1.0, 0.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.array([0.0, 1.0, 0.0])
+    return np.stack([right, up, np.cross(up, right)])
+
+
+def skeleton_features(skeleton_m: NDArray[np.floating], fps: float,
+                      config: SkeletonFeatureConfig = SkeletonFeatureConfig(),
+                      source: str = "<skeleton>") -> NDArray[np.float64]:
+    """The per-frame vector of the module docstring, shape (T, ``config.n_features``).
+
+    Parameters
+    ----------
+    skeleton_m : array (T, 20, 3)
+        Kinect SDK v1 joints in skeleton space (metres, +y up), e.g. ``Recording.skeleton_m``.
+    fps : float
+        Frame rate (velocities are per second).
+    config : SkeletonFeatureConfig
+    source : str
+        Named in errors.
+    """
+    p = np.asarray(skeleton_m, dtype=np.float64)
+    if p.ndim != 3 or p.shape[1:] != (len(JOINT_INDEX), 3) or p.shape[0] == 0:
+        raise ValueError(f"{source}: skeleton must have shape (T>0, 20, 3), got {p.shape}")
+    if not fps > 0:
+        raise ValueError(f"{source}: fps must be positive, got {fps}")
+    p = _smooth(_fill_missing(p), config.smooth_frames)
+    j = JOINT_INDEX
+    hip = p[:, j["HIP_CENTER"]]
+    torso = float(np.median(np.linalg.norm(p[:, j["SHOULDER_CENTER"]] - hip, axis=1)))
+    if not torso > _MIN_TORSO_M:
+        raise ValueError(f"{source}: torso length {torso:.3f} m is too small for a person")
+    axes = _body_axes(p)
+    rel = np.einsum("tjc,kc->tjk", p - hip[:, None, :], axes) / torso       # (T, 20, 3)
+    parts = [rel[:, [j[n] for n in config.posture_joints]].reshape(len(p), -1)]
+    if config.displacement:
+        parts.append(((hip - np.median(hip, axis=0)) @ axes.T) / torso)
+    if config.velocity_joints:
+        v = rel[:, [j[n] for n in config.velocity_joints]]
+        vel = np.gradient(v, axis=0) * fps if len(p) > 1 else np.zeros_like(v)
+        parts.append(vel.reshape(len(p), -1))
+    return np.concatenate(parts, axis=1)
+
+
+class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
+    """One left-right GMM-HMM per gesture on :func:`skeleton_features` (skeleton only).
+
+    Parameters
+    ----------
+    n_states, n_mix : int, default 6, 2
+        HMM states per gesture and Gaussians per state.
+    n_iter, tol, n_restarts, min_covar, covar_scale
+        Passed to :class:`~jsl.recognizer.hmm.HmmSignClassifier`.
+    smooth_frames : int, default 5
+    velocity : bool, default True
+        Include the velocity part of the vector.
+    random_state : int or None, default 0
+
+    Attributes
+    ----------
+    classes_ : ndarray of shape (n_classes,)
+    classifier_ : HmmSignClassifier
+    n_features_ : int
+    """
+
+    def __init__(self, n_states: int = 6, n_mix: int = 2, n_iter: int = 30, tol: float = 1e-2,
+                 n_restarts: int = 1, min_covar: float = 1e-2, covar_scale: float = 1.0,
+                 smooth_frames: int = 5, velocity: bool = True,
+                 random_state: int | None = 0):
+        self.n_states = n_states
+        self.n_mix = n_mix
+        self.n_iter = n_iter
+        self.tol = tol
+        self.n_restarts = n_restarts
+        self.min_covar = min_covar
+        self.covar_scale = covar_scale
+        self.smooth_frames = smooth_frames
+        self.velocity = velocity
+        self.random_state = random_state
+
+    def feature_config(self) -> SkeletonFeatureConfig:
+        return SkeletonFeatureConfig(smooth_frames=self.smooth_frames,
+                                     velocity_joints=VELOCITY_JOINTS if self.velocity else ())
+
+    def transform(self, X: Sequence[Recording | NDArray[np.floating]]) -> list[NDArray[np.float64]]:
+        """Per-frame vectors of recordings (arrays given are taken as already computed)."""
+        if isinstance(X, Recording):
+            raise ValueError("expected a list of recordings, got a single one")
+        config = self.feature_config()
+        out = []
+        for x in X:
+            if isinstance(x, Recording):
+                out.append(skeleton_features(x.skeleton_m, x.fps, config, source=str(x.source)))
+            else:
+                a = np.asarray(x, dtype=np.float64)
+                if a.ndim != 2 or a.shape[1] != config.n_features:
+                    raise ValueError(f"feature arrays must be (T, {config.n_features}), "
+                                     f"got {a.shape}")
+                out.append(a)
+        if not out:
+            raise ValueError("no recordings given")
+        return out
+
+    def fit(self, X: Sequence[Recording | NDArray[np.floating]],
+            labels: Sequence[Any] | None = None) -> SkeletonRecognizer:
+        """Fit one HMM per gesture; labels default to each recording's ``meta["sign"]``."""
+        if labels is None:
+            labels = [x.meta.get("sign") if isinstance(x, Recording) else None for x in X]
+            if any(lb is None for lb in labels):
+                raise ValueError("labels are needed for feature arrays and unlabelled "
+                                 "recordings")
+        seqs = self.transform(X)
+        if len(labels) != len(seqs):
+            raise ValueError(f"labels must have one entry per recording ({len(seqs)}), got "
+                             f"{len(labels)}")
+        self.classifier_ = HmmSignClassifier(
+            n_states=self.n_states, n_mix=self.n_mix, n_iter=self.n_iter, tol=self.tol,
+            n_restarts=self.n_restarts, min_covar=self.min_covar, covar_scale=self.covar_scale,
+            random_state=self.random_state).fit(seqs, list(labels))
+        self.classes_ = self.classifier_.classes_
+        self.n_features_ = int(seqs[0].shape[1])
+        return self
+
+    def decision_function(self, X: Sequence[Recording | NDArray[np.floating]]
+                          ) -> NDArray[np.float64]:
+        """Per-gesture log-likelihoods, shape (n, n_classes)."""
+        check_is_fitted(self, "classifier_")
+        return self.classifier_.decision_function(self.transform(X))
+
+    def predict(self, X: Sequence[Recording | NDArray[np.floating]]) -> NDArray[Any]:
+        return self.classes_[np.argmax(self.decision_function(X), axis=1)]
+
+    def predict_log_proba(self, X: Sequence[Recording | NDArray[np.floating]]
+                          ) -> NDArray[np.float64]:
+        return log_posterior(self.decision_function(X))

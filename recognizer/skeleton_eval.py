@@ -1,0 +1,200 @@
+"""Skeleton-only experiments: leave-one-subject-out on one dataset, or train on one dataset
+and test on another (simulated → real).
+
+Both use :class:`~jsl.recognizer.skeleton.SkeletonRecognizer` and give one JSON-ready
+dict with ``accuracy``, ``per_class`` (accuracy per true class), ``n_test``,
+``confusion`` (rows true, columns predicted, in ``classes`` order) and ``per_subject``
+at the top level, plus ``per_fold`` (LOSO) and ``settings``.
+
+- :func:`evaluate_loso`: every subject of the dataset (or only ``held_out`` ones) is
+  tested by a recognizer trained on all the others; results are pooled over the tested
+  subjects.
+- :func:`evaluate_transfer`: train on every sequence of one dataset, test on every
+  sequence of another. A ``label_map`` renames training classes first (e.g. script names
+  of a simulated vocabulary → the labels of an imported dataset). Every test class must
+  be a training class, else :class:`~jsl.recognizer.experiment.ExperimentError` names the
+  test dataset and the class.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from jsl.core.dataset import Dataset, DatasetError
+from .experiment import ExperimentError, _pool_map, _summary
+from .skeleton import SkeletonRecognizer, skeleton_features
+
+__all__ = ["evaluate_loso", "evaluate_transfer", "read_label_map", "format_summary"]
+
+
+def _open(path: str | os.PathLike[str]) -> Dataset:
+    try:
+        ds = Dataset.open(path)
+    except DatasetError as exc:
+        raise ExperimentError(str(exc)) from None
+    if len(ds) == 0:
+        raise ExperimentError(f"{ds.root}: dataset has no sequences")
+    return ds
+
+
+def _features(ds: Dataset, est: SkeletonRecognizer) -> list[np.ndarray]:
+    config = est.feature_config()
+    out = []
+    for row in ds.rows:
+        rec = ds.load(row, with_depth=False)
+        out.append(skeleton_features(rec.skeleton_m, rec.fps, config, source=str(rec.source)))
+    return out
+
+
+def read_label_map(path: str | os.PathLike[str]) -> dict[str, str]:
+    """A ``{name: label}`` mapping from a YAML or JSON file (one-line errors naming it)."""
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ExperimentError(f"{path}: cannot read label map ({exc.strerror})") from None
+    except yaml.YAMLError:
+        raise ExperimentError(f"{path}: label map is not valid YAML/JSON") from None
+    if not isinstance(doc, dict) or not all(isinstance(v, (str, int)) for v in doc.values()):
+        raise ExperimentError(f"{path}: label map must map names to labels")
+    return {str(k): str(v) for k, v in doc.items()}
+
+
+def _fit_predict(task: tuple) -> list[str]:
+    params, train, labels, test = task
+    est = SkeletonRecognizer(**params).fit(train, labels)
+    return est.predict(test).tolist()
+
+
+def _result(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str],
+            subjects: Sequence[Any], settings: dict[str, Any]) -> dict[str, Any]:
+    s = _summary(truth, pred, classes, subjects)
+    n = s.pop("n")
+    return {"accuracy": s["accuracy"], "per_class": s["per_class"], "n_test": n,
+            "classes": list(classes), "confusion": s["confusion"],
+            "per_subject": s.get("per_subject", {}), "settings": settings}
+
+
+def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str] | None = None,
+                  params: Mapping[str, Any] | None = None, seed: int = 0, workers: int = 1,
+                  progress: bool = True) -> dict[str, Any]:
+    """Leave-one-subject-out accuracy of the skeleton recognizer (module docstring).
+
+    ``held_out``: test only these subjects (each still against all others); default all.
+    """
+    ds = _open(dataset_dir)
+    params = {**dict(params or {}), "random_state": seed}
+    est = SkeletonRecognizer(**params)
+    subjects = [str(r.get("subject")) for r in ds.rows]
+    people = sorted(set(subjects))
+    if len(people) < 2:
+        raise ExperimentError(f"{ds.root}: leave-one-subject-out needs at least two subjects, "
+                              f"got {len(people)}")
+    tested = list(held_out) if held_out else people
+    unknown = [s for s in tested if s not in people]
+    if unknown:
+        raise ExperimentError(f"{ds.root}: no subject {unknown[0]!r} (subjects: "
+                              f"{', '.join(people)})")
+    labels = [str(r["sign"]) for r in ds.rows]
+    t0 = time.perf_counter()
+    feats = _features(ds, est)
+    t_features = time.perf_counter() - t0
+    tasks, tests = [], []
+    for person in tested:
+        fit = [i for i, s in enumerate(subjects) if s != person]
+        test = [i for i, s in enumerate(subjects) if s == person]
+        missing = sorted({labels[i] for i in test} - {labels[i] for i in fit})
+        if missing:
+            raise ExperimentError(f"{ds.root}: class {missing[0]!r} of subject {person} has no "
+                                  "training sequence from the other subjects")
+        tasks.append((params, [feats[i] for i in fit], [labels[i] for i in fit],
+                      [feats[i] for i in test]))
+        tests.append(test)
+    t1 = time.perf_counter()
+    preds = _pool_map(_fit_predict, tasks, workers, desc="folds", progress=progress)
+    t_folds = time.perf_counter() - t1
+    truth, pred, who, per_fold = [], [], [], {}
+    for person, test, out in zip(tested, tests, preds):
+        t = [labels[i] for i in test]
+        truth += t
+        pred += out
+        who += [person] * len(test)
+        per_fold[f"subject={person}"] = float(np.mean(np.asarray(t) == np.asarray(out)))
+    settings = {"protocol": "loso", "dataset": str(ds.root), "manifest_sha256": ds.manifest_hash(),
+                "n_sequences": len(ds), "held_out": tested, "all_subjects": len(people) == len(tested),
+                "features": "skeleton", "feature_config": est.feature_config().to_dict(),
+                "params": est.get_params(), "seconds_features": round(t_features, 1),
+                "seconds_folds": round(t_folds, 1), "workers": workers}
+    return {**_result(truth, pred, sorted(set(labels)), who, settings), "per_fold": per_fold}
+
+
+def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.PathLike[str], *,
+                      params: Mapping[str, Any] | None = None,
+                      label_map: Mapping[str, str] | None = None, seed: int = 0,
+                      max_train: int | None = None) -> dict[str, Any]:
+    """Train on ``train_dir``, test on every sequence of ``test_dir`` (module docstring).
+
+    ``max_train``: use only the first N training sequences of each class (learning curves).
+    """
+    train, test = _open(train_dir), _open(test_dir)
+    label_map = dict(label_map or {})
+    train_labels = [label_map.get(str(r["sign"]), str(r["sign"])) for r in train.rows]
+    test_labels = [str(r["sign"]) for r in test.rows]
+    known = set(train_labels)
+    if not known & set(test_labels):
+        raise ExperimentError(f"{test.root}: no class in common with {train.root} (test "
+                              f"classes {', '.join(sorted(set(test_labels))[:4])}...; training "
+                              f"classes {', '.join(sorted(known)[:4])}...; a label map can "
+                              "rename training classes)")
+    missing = sorted(set(test_labels) - known)
+    if missing:
+        raise ExperimentError(f"{test.root}: class {missing[0]!r} is not among the training "
+                              f"classes of {train.root} ({', '.join(sorted(known))})")
+    params = {**dict(params or {}), "random_state": seed}
+    est = SkeletonRecognizer(**params)
+    keep = list(range(len(train)))
+    if max_train is not None:
+        count: dict[str, int] = {}
+        keep = []
+        for i, lb in enumerate(train_labels):
+            count[lb] = count.get(lb, 0) + 1
+            if count[lb] <= max_train:
+                keep.append(i)
+    train = Dataset(train.root, tuple(train.rows[i] for i in keep), train.generator, train.config)
+    train_labels = [train_labels[i] for i in keep]
+    t0 = time.perf_counter()
+    est.fit(_features(train, est), train_labels)
+    t_fit = time.perf_counter() - t0
+    pred = est.predict(_features(test, est)).tolist()
+    settings = {"protocol": "transfer", "train": str(train.root), "test": str(test.root),
+                "train_manifest_sha256": train.manifest_hash(),
+                "test_manifest_sha256": test.manifest_hash(), "n_train": len(train),
+                "label_map": label_map, "features": "skeleton",
+                "feature_config": est.feature_config().to_dict(), "params": est.get_params(),
+                "seconds_fit": round(t_fit, 1)}
+    classes = sorted(known)
+    return _result(test_labels, pred, classes, [r.get("subject") for r in test.rows], settings)
+
+
+def format_summary(result: dict[str, Any]) -> str:
+    """Accuracy, per-class accuracy and the confusion matrix as text."""
+    classes = result["classes"]
+    s = result["settings"]
+    head = (f"{s['protocol']}: accuracy {100 * result['accuracy']:.1f} % on "
+            f"{result['n_test']} test sequences")
+    lines = [head, "per class: " + ", ".join(f"{c} {100 * v:.1f}"
+                                             for c, v in result["per_class"].items())]
+    width = max(len(c) for c in classes)
+    lines.append("confusion (rows true, columns predicted):")
+    lines.append(" " * (width + 1) + " ".join(f"{c:>{max(4, len(c))}}" for c in classes))
+    for c, row in zip(classes, result["confusion"]):
+        lines.append(f"{c:<{width}} " + " ".join(f"{v:>{max(4, len(k))}}"
+                                                  for v, k in zip(row, classes)))
+    return "\n".join(lines)

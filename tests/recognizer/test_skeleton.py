@@ -1,0 +1,170 @@
+"""Body-normalised skeleton features, the skeleton recognizer, and its two experiments."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jsl.cli import main
+from jsl.core.dataset import write_manifest
+from jsl.core.recording import JOINT_INDEX, Recording, save_recording
+from jsl.recognizer.experiment import ExperimentError
+from jsl.recognizer.skeleton import SkeletonFeatureConfig, SkeletonRecognizer, skeleton_features
+from jsl.recognizer.skeleton_eval import evaluate_loso, evaluate_transfer
+
+J = JOINT_INDEX
+#: A standing person facing the sensor, metres, person-centred; +x = the person's right
+#: (the SDK's skeleton space), +y up, +z away from the sensor.
+STAND = {
+    "HIP_CENTER": (0, 0.95, 0), "SPINE": (0, 1.15, 0), "SHOULDER_CENTER": (0, 1.45, 0),
+    "HEAD": (0, 1.65, 0), "SHOULDER_LEFT": (-0.18, 1.42, 0), "ELBOW_LEFT": (-0.2, 1.15, 0),
+    "WRIST_LEFT": (-0.21, 0.92, 0), "HAND_LEFT": (-0.21, 0.85, 0),
+    "SHOULDER_RIGHT": (0.18, 1.42, 0), "ELBOW_RIGHT": (0.2, 1.15, 0),
+    "WRIST_RIGHT": (0.21, 0.92, 0), "HAND_RIGHT": (0.21, 0.85, 0),
+    "HIP_LEFT": (-0.1, 0.9, 0), "KNEE_LEFT": (-0.1, 0.5, 0), "ANKLE_LEFT": (-0.1, 0.08, 0),
+    "FOOT_LEFT": (-0.1, 0.03, -0.08), "HIP_RIGHT": (0.1, 0.9, 0), "KNEE_RIGHT": (0.1, 0.5, 0),
+    "ANKLE_RIGHT": (0.1, 0.08, 0), "FOOT_RIGHT": (0.1, 0.03, -0.08),
+}
+BASE = np.array([STAND[n] for n in JOINT_INDEX], dtype=np.float64)
+
+
+def _gesture(kind: str, n: int = 40) -> np.ndarray:
+    """(n, 20, 3) person-centred motion: 'raise' (right hand up), 'duck', 'bow'."""
+    s = np.sin(np.linspace(0, np.pi, n))[:, None]
+    p = np.repeat(BASE[None], n, axis=0)
+    if kind == "raise":
+        for name in ("ELBOW_RIGHT", "WRIST_RIGHT", "HAND_RIGHT"):
+            p[:, J[name], 1] += s[:, 0] * (0.4 if name == "ELBOW_RIGHT" else 0.8)
+    elif kind == "duck":
+        upper = [J[k] for k in STAND if not k.startswith(("ANKLE", "FOOT", "KNEE"))]
+        p[:, upper, 1] -= 0.35 * s
+        p[:, [J["KNEE_LEFT"], J["KNEE_RIGHT"]], 1] -= 0.1 * s
+        p[:, [J["KNEE_LEFT"], J["KNEE_RIGHT"]], 2] -= 0.2 * s
+    elif kind == "bow":
+        upper = [J[k] for k in ("SPINE", "SHOULDER_CENTER", "HEAD", "SHOULDER_LEFT",
+                                "SHOULDER_RIGHT", "ELBOW_LEFT", "ELBOW_RIGHT", "WRIST_LEFT",
+                                "WRIST_RIGHT", "HAND_LEFT", "HAND_RIGHT")]
+        lever = p[:, upper, 1] - 0.95
+        p[:, upper, 2] -= 0.8 * s * lever          # towards the sensor
+        p[:, upper, 1] -= 0.3 * s * lever
+    return p
+
+
+def _place(p: np.ndarray, *, scale=1.0, yaw_rad=0.0, at=(0.0, -0.9, 2.5)) -> np.ndarray:
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    rot = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    return (p * scale) @ rot.T + np.asarray(at)
+
+
+def test_features_ignore_position_heading_and_size():
+    p = _gesture("raise")
+    a = skeleton_features(_place(p), 30.0)
+    b = skeleton_features(_place(p, scale=1.2, yaw_rad=0.5, at=(0.4, -1.1, 3.2)), 30.0)
+    assert a.shape == (40, SkeletonFeatureConfig().n_features)
+    np.testing.assert_allclose(a, b, atol=1e-9)
+    # ... but see the gesture: the right hand rises by about 0.8 m / 0.5 m torso
+    up = list(SkeletonFeatureConfig().posture_joints).index("HAND_RIGHT") * 3 + 1
+    assert a[20, up] - a[0, up] == pytest.approx(0.8 / 0.5, rel=0.1)  # (5-frame smoothing)
+
+
+def test_a_bow_moves_the_shoulders_forward_and_a_duck_moves_the_hips_down():
+    cfg = SkeletonFeatureConfig(smooth_frames=1)
+    sc = list(cfg.posture_joints).index("SHOULDER_CENTER") * 3
+    bow = skeleton_features(_place(_gesture("bow"), yaw_rad=0.3), 30.0, cfg)
+    assert bow[20, sc + 2] > 0.5 and abs(bow[0, sc + 2]) < 1e-9      # forward = to the sensor
+    duck = skeleton_features(_place(_gesture("duck")), 30.0, cfg)
+    hip_dy = 3 * len(cfg.posture_joints) + 1
+    assert duck[20, hip_dy] < duck[0, hip_dy] - 0.4
+
+
+def test_missing_joints_are_interpolated_and_bad_input_named():
+    p = _place(_gesture("raise"))
+    q = p.copy()
+    q[10, J["HAND_RIGHT"]] = 0.0                 # the SDK's "not seen"
+    q[11, J["HAND_RIGHT"]] = np.nan
+    cfg = SkeletonFeatureConfig(smooth_frames=1)
+    a, b = skeleton_features(p, 30.0, cfg), skeleton_features(q, 30.0, cfg)
+    posture = slice(0, 3 * len(cfg.posture_joints))
+    assert np.isfinite(b).all() and np.abs(a[:, posture] - b[:, posture]).max() < 0.02
+    with pytest.raises(ValueError, match="clip.npz.*shape"):
+        skeleton_features(p[:, :15], 30.0, source="clip.npz")
+    with pytest.raises(ValueError, match="torso"):
+        skeleton_features(np.ones((5, 20, 3)), 30.0)
+
+
+def _write_dataset(root: Path, kinds, subjects, reps=3, seed=0, prefix="") -> Path:
+    rng = np.random.default_rng(seed)
+    rows = []
+    for si, subject in enumerate(subjects):
+        for kind in kinds:
+            for r in range(reps):
+                p = _place(_gesture(kind, n=int(rng.integers(30, 45))), scale=rng.uniform(0.9, 1.1),
+                           yaw_rad=rng.uniform(-0.3, 0.3), at=(rng.uniform(-0.3, 0.3), -0.9,
+                                                              rng.uniform(2.2, 3.0)))
+                p += rng.normal(0, 0.01, p.shape)
+                name = f"{prefix}{kind}"
+                rec = Recording(skeleton_m=p.astype(np.float32),
+                                tracking_state=np.full(p.shape[:2], 2, np.uint8), fps=30.0,
+                                meta={"sign": name, "subject": subject, "repetition": r})
+                file = f"sequences/{name}_{subject}_{r}.npz"
+                save_recording(root / file, rec)
+                rows.append({"file": file, "sign": name, "subject": subject, "repetition": r})
+    write_manifest(root, rows, generator={"name": "test"}, config={})
+    return root
+
+
+def _rec(p: np.ndarray, sign: str | None = None) -> Recording:
+    return Recording(skeleton_m=p.astype(np.float32), fps=30.0, meta={"sign": sign} if sign else {},
+                     tracking_state=np.full(p.shape[:2], 2, np.uint8))
+
+
+def test_recognizer_learns_whole_body_gestures():
+    kinds = ("raise", "duck", "bow")
+    train = [_rec(_place(_gesture(k, n=35 + i), yaw_rad=0.1 * i), k) for k in kinds
+             for i in range(3)]
+    est = SkeletonRecognizer(n_states=3, n_mix=1, n_iter=10).fit(train)
+    assert list(est.classes_) == sorted(kinds)
+    test = [_rec(_place(_gesture(k, n=38), scale=1.15, yaw_rad=-0.4)) for k in kinds]
+    assert est.predict(test).tolist() == list(kinds)
+    feats = est.transform(test)                    # precomputed features are accepted too
+    np.testing.assert_array_equal(est.decision_function(feats), est.decision_function(test))
+
+
+def test_loso_and_transfer_give_the_summary_keys(tmp_path):
+    real = _write_dataset(tmp_path / "real", ("raise", "duck"), ("p01", "p02", "p03"))
+    params = {"n_states": 3, "n_mix": 1, "n_iter": 10}
+    out = evaluate_loso(real, held_out=["p01", "p03"], params=params, progress=False)
+    assert out["accuracy"] == 1.0 and out["n_test"] == 12
+    assert out["per_class"] == {"duck": 1.0, "raise": 1.0}
+    assert set(out["per_fold"]) == {"subject=p01", "subject=p03"}
+    assert np.trace(out["confusion"]) == 12
+    synth = _write_dataset(tmp_path / "synth", ("raise", "duck", "bow"), ("s1", "s2"), seed=1,
+                           prefix="x_")
+    label_map = {"x_raise": "raise", "x_duck": "duck", "x_bow": "bow"}
+    out = evaluate_transfer(synth, real, params=params, label_map=label_map)
+    assert out["accuracy"] == 1.0 and out["n_test"] == 18 and out["classes"] == \
+        ["bow", "duck", "raise"]
+    with pytest.raises(ExperimentError, match="no class in common"):
+        evaluate_transfer(synth, real, params=params)
+    with pytest.raises(ExperimentError, match="'raise' is not among the training classes"):
+        evaluate_transfer(synth, real, params=params, label_map={"x_duck": "duck"})
+    with pytest.raises(ExperimentError, match="no subject 'p09'"):
+        evaluate_loso(real, held_out=["p09"], params=params)
+
+
+def test_cli_evaluate_skeleton_and_test_on(tmp_path, capsys):
+    real = _write_dataset(tmp_path / "real", ("raise", "duck"), ("p01", "p02"), reps=2)
+    other = _write_dataset(tmp_path / "other", ("bow",), ("s1",), reps=2)
+    js = tmp_path / "loso.json"
+    assert main(["evaluate", str(real), "--features", "skeleton", "--json", str(js)]) == 0
+    doc = json.loads(js.read_text())
+    assert {"accuracy", "per_class", "n_test", "confusion"} <= set(doc) and doc["n_test"] == 8
+    assert "confusion" in capsys.readouterr().out
+    assert main(["evaluate", str(other), "--test-on", str(real), "--json",
+                 str(tmp_path / "x.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "no class in common" in err[0] and str(real) in err[0]
+    assert not (tmp_path / "x.json").exists()
