@@ -236,15 +236,16 @@ def _cmd_evaluate_skeleton(args: argparse.Namespace) -> None:
     if args.method or (args.features and args.features != ["skeleton"]):
         raise CLIError("--features skeleton and --test-on use the skeleton recognizer; "
                        "leave out --method and other --features")
+    params = {"classifier": args.classifier or "forest"}
     if args.test_on:
         label_map = se.read_label_map(args.label_map) if args.label_map else None
         result = se.evaluate_transfer(args.dataset, args.test_on, label_map=label_map,
-                                      seed=args.seed)
+                                      seed=args.seed, params=params)
     else:
         if args.label_map:
             raise CLIError("--label-map is for --test-on")
         result = se.evaluate_loso(args.dataset, held_out=_csv(args.held_out or ""),
-                                  seed=args.seed, workers=args.workers)
+                                  seed=args.seed, workers=args.workers, params=params)
     print(se.format_summary(result))
     if args.json:
         write_json_atomic(args.json, result)
@@ -256,8 +257,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
     if args.test_on or args.features == ["skeleton"]:
         _cmd_evaluate_skeleton(args)
         return
-    if args.held_out or args.label_map:
-        raise CLIError("--held-out and --label-map are for --features skeleton / --test-on")
+    if args.held_out or args.label_map or args.classifier:
+        raise CLIError("--held-out, --label-map and --classifier are for --features skeleton "
+                       "/ --test-on")
     results = evaluate(args.dataset, methods=args.method, features=args.features,
                        protocol=args.protocol, train_distance_mm=args.distance, seed=args.seed,
                        plots_dir=args.plots, workers=args.workers)
@@ -536,6 +538,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "(comma-separated), each against all others (default: every subject)")
     p.add_argument("--label-map", help="--test-on: YAML/JSON file renaming DATASET's classes "
                    "to DIR's labels")
+    p.add_argument("--classifier", choices=("forest", "hmm"), help="skeleton recognizer: "
+                   "extremely randomised trees on time-pooled features (default) or one "
+                   "left-right HMM per class")
     p.add_argument("--method", choices=methods, action="append",
                    help="repeatable (default: all three; proposed_paper is the paper's exact "
                    "pipeline, proposed adds this project's documented improvements)")

@@ -1,14 +1,21 @@
-"""Body-normalised skeleton features and HMMs for whole-body gestures (skeleton only).
+"""Body-normalised skeleton features and classifiers for whole-body gestures (skeleton only).
 
 The paper's features (§III-B arm angles, §III-C hand descriptor) describe the two arms
 of a signer seen in depth. Whole-body gestures (bow, duck, kick; MSRC-12) and skeleton-
 only recordings need the whole skeleton instead, made independent of where the person
 stands, how they face the sensor and how tall they are. This stage replaces §III-B/C
-with such a per-frame vector; the classifier is the paper's §III-D (one left-right
-GMM-HMM per class, :class:`~jsl.recognizer.hmm.HmmSignClassifier`).
+with such a per-frame vector. Two classifiers read it (:class:`SkeletonRecognizer`):
 
-Per-frame vector (:func:`skeleton_features`, ``D = 3·J + 3 + 3·V`` with the defaults
-``J = 12`` posture joints and ``V = 5`` velocity joints: 54 values):
+- ``"forest"`` (default): the sequence is summarised by :func:`temporal_pool` (the mean
+  vector in each of ``n_segments`` equal stretches of time, and the standard deviation
+  over the whole sequence) and classified by extremely randomised trees
+  (``sklearn.ensemble.ExtraTreesClassifier``), after Deboeverie et al. (2016), whose
+  random forest is the MSRC-12 anchor. Training on 6000 sequences takes seconds.
+- ``"hmm"``: the paper's §III-D, one left-right GMM-HMM per class
+  (:class:`~jsl.recognizer.hmm.HmmSignClassifier`) on the per-frame vectors.
+
+Per-frame vector (:func:`skeleton_features`, ``D = 3·(J + R + V) + 3`` with the defaults
+``J = 12`` posture joints, ``R = 5`` joint pairs and ``V = 5`` velocity joints: 69 values):
 
 1. *Body frame*, one per recording: origin HIP_CENTER of each frame; axes ``right``
    (the median over the recording of SHOULDER_LEFT→SHOULDER_RIGHT plus
@@ -18,9 +25,11 @@ Per-frame vector (:func:`skeleton_features`, ``D = 3·J + 3 + 3·V`` with the de
 2. *Scale*: positions are divided by the torso length (median over the recording of
    |SHOULDER_CENTER − HIP_CENTER|), so tall and short people give the same numbers.
 3. *Posture*: the posture joints relative to the hip centre, in torso lengths.
-4. *Displacement*: the hip centre relative to its median over the recording (a duck
+4. *Relations*: differences of joint pairs (hands relative to the head and to each
+   other, elbows relative to the shoulders), in the same units.
+5. *Displacement*: the hip centre relative to its median over the recording (a duck
    moves it down, a kick a little sideways).
-5. *Velocity*: central differences of the velocity joints' body-frame positions (hip-
+6. *Velocity*: central differences of the velocity joints' body-frame positions (hip-
    relative), in torso lengths per second.
 
 Positions are first smoothed with a centred moving average of ``smooth_frames``
@@ -28,10 +37,12 @@ frames; joints reported at the origin or as NaN are filled by linear interpolati
 time (held at the ends).
 
 Departures from the paper: this module is not in it (the paper's features need the
-depth image and describe arms only); its HMMs use ``n_states`` = 6 and ``n_mix`` = 2
-by default (whole-body gestures are longer than the paper's signs; chosen on held-out
-MSRC-12 subjects, see ``docs/msrc12.md``), a single EM start, and per-feature
-standardisation as :class:`~jsl.recognizer.hmm.HmmSignClassifier` does.
+depth image and describe arms only). The default classifier is a forest, not HMMs: on
+MSRC-12 it was both more accurate on the validation subjects (p01, p02) and about 20x
+faster to train on this project's 2-core machine (``docs/msrc12.md``). The HMM option uses
+``n_states`` = 6 (whole-body gestures last longer than the paper's signs), a single EM
+start and per-feature standardisation as :class:`~jsl.recognizer.hmm.HmmSignClassifier`
+does.
 """
 
 from __future__ import annotations
@@ -43,13 +54,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from sklearn.base import BaseEstimator, ClassifierMixin
+from sklearn.ensemble import ExtraTreesClassifier
 from sklearn.utils.validation import check_is_fitted
 
 from jsl.core.recording import JOINT_INDEX, Recording
 
 from .hmm import HmmSignClassifier, log_posterior
 
-__all__ = ["SkeletonFeatureConfig", "skeleton_features", "SkeletonRecognizer",
+__all__ = ["SkeletonFeatureConfig", "skeleton_features", "temporal_pool", "SkeletonRecognizer",
            "POSTURE_JOINTS", "VELOCITY_JOINTS"]
 
 #: Joints whose hip-relative positions form the posture part of the vector.
@@ -60,6 +72,12 @@ POSTURE_JOINTS: tuple[str, ...] = (
 #: Joints whose velocities are part of the vector.
 VELOCITY_JOINTS: tuple[str, ...] = ("HEAD", "HAND_LEFT", "HAND_RIGHT", "ANKLE_LEFT",
                                     "ANKLE_RIGHT")
+#: (a, b) joint pairs whose difference a - b is part of the vector: where the hands are
+#: relative to the head and to each other, the elbows relative to the shoulders.
+RELATION_PAIRS: tuple[tuple[str, str], ...] = (
+    ("HAND_LEFT", "HEAD"), ("HAND_RIGHT", "HEAD"), ("HAND_LEFT", "HAND_RIGHT"),
+    ("ELBOW_LEFT", "SHOULDER_LEFT"), ("ELBOW_RIGHT", "SHOULDER_RIGHT"),
+)
 _MIN_TORSO_M = 0.05
 
 
@@ -69,24 +87,30 @@ class SkeletonFeatureConfig:
 
     posture_joints: tuple[str, ...] = POSTURE_JOINTS
     velocity_joints: tuple[str, ...] = VELOCITY_JOINTS
+    relation_pairs: tuple[tuple[str, str], ...] = RELATION_PAIRS
     smooth_frames: int = 5
     displacement: bool = True
+    #: Keep every ``frame_step``-th frame (after smoothing and differentiation).
+    frame_step: int = 1
 
     def __post_init__(self) -> None:
-        for name in (*self.posture_joints, *self.velocity_joints):
+        for name in (*self.posture_joints, *self.velocity_joints,
+                     *(n for pair in self.relation_pairs for n in pair)):
             if name not in JOINT_INDEX:
                 raise ValueError(f"unknown joint {name!r}; joints: {', '.join(JOINT_INDEX)}")
-        if self.smooth_frames < 1:
-            raise ValueError(f"smooth_frames must be at least 1, got {self.smooth_frames}")
+        if self.smooth_frames < 1 or self.frame_step < 1:
+            raise ValueError(f"smooth_frames and frame_step must be at least 1, got "
+                             f"{self.smooth_frames} and {self.frame_step}")
 
     @property
     def n_features(self) -> int:
-        return 3 * (len(self.posture_joints) + len(self.velocity_joints)) \
-            + (3 if self.displacement else 0)
+        return 3 * (len(self.posture_joints) + len(self.velocity_joints)
+                    + len(self.relation_pairs)) + (3 if self.displacement else 0)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
+        return {k: [list(x) if isinstance(x, tuple) else x for x in v]
+                if isinstance(v, tuple) else v for k, v in d.items()}
 
 
 def _fill_missing(p: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -158,25 +182,45 @@ def skeleton_features(skeleton_m: NDArray[np.floating], fps: float,
     axes = _body_axes(p)
     rel = np.einsum("tjc,kc->tjk", p - hip[:, None, :], axes) / torso       # (T, 20, 3)
     parts = [rel[:, [j[n] for n in config.posture_joints]].reshape(len(p), -1)]
+    if config.relation_pairs:
+        a = [j[x] for x, _ in config.relation_pairs]
+        b = [j[y] for _, y in config.relation_pairs]
+        parts.append((rel[:, a] - rel[:, b]).reshape(len(p), -1))
     if config.displacement:
         parts.append(((hip - np.median(hip, axis=0)) @ axes.T) / torso)
     if config.velocity_joints:
         v = rel[:, [j[n] for n in config.velocity_joints]]
         vel = np.gradient(v, axis=0) * fps if len(p) > 1 else np.zeros_like(v)
         parts.append(vel.reshape(len(p), -1))
-    return np.concatenate(parts, axis=1)
+    return np.concatenate(parts, axis=1)[::config.frame_step]
+
+
+def temporal_pool(features: NDArray[np.floating], n_segments: int) -> NDArray[np.float64]:
+    """One vector per sequence: the mean of each of ``n_segments`` equal stretches of time,
+    then the standard deviation over the sequence; shape ``((n_segments + 1) * D,)``.
+    Sequences shorter than ``n_segments`` repeat frames."""
+    f = np.asarray(features, dtype=np.float64)
+    edges = np.linspace(0, len(f), n_segments + 1).round().astype(int)
+    means = [f[a:max(b, a + 1)].mean(axis=0) if a < len(f) else f[-1]
+             for a, b in zip(edges[:-1], edges[1:])]
+    return np.concatenate([*means, f.std(axis=0)])
 
 
 class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
-    """One left-right GMM-HMM per gesture on :func:`skeleton_features` (skeleton only).
+    """Whole-body gestures from :func:`skeleton_features` (skeleton only; module docstring).
 
     Parameters
     ----------
+    classifier : {"forest", "hmm"}, default "forest"
+    n_segments, n_trees : int, default 8, 200
+        Forest: stretches of :func:`temporal_pool` and trees.
     n_states, n_mix : int, default 6, 2
-        HMM states per gesture and Gaussians per state.
+        HMM: states per gesture and Gaussians per state.
     n_iter, tol, n_restarts, min_covar, covar_scale
-        Passed to :class:`~jsl.recognizer.hmm.HmmSignClassifier`.
+        HMM: passed to :class:`~jsl.recognizer.hmm.HmmSignClassifier`.
     smooth_frames : int, default 5
+    frame_step : int, default 2
+        Keep every second frame (15 Hz for Kinect data): half the HMM cost.
     velocity : bool, default True
         Include the velocity part of the vector.
     random_state : int or None, default 0
@@ -184,14 +228,19 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
     Attributes
     ----------
     classes_ : ndarray of shape (n_classes,)
-    classifier_ : HmmSignClassifier
+    classifier_ : ExtraTreesClassifier or HmmSignClassifier
     n_features_ : int
+        Per-frame vector length.
     """
 
-    def __init__(self, n_states: int = 6, n_mix: int = 2, n_iter: int = 30, tol: float = 1e-2,
+    def __init__(self, classifier: str = "forest", n_segments: int = 8, n_trees: int = 200,
+                 n_states: int = 6, n_mix: int = 2, n_iter: int = 30, tol: float = 1e-2,
                  n_restarts: int = 1, min_covar: float = 1e-2, covar_scale: float = 1.0,
-                 smooth_frames: int = 5, velocity: bool = True,
+                 smooth_frames: int = 5, frame_step: int = 2, velocity: bool = True,
                  random_state: int | None = 0):
+        self.classifier = classifier
+        self.n_segments = n_segments
+        self.n_trees = n_trees
         self.n_states = n_states
         self.n_mix = n_mix
         self.n_iter = n_iter
@@ -200,11 +249,12 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         self.min_covar = min_covar
         self.covar_scale = covar_scale
         self.smooth_frames = smooth_frames
+        self.frame_step = frame_step
         self.velocity = velocity
         self.random_state = random_state
 
     def feature_config(self) -> SkeletonFeatureConfig:
-        return SkeletonFeatureConfig(smooth_frames=self.smooth_frames,
+        return SkeletonFeatureConfig(smooth_frames=self.smooth_frames, frame_step=self.frame_step,
                                      velocity_joints=VELOCITY_JOINTS if self.velocity else ())
 
     def transform(self, X: Sequence[Recording | NDArray[np.floating]]) -> list[NDArray[np.float64]]:
@@ -238,19 +288,34 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         if len(labels) != len(seqs):
             raise ValueError(f"labels must have one entry per recording ({len(seqs)}), got "
                              f"{len(labels)}")
-        self.classifier_ = HmmSignClassifier(
-            n_states=self.n_states, n_mix=self.n_mix, n_iter=self.n_iter, tol=self.tol,
-            n_restarts=self.n_restarts, min_covar=self.min_covar, covar_scale=self.covar_scale,
-            random_state=self.random_state).fit(seqs, list(labels))
+        if self.classifier == "forest":
+            self.classifier_ = ExtraTreesClassifier(
+                n_estimators=self.n_trees, random_state=self.random_state, n_jobs=1
+            ).fit(self._pooled(seqs), np.asarray(labels))
+        elif self.classifier == "hmm":
+            self.classifier_ = HmmSignClassifier(
+                n_states=self.n_states, n_mix=self.n_mix, n_iter=self.n_iter, tol=self.tol,
+                n_restarts=self.n_restarts, min_covar=self.min_covar,
+                covar_scale=self.covar_scale, random_state=self.random_state
+            ).fit(seqs, list(labels))
+        else:
+            raise ValueError(f"classifier must be 'forest' or 'hmm', got {self.classifier!r}")
         self.classes_ = self.classifier_.classes_
         self.n_features_ = int(seqs[0].shape[1])
         return self
 
+    def _pooled(self, seqs: list[NDArray[np.float64]]) -> NDArray[np.float64]:
+        return np.stack([temporal_pool(s, self.n_segments) for s in seqs])
+
     def decision_function(self, X: Sequence[Recording | NDArray[np.floating]]
                           ) -> NDArray[np.float64]:
-        """Per-gesture log-likelihoods, shape (n, n_classes)."""
+        """Per-gesture scores, shape (n, n_classes): HMM log-likelihoods, or the log of the
+        forest's vote shares (floored at 1e-6)."""
         check_is_fitted(self, "classifier_")
-        return self.classifier_.decision_function(self.transform(X))
+        seqs = self.transform(X)
+        if self.classifier == "forest":
+            return np.log(np.maximum(self.classifier_.predict_proba(self._pooled(seqs)), 1e-6))
+        return self.classifier_.decision_function(seqs)
 
     def predict(self, X: Sequence[Recording | NDArray[np.floating]]) -> NDArray[Any]:
         return self.classes_[np.argmax(self.decision_function(X), axis=1)]

@@ -76,7 +76,7 @@ def test_a_bow_moves_the_shoulders_forward_and_a_duck_moves_the_hips_down():
     bow = skeleton_features(_place(_gesture("bow"), yaw_rad=0.3), 30.0, cfg)
     assert bow[20, sc + 2] > 0.5 and abs(bow[0, sc + 2]) < 1e-9      # forward = to the sensor
     duck = skeleton_features(_place(_gesture("duck")), 30.0, cfg)
-    hip_dy = 3 * len(cfg.posture_joints) + 1
+    hip_dy = 3 * (len(cfg.posture_joints) + len(cfg.relation_pairs)) + 1
     assert duck[20, hip_dy] < duck[0, hip_dy] - 0.4
 
 
@@ -121,11 +121,12 @@ def _rec(p: np.ndarray, sign: str | None = None) -> Recording:
                      tracking_state=np.full(p.shape[:2], 2, np.uint8))
 
 
-def test_recognizer_learns_whole_body_gestures():
+@pytest.mark.parametrize("classifier", ["forest", "hmm"])
+def test_recognizer_learns_whole_body_gestures(classifier):
     kinds = ("raise", "duck", "bow")
     train = [_rec(_place(_gesture(k, n=35 + i), yaw_rad=0.1 * i), k) for k in kinds
              for i in range(3)]
-    est = SkeletonRecognizer(n_states=3, n_mix=1, n_iter=10).fit(train)
+    est = SkeletonRecognizer(classifier, n_states=3, n_mix=1, n_iter=10).fit(train)
     assert list(est.classes_) == sorted(kinds)
     test = [_rec(_place(_gesture(k, n=38), scale=1.15, yaw_rad=-0.4)) for k in kinds]
     assert est.predict(test).tolist() == list(kinds)
@@ -159,7 +160,8 @@ def test_cli_evaluate_skeleton_and_test_on(tmp_path, capsys):
     real = _write_dataset(tmp_path / "real", ("raise", "duck"), ("p01", "p02"), reps=2)
     other = _write_dataset(tmp_path / "other", ("bow",), ("s1",), reps=2)
     js = tmp_path / "loso.json"
-    assert main(["evaluate", str(real), "--features", "skeleton", "--json", str(js)]) == 0
+    assert main(["evaluate", str(real), "--features", "skeleton", "--json", str(js),
+                 "--classifier", "forest"]) == 0
     doc = json.loads(js.read_text())
     assert {"accuracy", "per_class", "n_test", "confusion"} <= set(doc) and doc["n_test"] == 8
     assert "confusion" in capsys.readouterr().out
