@@ -240,10 +240,11 @@ def _cmd_evaluate_skeleton(args: argparse.Namespace) -> None:
     if args.test_on:
         label_map = se.read_label_map(args.label_map) if args.label_map else None
         result = se.evaluate_transfer(args.dataset, args.test_on, label_map=label_map,
-                                      seed=args.seed, params=params)
+                                      seed=args.seed, params=params,
+                                      shared_only=args.shared_classes_only)
     else:
-        if args.label_map:
-            raise CLIError("--label-map is for --test-on")
+        if args.label_map or args.shared_classes_only:
+            raise CLIError("--label-map and --shared-classes-only are for --test-on")
         result = se.evaluate_loso(args.dataset, held_out=_csv(args.held_out or ""),
                                   seed=args.seed, workers=args.workers, params=params)
     print(se.format_summary(result))
@@ -538,6 +539,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(comma-separated), each against all others (default: every subject)")
     p.add_argument("--label-map", help="--test-on: YAML/JSON file renaming DATASET's classes "
                    "to DIR's labels")
+    p.add_argument("--shared-classes-only", action="store_true", help="--test-on: test only "
+                   "DIR's sequences of classes that DATASET has (default: all must be)")
     p.add_argument("--classifier", choices=("forest", "hmm"), help="skeleton recognizer: "
                    "extremely randomised trees on time-pooled features (default) or one "
                    "left-right HMM per class")

@@ -138,16 +138,26 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
 def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.PathLike[str], *,
                       params: Mapping[str, Any] | None = None,
                       label_map: Mapping[str, str] | None = None, seed: int = 0,
-                      max_train: int | None = None) -> dict[str, Any]:
+                      max_train: int | None = None, shared_only: bool = False
+                      ) -> dict[str, Any]:
     """Train on ``train_dir``, test on every sequence of ``test_dir`` (module docstring).
 
     ``max_train``: use only the first N training sequences of each class (learning curves).
+    ``shared_only``: test only the sequences whose class is a training class (the others
+    are counted in ``settings["left_out_classes"]``) instead of refusing them.
     """
     train, test = _open(train_dir), _open(test_dir)
     label_map = dict(label_map or {})
     train_labels = [label_map.get(str(r["sign"]), str(r["sign"])) for r in train.rows]
-    test_labels = [str(r["sign"]) for r in test.rows]
     known = set(train_labels)
+    left_out: dict[str, int] = {}
+    if shared_only:
+        for r in test.rows:
+            if str(r["sign"]) not in known:
+                left_out[str(r["sign"])] = left_out.get(str(r["sign"]), 0) + 1
+        test = Dataset(test.root, tuple(r for r in test.rows if str(r["sign"]) in known),
+                       test.generator, test.config)
+    test_labels = [str(r["sign"]) for r in test.rows]
     if not known & set(test_labels):
         raise ExperimentError(f"{test.root}: no class in common with {train.root} (test "
                               f"classes {', '.join(sorted(set(test_labels))[:4])}...; training "
@@ -176,7 +186,7 @@ def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.Path
     settings = {"protocol": "transfer", "train": str(train.root), "test": str(test.root),
                 "train_manifest_sha256": train.manifest_hash(),
                 "test_manifest_sha256": test.manifest_hash(), "n_train": len(train),
-                "label_map": label_map, "features": "skeleton",
+                "label_map": label_map, "left_out_classes": left_out, "features": "skeleton",
                 "feature_config": est.feature_config().to_dict(), "params": est.get_params(),
                 "seconds_fit": round(t_fit, 1)}
     classes = sorted(known)

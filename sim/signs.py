@@ -483,16 +483,17 @@ def finger_joint_angles(handshape: Any) -> dict[str, np.ndarray]:
 def _assets_roots() -> list[Path]:
     """Candidate ``assets`` folders: the installed package, else the checkout's."""
     candidates: list[Path] = []
-    try:
-        candidates.append(Path(str(importlib.resources.files("assets"))))
-    except Exception:  # namespace package quirks (editable installs), not installed, ...
-        pass
-    try:
-        spec = importlib.util.find_spec("assets")
-        for loc in (spec.submodule_search_locations or []) if spec else []:
-            candidates.append(Path(loc))
-    except Exception:
-        pass
+    for package in ("jsl.assets", "assets"):
+        try:
+            candidates.append(Path(str(importlib.resources.files(package))))
+        except Exception:  # namespace package quirks (editable installs), not installed, ...
+            pass
+        try:
+            spec = importlib.util.find_spec(package)
+            for loc in (spec.submodule_search_locations or []) if spec else []:
+                candidates.append(Path(loc))
+        except Exception:
+            pass
     candidates.append(Path(__file__).resolve().parents[1] / "assets")
     return candidates
 

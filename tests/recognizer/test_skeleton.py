@@ -152,6 +152,9 @@ def test_loso_and_transfer_give_the_summary_keys(tmp_path):
         evaluate_transfer(synth, real, params=params)
     with pytest.raises(ExperimentError, match="'raise' is not among the training classes"):
         evaluate_transfer(synth, real, params=params, label_map={"x_duck": "duck"})
+    out = evaluate_transfer(synth, real, params=params, label_map={"x_duck": "duck"},
+                            shared_only=True)
+    assert out["n_test"] == 9 and out["settings"]["left_out_classes"] == {"raise": 9}
     with pytest.raises(ExperimentError, match="no subject 'p09'"):
         evaluate_loso(real, held_out=["p09"], params=params)
 

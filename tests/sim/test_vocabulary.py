@@ -6,6 +6,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
 
 from jsl.cli import main
 from jsl.sim import signs as S
@@ -118,3 +119,12 @@ def test_new_class_end_to_end_generate_train_recognize(tmp_path, capsys):
         assert main(["recognize", str(model), str(seq)]) == 0
         out = capsys.readouterr().out.split()
         assert out[0] == sign and set(out[1::2]) == {"come", "wave"}
+
+
+def test_msrc12_vocabulary_maps_onto_the_imported_labels():
+    names = S.sign_names("msrc12")
+    labels = yaml.safe_load((S.resolve_vocabulary("msrc12") / "_labels.yaml").read_text())
+    assert set(names) <= set(labels)
+    assert sorted(labels.values(), key=lambda g: int(g[1:])) == [f"G{i}" for i in range(1, 13)]
+    assert {"lift_outstretched_arms", "goggles", "had_enough", "beat_both"} <= set(names)
+    assert preset_config("quick", vocabulary="msrc12").signs == names
