@@ -356,8 +356,39 @@ def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
         print(f"wrote {args.json}")
 
 
+def _cmd_reproduce_msrc12(args: argparse.Namespace) -> None:
+    """``jsl reproduce --msrc12 DIR``: real-trained LOSO, then simulator-trained, real-tested."""
+    from jsl.core.dataset import write_json_atomic
+    from jsl.recognizer import skeleton_eval as se
+    from jsl.sim.dataset import generate, preset_config, resolve_subjects
+    from jsl.sim.signs import resolve_vocabulary
+
+    out = Path(args.out)
+    print("[1/3] real-trained: leave one person out", file=sys.stderr)
+    loso = se.evaluate_loso(args.msrc12, seed=args.seed, workers=args.workers)
+    write_json_atomic(out / "msrc12_loso.json", loso)
+    config = preset_config("quick", vocabulary="msrc12", seed=args.seed,
+                           subjects=resolve_subjects("random:4" if args.quick else "random:12",
+                                                     seed=args.seed),
+                           distances_mm=(2500.0,) if args.quick else (2500.0, 3000.0))
+    data = out / "data-msrc12-sim"
+    print(f"[2/3] generating {config.n_sequences()} sequences into {data}", file=sys.stderr)
+    generate(data, config, workers=args.workers)
+    print("[3/3] simulator-trained, real-tested", file=sys.stderr)
+    labels = se.read_label_map(resolve_vocabulary("msrc12") / "_labels.yaml")
+    transfer = se.evaluate_transfer(data, args.msrc12, label_map=labels, seed=args.seed,
+                                    shared_only=True)
+    write_json_atomic(out / "msrc12_transfer.json", transfer)
+    print(se.format_summary(loso))
+    print(se.format_summary(transfer))
+    print(f"wrote {out / 'msrc12_loso.json'} and {out / 'msrc12_transfer.json'}")
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> None:
     from contextlib import nullcontext
+    if args.msrc12:
+        _cmd_reproduce_msrc12(args)
+        return
     from functools import partial
 
     from jsl.core.dataset import write_json_atomic
@@ -579,6 +610,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("reproduce", help="generate -> train -> evaluate: the paper's Table IV")
     p.add_argument("--quick", action="store_true", help="a small version (for CI)")
+    p.add_argument("--msrc12", metavar="DIR", help="instead: the MSRC-12 experiments on DIR "
+                   "(made by `jsl import --format msrc12`): leave-one-person-out, then train "
+                   "on simulated msrc12 gestures and test on DIR")
     p.add_argument("--out", default="results", help="output directory (default %(default)s)")
     p.add_argument("--workers", type=_workers, default="0", help="processes (0 = all cores)")
     p.add_argument("--seed", type=_non_negative_int, default=0)

@@ -173,3 +173,10 @@ def test_cli_evaluate_skeleton_and_test_on(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no class in common" in err[0] and str(real) in err[0]
     assert not (tmp_path / "x.json").exists()
+
+
+def test_cli_reproduce_msrc12_refuses_a_folder_that_is_no_dataset(tmp_path, capsys):
+    assert main(["reproduce", "--msrc12", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith("jsl: error: ") and "no manifest" in err and str(tmp_path) in err
+    assert not (tmp_path / "r").exists()
