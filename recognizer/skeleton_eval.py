@@ -127,8 +127,9 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
         pred += out
         who += [person] * len(test)
         per_fold[f"subject={person}"] = float(np.mean(np.asarray(t) == np.asarray(out)))
-    settings = {"protocol": "loso", "dataset": str(ds.root), "manifest_sha256": ds.manifest_hash(),
-                "n_sequences": len(ds), "held_out": tested, "all_subjects": len(people) == len(tested),
+    settings = {"protocol": "loso", "dataset": str(ds.root),
+                "manifest_sha256": ds.manifest_hash(), "n_sequences": len(ds),
+                "held_out": tested, "all_subjects": len(people) == len(tested),
                 "features": "skeleton", "feature_config": est.feature_config().to_dict(),
                 "params": est.get_params(), "seconds_features": round(t_features, 1),
                 "seconds_folds": round(t_folds, 1), "workers": workers}
