@@ -77,9 +77,25 @@ def _workers(value: str) -> int:
 
 # ---------------------------------------------------------------------------- simulator
 
+def _vocabulary(value: str | None) -> str:
+    """``--vocabulary``: a built-in name as given, a folder as an absolute path."""
+    from jsl.sim.signs import DEFAULT_VOCABULARY, builtin_vocabularies, resolve_vocabulary
+    if value is None:
+        return DEFAULT_VOCABULARY
+    path = resolve_vocabulary(value)
+    return value if value in builtin_vocabularies() and not Path(value).is_dir() \
+        else str(path.resolve())
+
+
+def _add_vocabulary_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--vocabulary", help="gesture scripts: a built-in vocabulary (signs = the "
+                   "14 JSL signs, the default; msrc12 = the 12 MSRC-12 gestures) or a folder "
+                   "of <name>.yaml scripts with a _vocabulary.yaml")
+
+
 def _cmd_signs(args: argparse.Namespace) -> None:
     from jsl.sim.signs import load_signs
-    signs = load_signs()
+    signs = load_signs(_vocabulary(args.vocabulary))
     if args.json:
         _print_json([{"name": name, "ja": sign.ja, "hands": sign.hands,
                       "duration_s": sign.duration_s, "description": sign.description}
@@ -103,6 +119,7 @@ def _dataset_config(args: argparse.Namespace, **fixed):
         "noise_scale": args.noise_scale,
         "skeleton_noise": args.skeleton_noise,
         "variation": False if args.no_variation else None,
+        "vocabulary": _vocabulary(args.vocabulary),
     }
     if fixed:
         return preset_config("quick", **overrides, **fixed)
@@ -151,6 +168,7 @@ def _add_rendering_options(p: argparse.ArgumentParser) -> None:
                    "1 = Kinect v1; default 1)")
     p.add_argument("--no-variation", action="store_true", help="perform every sign "
                    "nominally (no per-performance variation)")
+    _add_vocabulary_option(p)
 
 
 def _add_cluster_options(p: argparse.ArgumentParser) -> None:
@@ -307,11 +325,41 @@ def _cmd_train(args: argparse.Namespace) -> None:
     print(f"wrote {path}")
 
 
+def _cmd_evaluate_skeleton(args: argparse.Namespace) -> None:
+    """``jsl evaluate --features skeleton`` (LOSO) and ``jsl evaluate A --test-on B``."""
+    from jsl.core.dataset import write_json_atomic
+    from jsl.recognizer import skeleton_eval as se
+    if args.method or (args.features and args.features != ["skeleton"]):
+        raise CLIError("--features skeleton and --test-on use the skeleton recognizer; "
+                       "leave out --method and other --features")
+    params = {"classifier": args.classifier or "forest"}
+    if args.test_on:
+        label_map = se.read_label_map(args.label_map) if args.label_map else None
+        result = se.evaluate_transfer(args.dataset, args.test_on, label_map=label_map,
+                                      seed=args.seed, params=params,
+                                      shared_only=args.shared_classes_only)
+    else:
+        if args.label_map or args.shared_classes_only:
+            raise CLIError("--label-map and --shared-classes-only are for --test-on")
+        result = se.evaluate_loso(args.dataset, held_out=_csv(args.folds or ""),
+                                  seed=args.seed, workers=args.workers, params=params)
+    print(se.format_summary(result))
+    if args.json:
+        write_json_atomic(args.json, result)
+        print(f"wrote {args.json}")
+
+
 def _cmd_evaluate(args: argparse.Namespace) -> None:
     from tqdm.auto import tqdm
 
     from jsl.core.dataset import write_json_atomic
     from jsl.recognizer.experiment import evaluate, format_table
+    if args.test_on or args.features == ["skeleton"]:
+        _cmd_evaluate_skeleton(args)
+        return
+    if args.label_map or args.classifier or args.shared_classes_only:
+        raise CLIError("--label-map, --shared-classes-only and --classifier are for "
+                       "--features skeleton / --test-on")
     finished: list[dict] = []
     partial = Path(args.json).with_suffix(".partial.json") if args.json else None
 
@@ -439,8 +487,39 @@ def _cmd_evaluate_stream(args: argparse.Namespace) -> None:
         print(f"wrote {args.json}")
 
 
+def _cmd_reproduce_msrc12(args: argparse.Namespace) -> None:
+    """``jsl reproduce --msrc12 DIR``: real-trained LOSO, then simulator-trained, real-tested."""
+    from jsl.core.dataset import write_json_atomic
+    from jsl.recognizer import skeleton_eval as se
+    from jsl.sim.dataset import generate, preset_config, resolve_subjects
+    from jsl.sim.signs import resolve_vocabulary
+
+    out = Path(args.out)
+    print("[1/3] real-trained: leave one person out", file=sys.stderr)
+    loso = se.evaluate_loso(args.msrc12, seed=args.seed, workers=args.workers)
+    write_json_atomic(out / "msrc12_loso.json", loso)
+    config = preset_config("quick", vocabulary="msrc12", seed=args.seed,
+                           subjects=resolve_subjects("random:4" if args.quick else "random:12",
+                                                     seed=args.seed),
+                           distances_mm=(2500.0,) if args.quick else (2500.0, 3000.0))
+    data = out / "data-msrc12-sim"
+    print(f"[2/3] generating {config.n_sequences()} sequences into {data}", file=sys.stderr)
+    generate(data, config, workers=args.workers)
+    print("[3/3] simulator-trained, real-tested", file=sys.stderr)
+    labels = se.read_label_map(resolve_vocabulary("msrc12") / "_labels.yaml")
+    transfer = se.evaluate_transfer(data, args.msrc12, label_map=labels, seed=args.seed,
+                                    shared_only=True)
+    write_json_atomic(out / "msrc12_transfer.json", transfer)
+    print(se.format_summary(loso))
+    print(se.format_summary(transfer))
+    print(f"wrote {out / 'msrc12_loso.json'} and {out / 'msrc12_transfer.json'}")
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> None:
     from contextlib import nullcontext
+    if args.msrc12:
+        _cmd_reproduce_msrc12(args)
+        return
     from functools import partial
 
     from jsl.core.dataset import write_json_atomic
@@ -666,8 +745,10 @@ def build_parser() -> argparse.ArgumentParser:
         return sub.add_parser(name, help=help, description=kwargs.pop("description", help),
                               formatter_class=_HelpFormatter, **kwargs)
 
-    p = command("signs", "list the 14 signs (name, Japanese, hands, description)")
+    p = command("signs", "list the gestures of a vocabulary (default: the 14 JSL "
+                "signs): name, Japanese, hands, description")
     p.add_argument("--json", action="store_true", help="print them as JSON")
+    _add_vocabulary_option(p)
     p.set_defaults(func=_cmd_signs)
 
     p = command("generate", "render a simulated dataset")
@@ -736,25 +817,36 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
     p.set_defaults(func=_cmd_train)
 
-    p = command("evaluate", "Case 1 (cross-validation) and Case 2 (distance)",
+    p = command("evaluate", "Case 1 (cross-validation) and Case 2 (distance); skeleton-only "
+                "leave-one-subject-out; train on one dataset and test on another",
                 description="Case 1 (cross-validation at the training distance) and Case 2 "
                 "(train at the training distance, test at the others). Each fold's accuracy "
                 "is printed as it finishes.")
     p.add_argument("dataset", help="dataset directory (jsl generate or jsl import)")
     p.add_argument("--json", help="write the results here (and, while running, the "
                    "finished folds to NAME.partial.json)")
+    p.add_argument("--test-on", metavar="DIR", help="train on DATASET (every sequence), test on "
+                   "every sequence of DIR, with the skeleton recognizer (classes must overlap)")
+    p.add_argument("--label-map", help="--test-on: YAML/JSON file renaming DATASET's classes "
+                   "to DIR's labels")
+    p.add_argument("--shared-classes-only", action="store_true", help="--test-on: test only "
+                   "DIR's sequences of classes that DATASET has (default: all must be)")
+    p.add_argument("--classifier", choices=("forest", "hmm"), help="skeleton recognizer: "
+                   "extremely randomised trees on time-pooled features (default) or one "
+                   "left-right HMM per class")
     p.add_argument("--method", choices=METHODS, action="append",
                    help="repeatable (default: all three; proposed_paper is the paper's exact "
                    "pipeline, proposed adds this project's documented improvements)")
-    p.add_argument("--features", choices=FEATURES, action="append",
+    p.add_argument("--features", choices=(*FEATURES, "skeleton"), action="append",
                    help="repeatable (default: both; for proposed also the arm and hand "
-                   "ablations)")
+                   "ablations); skeleton: the body-normalised skeleton recognizer alone, "
+                   "leave-one-subject-out (jsl.recognizer.skeleton)")
     p.add_argument("--protocol", choices=PROTOCOLS, default="loso",
                    help="Case 1 cross-validation: leave one subject out, or k-fold over "
                    "repetitions (the paper's reading)")
     p.add_argument("--folds", help="run only the Case 1 folds that hold out these subjects "
                    "(loso) or repetitions (kfold), comma-separated; skips Case 2 (default: "
-                   "every fold and Case 2)")
+                   "every fold and Case 2); with --features skeleton: the held-out subjects")
     p.add_argument("--distance", type=float, default=2000.0, help="training distance in mm")
     p.add_argument("--plots", help="directory for confusion-matrix PNGs (default: none)")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
@@ -786,6 +878,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results", help="output directory")
     p.add_argument("--workers", type=_workers, default="0", help="processes; 0 = all cores")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="dataset and HMM seed")
+    p.add_argument("--msrc12", metavar="DIR", help="instead: the MSRC-12 experiments on DIR "
+                   "(made by `jsl import --format msrc12`): leave-one-person-out, then train "
+                   "on simulated msrc12 gestures and test on DIR")
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_reproduce)
 
