@@ -104,6 +104,11 @@ class DatasetConfig:
         names = [s.name for s in self.subjects]
         if len(set(names)) != len(names):
             raise GenerationError(f"subject names must be unique, got {', '.join(names)}")
+        for what, values in (("sign", self.signs), ("distance", self.distances_mm)):
+            repeated = sorted({v for v in values if list(values).count(v) > 1}, key=str)
+            if repeated:
+                raise GenerationError(f"{what} {repeated[0]!r} is given twice (each "
+                                      "recording would be listed twice)")
         if not self.distances_mm:
             raise GenerationError("no distances selected")
         for d in self.distances_mm:
@@ -114,8 +119,10 @@ class DatasetConfig:
             raise GenerationError(f"repetitions must be at least 1, got {self.repetitions}")
         if self.seed < 0:
             raise GenerationError(f"seed must be non-negative, got {self.seed}")
-        if self.noise_scale < 0 or self.skeleton_noise < 0:
-            raise GenerationError("noise levels must be non-negative")
+        if not (self.noise_scale >= 0 and self.skeleton_noise >= 0):     # also NaN
+            raise GenerationError(f"noise levels must be non-negative numbers, got "
+                                  f"--noise-scale {self.noise_scale}, --skeleton-noise "
+                                  f"{self.skeleton_noise}")
         self.sensor_model()          # validates sensor and resolution
         noise_preset(self.noise)     # validates the noise preset
 

@@ -94,6 +94,13 @@ def test_other_settings_in_same_folder_refused(tiny_pair):
         generate(one, other, progress=False)
 
 
+def test_unknown_noise_preset_is_a_usage_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["generate", "--out", str(tmp_path / "out"), "--noise", "loud"])
+    assert exit_.value.code == 2 and "invalid choice: 'loud'" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize("args, message", [
     (["--signs", "hello"], "unknown sign 'hello'"),
     (["--subjects", "nobody"], "unknown subject 'nobody'"),
@@ -101,7 +108,9 @@ def test_other_settings_in_same_folder_refused(tiny_pair):
     (["--distances", "4500"], "outside the sensor's range"),
     (["--reps", "0"], "repetitions must be at least 1"),
     (["--subjects", "9"], "subject count must be 1-4"),
-    (["--resolution", "640x480", "--noise", "loud"], "unknown noise preset|loud"),
+    (["--signs", "meet,meet"], "'meet' is given twice"),
+    (["--distances", "2000,2000"], "2000.0 is given twice"),
+    (["--skeleton-noise", "nan"], "non-negative numbers"),
 ])
 def test_bad_generate_arguments(tmp_path, capsys, args, message):
     out = tmp_path / "out"
