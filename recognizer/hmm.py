@@ -21,13 +21,19 @@ hmmlearn traps handled here (``shared/reference/hmmlearn-notes.md``):
 - EM restarts (``n_restarts``) from different seeds keep the best training likelihood;
   a restart whose parameters are not finite is discarded;
 - sequences are scored one by one (``score`` sums over the sequences it is given).
+
+Training runs hmmlearn's initialisation (k-means) and then, by default, the batched EM of
+:mod:`jsl.recognizer.em`: the same update as ``GMMHMM.fit``, for every class and restart
+at once (``engine="hmmlearn"`` runs ``GMMHMM.fit`` model by model instead).
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -39,10 +45,15 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
+from .em import EmProblem, fit_batch, forward_loglik
+
 __all__ = ["HmmNetwork", "HmmSignClassifier", "check_sequences", "left_right_transmat",
            "log_posterior"]
 
 _COVARIANCE_TYPES = ("diag", "spherical")
+_ENGINES = ("numpy", "hmmlearn")
+#: What a failed EM restart raises (the restart is then discarded).
+_FIT_ERRORS = (ValueError, FloatingPointError, np.linalg.LinAlgError)
 
 
 def log_posterior(scores: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -300,9 +311,13 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         The classes to model (order of ``classes_``). Default: the sorted unique labels.
         A class listed here without a training sequence raises ValueError.
     implementation : {"log", "scaling"}, default "log"
-        hmmlearn's forward-backward implementation.
+        hmmlearn's forward-backward implementation (``engine="hmmlearn"`` only; the
+        numpy engine works in the log domain).
     random_state : int, RandomState or None, default 0
         Seeds every restart (hmmlearn's ``random_state`` and the global ``np.random``).
+    engine : {"numpy", "hmmlearn"}, default "numpy"
+        EM after hmmlearn's initialisation: the batched EM of :mod:`jsl.recognizer.em`
+        (every class and restart at once, the same update), or ``GMMHMM.fit`` per model.
 
     Attributes
     ----------
@@ -343,7 +358,8 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
                  covar_scale: float | Sequence[float] = 1.0, max_jump: int = 1,
                  standardize: bool = True,
                  classes: Sequence[Any] | None = None, implementation: str = "log",
-                 random_state: int | np.random.RandomState | None = 0):
+                 random_state: int | np.random.RandomState | None = 0,
+                 engine: str = "numpy"):
         self.n_states = n_states
         self.n_mix = n_mix
         self.covariance_type = covariance_type
@@ -362,6 +378,7 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         self.classes = classes
         self.implementation = implementation
         self.random_state = random_state
+        self.engine = engine
 
     # ------------------------------------------------------------------ building blocks
     def _check_params(self) -> None:
@@ -371,6 +388,8 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         for name in ("n_states", "n_mix", "n_iter", "n_restarts"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.engine not in _ENGINES:
+            raise ValueError(f"engine must be one of {_ENGINES}, got {self.engine!r}")
         if self.means_weight < 0:
             raise ValueError(f"means_weight must be >= 0, got {self.means_weight}")
         if self.min_covar <= 0:
@@ -400,9 +419,11 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         model.transmat_ = left_right_transmat(n_states, self.max_jump)
         return model
 
-    def _fit_one(self, X: NDArray[np.float64], lengths: NDArray[np.intp], n_states: int,
-                 seed: int) -> tuple[Any, float]:
-        model = self.make_model(n_states, seed, means_prior=X.mean(axis=0))
+    @staticmethod
+    @contextlib.contextmanager
+    def _hmmlearn_quiet(seed: int) -> Iterator[None]:
+        """hmmlearn's global-RNG fallback seeded (state restored after), its k-means
+        warnings and "not converging" records silenced."""
         state = np.random.get_state()
         hmm_log = logging.getLogger("hmmlearn.base")
         quiet = _DropNotConverging()
@@ -412,20 +433,96 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
             with warnings.catch_warnings():
                 # k-means on few or repeated frames ("fewer distinct points than clusters")
                 warnings.simplefilter("ignore", ConvergenceWarning)
-                model.fit(X, lengths)
+                yield
         finally:
             np.random.set_state(state)
             hmm_log.removeFilter(quiet)
+
+    def _finish(self, model: Any) -> Any:
+        """Floor the variances; FloatingPointError if the parameters are not usable."""
         model.covars_ = np.maximum(model.covars_, self.min_covar)
         arrays = (model.startprob_, model.transmat_, model.weights_, model.means_,
                   model.covars_)
         if not all(np.isfinite(a).all() for a in arrays) or \
                 not np.allclose(model.transmat_.sum(axis=1), 1.0):
             raise FloatingPointError("EM produced non-finite parameters")
+        return model
+
+    def _fit_one(self, X: NDArray[np.float64], lengths: NDArray[np.intp], n_states: int,
+                 seed: int) -> tuple[Any, float]:
+        """``GMMHMM.fit`` of one model (``engine="hmmlearn"``) and its training score."""
+        model = self.make_model(n_states, seed, means_prior=X.mean(axis=0))
+        with self._hmmlearn_quiet(seed):
+            model.fit(X, lengths)
+        self._finish(model)
         ll = float(model.score(X, lengths))
         if not np.isfinite(ll):
             raise FloatingPointError("training log-likelihood is not finite")
         return model, ll
+
+    def _fit_all(self, data: list[tuple[NDArray[np.float64], NDArray[np.intp]]],
+                 plan: list[tuple[int, int, int, int]],
+                 on_done: Callable[[int], None] | None = None
+                 ) -> tuple[list[tuple[Any, float] | None], list[str | None]]:
+        """Every (class, restart) model of ``plan`` (``(data index, restart, n_states,
+        seed)``): hmmlearn's initialisation, then one batched EM for all of them.
+
+        Returns per plan entry ``(model, training log-likelihood)`` or None, and the
+        error of each failed one.
+        """
+        out: list[tuple[Any, float] | None] = [None] * len(plan)
+        errors: list[str | None] = [None] * len(plan)
+        problems, owners = [], []
+        for i, (c, _, k, seed) in enumerate(plan):
+            X, lengths = data[c]
+            model = self.make_model(k, seed, means_prior=X.mean(axis=0))
+            try:
+                with self._hmmlearn_quiet(seed):
+                    model._init(X, lengths)       # GMMHMM.fit's own start (k-means)
+                    model._check()                # broadcasts the priors
+            except _FIT_ERRORS as exc:
+                errors[i] = str(exc)
+                continue
+            problems.append(EmProblem(
+                data=c, startprob=model.startprob_, transmat=model.transmat_,
+                weights=model.weights_, means=model.means_, covars=model.covars_,
+                transmat_prior=model.transmat_prior, weights_prior=model.weights_prior,
+                means_prior=model.means_prior, means_weight=model.means_weight,
+                covars_prior=model.covars_prior, covars_weight=model.covars_weight))
+            owners.append((i, model))
+        if not problems:
+            return out, errors
+        spherical = self.covariance_type == "spherical"
+        results = fit_batch(problems, data, n_iter=int(self.n_iter), tol=self.tol,
+                            spherical=spherical,
+                            on_done=None if on_done is None else
+                            (lambda j: on_done(owners[j][0])))
+        kept = []
+        for (i, model), problem, res in zip(owners, problems, results):
+            if res.error is not None:
+                errors[i] = res.error
+                continue
+            model.transmat_, model.weights_ = res.transmat, res.weights
+            model.means_, model.covars_ = res.means, res.covars
+            model.monitor_._reset()
+            model.monitor_.history.extend(res.history)
+            model.monitor_.iter = res.n_iter
+            try:
+                self._finish(model)
+            except FloatingPointError as exc:
+                errors[i] = str(exc)
+                continue
+            kept.append((i, model, replace(problem, transmat=model.transmat_,
+                                           weights=model.weights_, means=model.means_,
+                                           covars=model.covars_)))
+        if kept:
+            lls = forward_loglik([p for _, _, p in kept], data, spherical=spherical)
+            for (i, model, _), ll in zip(kept, lls):
+                if np.isfinite(ll):
+                    out[i] = (model, float(ll))
+                else:
+                    errors[i] = "training log-likelihood is not finite"
+        return out, errors
 
     def _transform(self, seqs: list[NDArray[np.float64]]) -> list[NDArray[np.float64]]:
         if self.scaler_ is None:
@@ -475,36 +572,50 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
             self.scaler_ = None
         tseqs = self._transform(seqs)
         rs = check_random_state(self.random_state)
-        self.models_, self.fit_history_, self.fit_report_ = [], [], []
-        n_states = []
+        data, plan = [], []
         for c in classes.tolist():
             idx = np.flatnonzero(y_arr == c)
             X = np.concatenate([tseqs[i] for i in idx])
             lengths = np.array([tseqs[i].shape[0] for i in idx])
             k = int(min(self.n_states, lengths.min()))
             seeds = rs.randint(0, 2**31 - 1, size=int(self.n_restarts))
-            best, best_ll, best_r, errors = None, -np.inf, -1, []
-            for r, seed in enumerate(seeds):
+            plan += [(len(data), r, k, int(seed)) for r, seed in enumerate(seeds)]
+            data.append((X, lengths))
+        if self.engine == "numpy":
+            fits, errors = self._fit_all(data, plan)
+        else:
+            fits, errors = [], []
+            for c, _, k, seed in plan:
                 try:
-                    model, ll = self._fit_one(X, lengths, k, int(seed))
-                except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
-                    errors.append(f"restart {r}: {exc}")
-                    continue
-                if ll > best_ll:
-                    best, best_ll, best_r = model, ll, r
+                    fits.append(self._fit_one(*data[c], k, seed))
+                    errors.append(None)
+                except _FIT_ERRORS as exc:
+                    fits.append(None)
+                    errors.append(str(exc))
+        self.models_, self.fit_history_, self.fit_report_ = [], [], []
+        n_states = []
+        for ci, c in enumerate(classes.tolist()):
+            X, lengths = data[ci]
+            mine = [i for i, p in enumerate(plan) if p[0] == ci]
+            best, best_ll, best_r = None, -np.inf, -1
+            failed = [f"restart {plan[i][1]}: {errors[i]}" for i in mine if fits[i] is None]
+            for i in mine:
+                if fits[i] is not None and fits[i][1] > best_ll:
+                    (best, best_ll), best_r = fits[i], plan[i][1]
+            k = plan[mine[0]][2]
             if best is None:
-                raise ValueError(f"could not fit the HMM of class {c!r} ({len(idx)} "
-                                 f"sequences, {X.shape[0]} frames): {'; '.join(errors)}")
+                raise ValueError(f"could not fit the HMM of class {c!r} ({len(lengths)} "
+                                 f"sequences, {X.shape[0]} frames): {'; '.join(failed)}")
             self.models_.append(best)
             hist = np.array(best.monitor_.history, dtype=np.float64)
             self.fit_history_.append(hist.tolist())
             self.fit_report_.append({
-                "class": c, "n_sequences": int(len(idx)), "n_frames": int(X.shape[0]),
+                "class": c, "n_sequences": int(len(lengths)), "n_frames": int(X.shape[0]),
                 "n_states": k, "restart": best_r, "log_likelihood": best_ll,
                 "converged": bool(best.monitor_.converged), "n_iter": int(best.monitor_.iter),
                 "ll_max_decrease": float(max(0.0, -np.diff(hist).min())) if hist.size > 1
                 else 0.0,
-                "failed_restarts": len(errors)})
+                "failed_restarts": len(failed)})
             n_states.append(k)
         self.classes_ = classes
         self.n_states_ = np.array(n_states, dtype=int)
