@@ -149,16 +149,41 @@ def extract_dataset(ds: Dataset, methods: Sequence[str], *, params: dict[str, An
 
 # ---------------------------------------------------------------------------- fitting
 
-def _fit_predict(task: tuple) -> dict[str, Any]:
+def _fit_predict(task: tuple) -> dict[str, dict[str, Any]]:
+    """One fit, its predictions per test set: ``{features: {test name: labels}}``.
+
+    ``features`` is a subset name, or a tuple ``("both", "arm", "hand", ...)``: the
+    two-stream model's arm and hand streams are then also the arm-only and hand-only
+    models (the same inputs, settings and seeds), so one fit answers all of them.
+    """
     name, features, params, train, train_labels, tests, seed = task
+    subsets = (features,) if isinstance(features, str) else tuple(features)
     method, p = _system(name, params)
-    est = SignRecognizer(method=method, features=features, random_state=seed, **p)
+    est = SignRecognizer(method=method, features=subsets[0], random_state=seed, **p)
     est.fit_features(train, train_labels)
-    out = {}
-    for name, frames in tests.items():
-        scores = est.decision_function_features(frames)
-        out[name] = est.classes_[np.argmax(scores, axis=1)].tolist()
+    out: dict[str, dict[str, Any]] = {f: {} for f in subsets}
+    for test_name, frames in tests.items():
+        seqs = est.transform_sequences(frames)
+        if len(subsets) == 1:
+            scores = {subsets[0]: est.score_sequences(seqs)}
+        else:
+            arm_seqs, hand_seqs = est._split_streams(seqs)
+            arm = est.classifier_.decision_function(arm_seqs)
+            hand = est.hand_classifier_.decision_function(hand_seqs)
+            scores = {"both": est.arm_weight * arm + hand, "arm": arm, "hand": hand}
+        for f in subsets:
+            out[f][test_name] = est.classes_[np.argmax(scores[f], axis=1)].tolist()
     return out
+
+
+def _fit_groups(system: str, features: Sequence[str], params: dict[str, Any]
+                ) -> list[tuple[str, ...]]:
+    """Feature subsets grouped by the fit that answers them: with two streams
+    (``arm_weight``), "both" also answers "arm" and "hand"."""
+    if "both" in features and _system(system, params)[1].get("arm_weight") is not None:
+        shared = ("both",) + tuple(f for f in features if f in ("arm", "hand"))
+        return [shared] + [(f,) for f in features if f not in shared]
+    return [(f,) for f in features]
 
 
 def _strip(frames: list[FrameFeatures], features: str) -> list[FrameFeatures]:
@@ -292,25 +317,29 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     subjects = [r.get("subject") for r in ds.rows]
     classes = sorted(set(labels))
 
-    tasks, keys = [], []
+    tasks, keys, owner = [], [], []       # owner: the task that answers each key
     for m in methods:
-        for f in features[m]:
-            fm = _strip(frames[m], f)
+        for group in _fit_groups(m, features[m], params):
+            fm = _strip(frames[m], group[0])
+            task_f = group[0] if len(group) == 1 else group
             for name, fit, test in folds:
                 fit_rows = [train_idx[i] for i in fit]
                 test_rows = [train_idx[i] for i in test]
-                tasks.append((m, f, params, [fm[i] for i in fit_rows],
+                tasks.append((m, task_f, params, [fm[i] for i in fit_rows],
                               [labels[i] for i in fit_rows],
                               {"test": [fm[i] for i in test_rows]}, seed))
-                keys.append((m, f, "case1", name, test_rows))
+                keys += [(m, f, "case1", name, test_rows) for f in group]
+                owner += [len(tasks) - 1] * len(group)
             if case2_idx:
-                tasks.append((m, f, params, [fm[i] for i in case2_fit],
+                tasks.append((m, task_f, params, [fm[i] for i in case2_fit],
                               [labels[i] for i in case2_fit],
                               {f"{d:g}": [fm[i] for i in idx] for d, idx in case2_idx.items()},
                               seed))
-                keys.append((m, f, "case2", None, None))
-    preds = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress,
-                      mapper=mapper)
+                keys += [(m, f, "case2", None, None) for f in group]
+                owner += [len(tasks) - 1] * len(group)
+    answers = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress,
+                        mapper=mapper)
+    preds = [answers[i][k[1]] for i, k in zip(owner, keys)]
 
     results: dict[str, Any] = {}
     for m in methods:

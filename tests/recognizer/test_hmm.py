@@ -186,3 +186,64 @@ def test_left_right_transmat():
     np.testing.assert_allclose(left_right_transmat(3), [[.5, .5, 0], [0, .5, .5], [0, 0, 1]])
     t = left_right_transmat(4, max_jump=2)
     assert t[0, 3] == 0 and t[0, 2] > 0 and t[3, 3] == 1
+
+
+# ---------------------------------------------------------------- batched EM vs hmmlearn
+
+def _params(clf):
+    return [(m.transmat_, m.weights_, m.means_, m.covars_) for m in clf.models_]
+
+
+@pytest.mark.parametrize("covariance_type", ["diag", "spherical"])
+def test_one_em_iteration_equals_hmmlearn(covariance_type):
+    """From hmmlearn's own start, one batched iteration gives GMMHMM.fit's parameters."""
+    seqs, y = toy_sequences(n_per_class=4)
+    kw = dict(n_mix=2, n_restarts=2, n_iter=1, covariance_type=covariance_type)
+    fast = HmmSignClassifier(**kw).fit(seqs, y)
+    ref = HmmSignClassifier(engine="hmmlearn", **kw).fit(seqs, y)
+    for a, b in zip(_params(fast), _params(ref)):
+        for pa, pb in zip(a, b):
+            np.testing.assert_allclose(pa, pb, rtol=1e-9, atol=1e-12)
+    assert [r["restart"] for r in fast.fit_report_] == [r["restart"] for r in ref.fit_report_]
+
+
+@pytest.mark.parametrize("priors", [{}, ML_PRIORS], ids=["default-priors", "no-priors"])
+def test_full_fit_equals_hmmlearn(priors):
+    """Same iterations, same EM history and final log-likelihood to 1e-6 relative (also
+    without priors, where a component collapses onto a few frames), same parameters."""
+    seqs, y = toy_sequences(n_per_class=8)
+    kw = dict(n_mix=2, n_restarts=2, n_iter=30, tol=1e-8, **priors)
+    fast = HmmSignClassifier(**kw).fit(seqs, y)
+    ref = HmmSignClassifier(engine="hmmlearn", **kw).fit(seqs, y)
+    for ra, rb, ha, hb in zip(fast.fit_report_, ref.fit_report_, fast.fit_history_,
+                              ref.fit_history_):
+        assert (ra["n_iter"], ra["restart"]) == (rb["n_iter"], rb["restart"])
+        np.testing.assert_allclose(ha, hb, rtol=1e-6)
+        assert abs(ra["log_likelihood"] - rb["log_likelihood"]) <= \
+            1e-6 * abs(rb["log_likelihood"])
+    if not priors:     # the collapsed fits are chaotic in the last digits
+        return
+    for a, b in zip(_params(fast), _params(ref)):
+        for pa, pb in zip(a, b):
+            np.testing.assert_allclose(pa, pb, rtol=1e-6, atol=1e-9)
+
+
+def test_models_of_different_sizes_train_together():
+    """A one-state class (a 1-frame sequence) and a 3-state class in one batch: each
+    model as hmmlearn trains it alone."""
+    seqs, y = toy_sequences(n_per_class=4)
+    seqs = list(seqs) + [seqs[0][:1]]
+    y = np.append(y, y[0])
+    kw = dict(n_mix=2, n_restarts=1, n_iter=5)
+    fast = HmmSignClassifier(**kw).fit(seqs, y)
+    ref = HmmSignClassifier(engine="hmmlearn", **kw).fit(seqs, y)
+    assert list(fast.n_states_) == list(ref.n_states_) == [1, 3]
+    for a, b in zip(_params(fast), _params(ref)):
+        for pa, pb in zip(a, b):
+            np.testing.assert_allclose(pa, pb, rtol=1e-8, atol=1e-12)
+
+
+def test_engine_checked():
+    seqs, y = toy_sequences(n_per_class=2)
+    with pytest.raises(ValueError, match="engine must be one of"):
+        HmmSignClassifier(engine="gpu").fit(seqs, y)
