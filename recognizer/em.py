@@ -199,10 +199,10 @@ class _Layout:
 def _logsumexp_states(x: NDArray[np.float64], axis: int) -> NDArray[np.float64]:
     """log-sum-exp over a short axis of states by pairwise ``logaddexp`` (exact for
     ``-inf``, faster than a reduction over an axis of length 3)."""
-    parts = np.moveaxis(x, axis, 0)
-    out = parts[0].copy()
-    for p in parts[1:]:
-        np.logaddexp(out, p, out=out)
+    index = (slice(None),) * axis
+    out = x[index + (0,)].copy()
+    for i in range(1, x.shape[axis]):
+        np.logaddexp(out, x[index + (i,)], out=out)
     return out
 
 

@@ -32,7 +32,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -461,8 +461,7 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
         return model, ll
 
     def _fit_all(self, data: list[tuple[NDArray[np.float64], NDArray[np.intp]]],
-                 plan: list[tuple[int, int, int, int]],
-                 on_done: Callable[[int], None] | None = None
+                 plan: list[tuple[int, int, int, int]]
                  ) -> tuple[list[tuple[Any, float] | None], list[str | None]]:
         """Every (class, restart) model of ``plan`` (``(data index, restart, n_states,
         seed)``): hmmlearn's initialisation, then one batched EM for all of them.
@@ -494,9 +493,7 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
             return out, errors
         spherical = self.covariance_type == "spherical"
         results = fit_batch(problems, data, n_iter=int(self.n_iter), tol=self.tol,
-                            spherical=spherical,
-                            on_done=None if on_done is None else
-                            (lambda j: on_done(owners[j][0])))
+                            spherical=spherical)
         kept = []
         for (i, model), problem, res in zip(owners, problems, results):
             if res.error is not None:
