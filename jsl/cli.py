@@ -492,7 +492,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--distance", type=float, default=2000.0, help="training distance in mm")
     p.add_argument("--plots", help="directory for confusion-matrix PNGs")
     p.add_argument("--seed", type=_non_negative_int, default=0)
-    p.add_argument("--workers", type=_workers, default=1)
+    p.add_argument("--workers", type=_workers, default="0",
+                   help="processes for feature extraction and the folds (default 0 = all "
+                   "cores)")
     p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser("recognize", help="print the sign a model sees in a sequence file")
