@@ -15,8 +15,9 @@ left-right GMM-HMM per class twice from the same seeds, on one core:
 
 Both run exactly ``--iters`` EM iterations (``tol=-inf``). The initialisation (hmmlearn's
 k-means, identical in both) is timed on its own, so the EM-only throughputs are
-``fit - init``. Reported: seconds, EM iterations x frames per second, the ratio, and the
-largest relative difference of the final log-likelihoods.
+``fit - init``. Reported: wall and CPU seconds (CPU time is the steadier measure on a
+shared machine), EM iterations x frames per second, the ratios, and the largest
+relative difference of the final log-likelihoods.
 """
 
 from __future__ import annotations
@@ -71,17 +72,17 @@ def main() -> None:
     n_frames = sum(int(x.shape[0]) for x, _ in data)
 
     # hmmlearn, model by model
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     ref = []
     for (X, lengths), seed in zip(data, seeds):
         model = clf.make_model(3, seed, means_prior=X.mean(axis=0))
         with clf._hmmlearn_quiet(seed):
             model.fit(X, lengths)
         ref.append(model)
-    t_hmmlearn = time.perf_counter() - t0
+    t_hmmlearn, c_hmmlearn = time.perf_counter() - t0, time.process_time() - c0
 
     # the shared initialisation alone
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     problems = []
     for c, ((X, lengths), seed) in enumerate(zip(data, seeds)):
         model = clf.make_model(3, seed, means_prior=X.mean(axis=0))
@@ -94,11 +95,11 @@ def main() -> None:
             transmat_prior=model.transmat_prior, weights_prior=model.weights_prior,
             means_prior=model.means_prior, means_weight=model.means_weight,
             covars_prior=model.covars_prior, covars_weight=model.covars_weight))
-    t_init = time.perf_counter() - t0
+    t_init, c_init = time.perf_counter() - t0, time.process_time() - c0
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     results = fit_batch(problems, data, n_iter=args.iters, tol=-np.inf)
-    t_em = time.perf_counter() - t0
+    t_em, c_em = time.perf_counter() - t0, time.process_time() - c0
 
     ll_ref = np.array([m.monitor_.history[-1] for m in ref])
     ll_new = np.array([r.history[-1] for r in results])
@@ -115,6 +116,9 @@ def main() -> None:
         "numpy EM frame-iterations/s": work / t_em,
         "EM speed-up": em_ref / t_em,
         "fit speed-up (with init)": t_hmmlearn / (t_init + t_em),
+        "CPU s: hmmlearn fit, init, numpy EM": f"{c_hmmlearn:.2f}, {c_init:.2f}, {c_em:.2f}",
+        "EM speed-up in CPU time": (c_hmmlearn - c_init) / c_em,
+        "fit speed-up in CPU time (with init)": c_hmmlearn / (c_init + c_em),
         "max relative log-likelihood difference": float(
             np.max(np.abs(ll_new - ll_ref) / np.abs(ll_ref))),
         "iterations equal": all(len(r.history) == m.monitor_.iter
