@@ -21,7 +21,7 @@ stopped and reported as failed at once (hmmlearn would run on with NaNs to ``n_i
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -284,7 +284,7 @@ def forward_loglik(problems: Sequence[EmProblem],
 def fit_batch(problems: Sequence[EmProblem],
               datasets: Sequence[tuple[NDArray[np.float64], NDArray[np.intp]]], *,
               n_iter: int, tol: float, spherical: bool = False,
-              on_done=None) -> list[EmResult]:
+              on_done: Callable[[int], None] | None = None) -> list[EmResult]:
     """Run EM on every problem together; one :class:`EmResult` per problem, in order.
 
     Parameters
