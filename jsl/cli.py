@@ -850,7 +850,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--distance", type=float, default=2000.0, help="training distance in mm")
     p.add_argument("--plots", help="directory for confusion-matrix PNGs (default: none)")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
-    p.add_argument("--workers", type=_workers, default="1", help="processes; 0 = all cores")
+    p.add_argument("--workers", type=_workers, default="0", help="processes for feature "
+                   "extraction and the folds; 0 = all cores")
     p.set_defaults(func=_cmd_evaluate)
 
     p = command("recognize", "print the sign a model sees in a sequence file")
