@@ -20,4 +20,4 @@ RESOLUTIONS: dict[str, tuple[int, int]] = {"320x240": (320, 240), "640x480": (64
                                            "512x424": (512, 424)}
 #: Depth noise models (``jsl.sim.noise.noise_preset``): none but the range limit, one per
 #: sensor, and the Kinect v1 model before its calibration on real depth frames.
-NOISE_PRESETS: tuple[str, ...] = ("ideal", *SENSORS, "kinect_v1_legacy")
+NOISE_PRESETS: tuple[str, ...] = ("ideal", "kinect_v1", "kinect_v1_legacy", "kinect_v2")

@@ -25,7 +25,7 @@ from jsl.sim.skeleton_noise import SkeletonNoise
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
 WORDS = ("meet", "come", "heavy", "west")
-#: Rejection off: a model trained on 12 clips of one signer is too narrow for the threshold
+#: Rejection off: a model trained on 24 clips of one signer is too narrow for the threshold
 #: model (margins of correct signs measured from -19 to -0.3 per frame, where models trained
 #: on the paper preset give -6 to -1), so these tests check segmentation, splitting and
 #: classification; rejection is measured in the README's evaluation.
@@ -34,11 +34,11 @@ ACCEPT_ALL = SpotterConfig(margin_per_frame=-np.inf)
 
 @pytest.fixture(scope="module")
 def clean_model(tmp_path_factory):
-    """The proposed recognizer trained on clean single signs (aiko, 2000 mm, 3 repetitions)."""
+    """The proposed recognizer trained on clean single signs (aiko, 2000 mm, 6 repetitions)."""
     from jsl.recognizer.experiment import train_model
     root = tmp_path_factory.mktemp("stream")
     config = preset_config("quick", signs=WORDS, subjects=("aiko",), distances_mm=(2000.0,),
-                           repetitions=3, seed=2, noise="ideal", skeleton_noise=0.0)
+                           repetitions=6, seed=2, noise="ideal", skeleton_noise=0.0)
     data = generate(root / "signs", config, workers=1, progress=False)
     path = train_model(data, root / "model.npz")
     return path, data
