@@ -89,12 +89,7 @@ def main() -> None:
         with clf._hmmlearn_quiet(seed):
             model._init(X, lengths)
             model._check()
-        problems.append(EmProblem(
-            data=c, startprob=model.startprob_, transmat=model.transmat_,
-            weights=model.weights_, means=model.means_, covars=model.covars_,
-            transmat_prior=model.transmat_prior, weights_prior=model.weights_prior,
-            means_prior=model.means_prior, means_weight=model.means_weight,
-            covars_prior=model.covars_prior, covars_weight=model.covars_weight))
+        problems.append(EmProblem.from_model(c, model))
     t_init, c_init = time.perf_counter() - t0, time.process_time() - c0
 
     t0, c0 = time.perf_counter(), time.process_time()

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from .atomic import atomic_path
-from .recording import Recording, RecordingError, load_recording
+from .recording import Recording, RecordingError, check_format_version, load_recording
 
 __all__ = ["MANIFEST_NAME", "Dataset", "DatasetError", "check_rows", "write_manifest",
            "write_json_atomic"]
@@ -101,13 +101,8 @@ def read_manifest(root: str | os.PathLike[str]) -> dict[str, Any]:
         raise DatasetError(f"{path}: corrupt manifest (invalid JSON at line {exc.lineno})") from None
     if not isinstance(doc, dict) or doc.get("format") != _FORMAT:
         raise DatasetError(f"{path}: not a {_FORMAT} manifest")
-    version = doc.get("format_version", 0)
-    if not isinstance(version, int) or isinstance(version, bool):
-        raise DatasetError(f"{path}: manifest format_version must be a whole number, "
-                           f"got {version!r}")
-    if version > _FORMAT_VERSION:
-        raise DatasetError(f"{path}: manifest version {version} is newer than "
-                           f"this reader ({_FORMAT_VERSION})")
+    check_format_version(doc.get("format_version", 0), _FORMAT_VERSION,
+                         f"{path}: manifest format_version", DatasetError)
     check_rows(path, doc.get("sequences"))
     for key in ("generator", "config"):
         if not isinstance(doc.get(key, {}), dict):

@@ -64,6 +64,7 @@ __all__ = [
     "RecordingError",
     "save_recording",
     "load_recording",
+    "check_format_version",
 ]
 
 #: Kinect SDK v1 joint order (``NUI_SKELETON_POSITION_INDEX``).
@@ -262,6 +263,17 @@ def save_recording(path: str | os.PathLike[str], rec: Recording, *,
 
 
 _REQUIRED = ("skeleton_m", "tracking_state", "fps", "meta")
+
+
+def check_format_version(version: Any, newest: int, what: str,
+                         error: type[Exception] = RecordingError) -> int:
+    """``version`` of a file format, checked: a whole number this reader knows (at most
+    ``newest``); else ``error`` with a message that starts with ``what``."""
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise error(f"{what} must be a whole number, got {version!r}")
+    if version > newest:
+        raise error(f"{what} is {version}, newer than this reader ({newest})")
+    return version
 #: What a damaged archive raises while it is read (zlib: a corrupt deflate stream;
 #: MemoryError: a header that declares an absurd array shape; RuntimeError: an
 #: unsupported or encrypted zip member).
@@ -301,13 +313,8 @@ def load_recording(path: str | os.PathLike[str], *, with_depth: bool = True) -> 
             meta = json.loads(str(npz["meta"][()]))
             if not isinstance(meta, dict):
                 raise RecordingError(f"{src}: meta is not a JSON object")
-            version = meta.get("format_version", FORMAT_VERSION)
-            if not isinstance(version, int) or isinstance(version, bool):
-                raise RecordingError(f"{src}: meta.format_version must be a whole number, got "
-                                     f"{version!r}")
-            if version > FORMAT_VERSION:
-                raise RecordingError(f"{src}: format version {version} is newer "
-                                     f"than this reader ({FORMAT_VERSION})")
+            check_format_version(meta.get("format_version", FORMAT_VERSION), FORMAT_VERSION,
+                                 f"{src}: meta.format_version", RecordingError)
             fps = npz["fps"]
             if fps.shape != () or not np.issubdtype(fps.dtype, np.number):
                 raise RecordingError(f"{src}: fps must be one number, got shape {fps.shape} "

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +63,16 @@ class EmProblem:
     means_weight: NDArray[np.float64]
     covars_prior: NDArray[np.float64]
     covars_weight: NDArray[np.float64]
+
+    @classmethod
+    def from_model(cls, data: int, model: Any) -> EmProblem:
+        """The problem of an initialised hmmlearn ``GMMHMM`` (its parameters and priors)
+        on dataset ``data``."""
+        return cls(data=data, startprob=model.startprob_, transmat=model.transmat_,
+                   weights=model.weights_, means=model.means_, covars=model.covars_,
+                   transmat_prior=model.transmat_prior, weights_prior=model.weights_prior,
+                   means_prior=model.means_prior, means_weight=model.means_weight,
+                   covars_prior=model.covars_prior, covars_weight=model.covars_weight)
 
 
 @dataclass

@@ -27,6 +27,7 @@ import numpy as np
 
 from jsl.core.dataset import Dataset, DatasetError
 from .config import PROTOCOLS, SUBSETS, SYSTEMS, HmmConfig
+from .hmm import fit_progress
 from .features import extract_frames
 from .frames import FrameFeatures
 from .pipeline import SignRecognizer
@@ -48,6 +49,18 @@ DEFAULT_FEATURES: dict[str, tuple[str, ...]] = {"proposed": FEATURES, "proposed_
 
 class ExperimentError(ValueError):
     """The dataset cannot support the requested experiment; one line, naming it."""
+
+
+def open_dataset(path: str | os.PathLike[str]) -> Dataset:
+    """The dataset at ``path`` for an experiment: :class:`ExperimentError` if it cannot be
+    opened or holds no sequences."""
+    try:
+        ds = Dataset.open(path)
+    except DatasetError as exc:
+        raise ExperimentError(str(exc)) from None
+    if len(ds) == 0:
+        raise ExperimentError(f"{ds.root}: dataset has no sequences")
+    return ds
 
 
 # ---------------------------------------------------------------------------- features
@@ -276,12 +289,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                                       f"{', '.join(FEATURES)}")
     if protocol not in PROTOCOLS:
         raise ExperimentError(f"unknown protocol {protocol!r}; choose {' or '.join(PROTOCOLS)}")
-    try:
-        ds = Dataset.open(dataset_dir)
-    except DatasetError as exc:
-        raise ExperimentError(str(exc)) from None
-    if len(ds) == 0:
-        raise ExperimentError(f"{ds.root}: dataset has no sequences")
+    ds = open_dataset(dataset_dir)
     distances = sorted({r["distance_mm"] for r in ds.rows if r.get("distance_mm") is not None})
     if train_distance_mm is not None and distances:
         if train_distance_mm not in distances:
@@ -499,10 +507,7 @@ def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str]
     """Fit one recognizer on a dataset (optionally one distance) and save it."""
     from .model_io import save_model
 
-    try:
-        ds = Dataset.open(dataset_dir)
-    except DatasetError as exc:
-        raise ExperimentError(str(exc)) from None
+    ds = open_dataset(dataset_dir)
     if distance_mm is not None:
         ds = ds.select(distance_mm=float(distance_mm))
     if len(ds) == 0:
@@ -510,7 +515,8 @@ def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str]
                               + (f" at {distance_mm:g} mm" if distance_mm is not None else ""))
     est = system_recognizer(method, hmm).set_params(subset=features, random_state=seed)
     frames = extract_dataset(ds, (method,), workers=workers, progress=True)[method]
-    est.fit_features(frames, [r["sign"] for r in ds.rows])
+    with fit_progress(f"training {method} ({features})"):
+        est.fit_features(frames, [r["sign"] for r in ds.rows])
     return Path(save_model(out, est, manifest_hash=ds.manifest_hash(),
                            extra={"dataset": str(ds.root), "distance_mm": distance_mm,
                                   "n_sequences": len(ds)}))

@@ -30,6 +30,7 @@ at once (``engine="hmmlearn"`` runs ``GMMHMM.fit`` model by model instead).
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import logging
 import warnings
 from collections.abc import Iterator, Sequence
@@ -47,8 +48,26 @@ from sklearn.utils.validation import check_is_fitted
 
 from .em import EmProblem, fit_batch, forward_loglik
 
-__all__ = ["HmmNetwork", "HmmSignClassifier", "check_sequences", "left_right_transmat",
-           "log_posterior"]
+#: The progress bar of :func:`fit_progress` in this context, if any.
+_progress: contextvars.ContextVar[Any] = contextvars.ContextVar("hmm_fit_progress",
+                                                                 default=None)
+
+
+@contextlib.contextmanager
+def fit_progress(desc: str = "HMM training") -> Iterator[Any]:
+    """Show a progress bar (tqdm, on stderr) of the HMMs trained inside the block: one tick
+    per model (class and restart) as its EM stops. Training code is unchanged; only
+    fits in this process and context are counted."""
+    from tqdm.auto import tqdm
+    with tqdm(total=0, desc=desc, unit="model", leave=False) as bar:
+        token = _progress.set(bar)
+        try:
+            yield bar
+        finally:
+            _progress.reset(token)
+
+__all__ = ["HmmNetwork", "HmmSignClassifier", "check_sequences", "fit_progress",
+           "left_right_transmat", "log_posterior"]
 
 _COVARIANCE_TYPES = ("diag", "spherical")
 _ENGINES = ("numpy", "hmmlearn")
@@ -482,18 +501,18 @@ class HmmSignClassifier(ClassifierMixin, BaseEstimator):
             except _FIT_ERRORS as exc:
                 errors[i] = str(exc)
                 continue
-            problems.append(EmProblem(
-                data=c, startprob=model.startprob_, transmat=model.transmat_,
-                weights=model.weights_, means=model.means_, covars=model.covars_,
-                transmat_prior=model.transmat_prior, weights_prior=model.weights_prior,
-                means_prior=model.means_prior, means_weight=model.means_weight,
-                covars_prior=model.covars_prior, covars_weight=model.covars_weight))
+            problems.append(EmProblem.from_model(c, model))
             owners.append((i, model))
         if not problems:
             return out, errors
         spherical = self.covariance_type == "spherical"
+        bar = _progress.get()
+        if bar is not None:
+            bar.total = (bar.total or 0) + len(problems)
+            bar.refresh()
         results = fit_batch(problems, data, n_iter=int(self.n_iter), tol=self.tol,
-                            spherical=spherical)
+                            spherical=spherical,
+                            on_done=None if bar is None else (lambda _k: bar.update(1)))
         kept = []
         for (i, model), problem, res in zip(owners, problems, results):
             if res.error is not None:

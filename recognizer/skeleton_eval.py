@@ -27,21 +27,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from jsl.core.dataset import Dataset, DatasetError
-from .experiment import ExperimentError, _pool_map, _summary
+from jsl.core.dataset import Dataset
+from .experiment import ExperimentError, _pool_map, _summary, open_dataset
 from .skeleton import SkeletonRecognizer, skeleton_features
 
 __all__ = ["evaluate_loso", "evaluate_transfer", "read_label_map", "format_summary"]
 
-
-def _open(path: str | os.PathLike[str]) -> Dataset:
-    try:
-        ds = Dataset.open(path)
-    except DatasetError as exc:
-        raise ExperimentError(str(exc)) from None
-    if len(ds) == 0:
-        raise ExperimentError(f"{ds.root}: dataset has no sequences")
-    return ds
 
 
 def _features(ds: Dataset, est: SkeletonRecognizer) -> list[np.ndarray]:
@@ -89,7 +80,7 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
 
     ``held_out``: test only these subjects (each still against all others); default all.
     """
-    ds = _open(dataset_dir)
+    ds = open_dataset(dataset_dir)
     params = {**dict(params or {}), "random_state": seed}
     est = SkeletonRecognizer(**params)
     subjects = [str(r.get("subject")) for r in ds.rows]
@@ -147,7 +138,7 @@ def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.Path
     ``shared_only``: test only the sequences whose class is a training class (the others
     are counted in ``settings["left_out_classes"]``) instead of refusing them.
     """
-    train, test = _open(train_dir), _open(test_dir)
+    train, test = open_dataset(train_dir), open_dataset(test_dir)
     label_map = dict(label_map or {})
     train_labels = [label_map.get(str(r["sign"]), str(r["sign"])) for r in train.rows]
     known = set(train_labels)

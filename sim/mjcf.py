@@ -105,16 +105,20 @@ def _export_assets(spec: mujoco.MjSpec, assets: Path) -> list[str]:
         written.append(name)
         return name
 
+    def copy(file: str, folder: Path) -> str:
+        """Copy an asset file (relative to ``folder``) beside the model; its new name."""
+        src = Path(file)
+        src = src if src.is_absolute() else folder / src
+        name = unique(Path(src.name).stem, src.suffix)
+        assets.mkdir(exist_ok=True)
+        shutil.copyfile(src, assets / name)
+        return name
+
     mesh_src = _source_dir(spec, spec.meshdir)
     for i, mesh in enumerate(spec.meshes):
         stem = mesh.name or f"mesh{i}"
         if mesh.file:
-            src = Path(mesh.file)
-            src = src if src.is_absolute() else mesh_src / src
-            name = unique(Path(src.name).stem, src.suffix)
-            assets.mkdir(exist_ok=True)
-            shutil.copyfile(src, assets / name)
-            mesh.file = name
+            mesh.file = copy(mesh.file, mesh_src)
         elif len(mesh.uservert) and len(mesh.userface):
             # (vertices without faces, a convex hull, stay inline: OBJ needs faces)
             verts = np.asarray(mesh.uservert, np.float64).reshape(-1, 3)
@@ -129,12 +133,7 @@ def _export_assets(spec: mujoco.MjSpec, assets: Path) -> list[str]:
     tex_src = _source_dir(spec, spec.texturedir)
     for texture in spec.textures:
         if texture.file:
-            src = Path(texture.file)
-            src = src if src.is_absolute() else tex_src / src
-            name = unique(Path(src.name).stem, src.suffix)
-            assets.mkdir(exist_ok=True)
-            shutil.copyfile(src, assets / name)
-            texture.file = name
+            texture.file = copy(texture.file, tex_src)
     if written:
         spec.meshdir = spec.texturedir = ASSETS_DIR
     return written

@@ -93,9 +93,49 @@ def test_nothing_installed_under_a_generic_name():
     assert Path(jsl.recognizer.__file__).parent == ROOT / "recognizer"
 
 
-def test_commands_that_do_not_render_never_import_the_simulator():
-    code = ("import sys; from jsl.cli import build_parser; build_parser(); "
-            "import jsl.recognizer.experiment, jsl.recognizer.stream, jsl.core.readers; "
-            "print(sorted(m for m in ('jsl.sim', 'mujoco') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+@pytest.mark.parametrize("code, heavy", [
+    # commands that render nothing (train, evaluate, import, recognize) never load MuJoCo
+    ("from jsl.cli import build_parser; build_parser(); import jsl.recognizer.experiment, "
+     "jsl.recognizer.stream, jsl.core.readers", ("jsl.sim", "mujoco")),
+    # the recognizer package loads its heavy parts on first use
+    ("import jsl.recognizer", ("jsl.sim", "mujoco", "hmmlearn", "sklearn", "cv2")),
+    ("import jsl.recognizer as r; r.SignRecognizer; r.load_model", ("jsl.sim", "mujoco")),
+], ids=["cli", "recognizer", "recognizer-names"])
+def test_imports_stay_light(code, heavy):
+    probe = f"import sys; {code}; print(sorted(m for m in {heavy!r} if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_no_import_circle():
+    """No module reaches itself through the project's imports (deferred ones included)."""
+    names = {name for _, name, _, _ in MODULES}
+    graph = {}
+    for package, name, is_pkg, path in MODULES:
+        deps = set()
+        for imported in _imports(name, is_pkg, path):
+            # "from pkg import mod" names the module pkg.mod when there is one
+            while imported and imported not in names:
+                imported = imported.rpartition(".")[0]
+            if imported and imported != name and not name.startswith(imported + "."):
+                deps.add(imported)
+        graph[name] = deps
+    state: dict[str, int] = {}
+    path: list[str] = []
+
+    def visit(node: str) -> None:
+        state[node] = 1
+        path.append(node)
+        for dep in sorted(graph.get(node, ())):
+            if state.get(dep) == 1:
+                cycle = path[path.index(dep):] + [dep]
+                raise AssertionError("import circle: " + " -> ".join(cycle))
+            if dep not in state:
+                visit(dep)
+        path.pop()
+        state[node] = 2
+
+    for node in sorted(graph):
+        if node not in state:
+            visit(node)

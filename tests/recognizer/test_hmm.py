@@ -247,3 +247,16 @@ def test_engine_checked():
     seqs, y = toy_sequences(n_per_class=2)
     with pytest.raises(ValueError, match="engine must be one of"):
         HmmSignClassifier(engine="gpu").fit(seqs, y)
+
+
+def test_fit_progress_counts_every_trained_model():
+    from jsl.recognizer.hmm import fit_progress
+    rng = np.random.default_rng(3)
+    seqs = [rng.normal(c, 1.0, (int(rng.integers(12, 20)), 2)) for c in (0, 3) for _ in range(4)]
+    y = ["a"] * 4 + ["b"] * 4
+    clf = HmmSignClassifier(n_states=2, n_mix=1, n_iter=5, n_restarts=2, random_state=0)
+    with fit_progress() as bar:
+        clf.fit(seqs, y)
+    assert bar.total == bar.n == 4                  # 2 classes x 2 restarts, each stopped
+    clf.fit(seqs, y)                                # outside the block: nothing counted
+    assert bar.n == 4
