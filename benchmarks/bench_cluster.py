@@ -41,22 +41,13 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Any
+from _table import machine_busy_s  # beside this script
 
 _REPO = Path(__file__).resolve().parents[1]
 if str(_REPO) not in sys.path:
     sys.path.insert(0, str(_REPO))
 
 _TAG = "@@BENCH_CLUSTER@@ "
-
-
-def _machine_busy_s() -> float:
-    """CPU-seconds all processes on the machine have used so far (from /proc/stat)."""
-    try:
-        f = Path("/proc/stat").read_text().split("\n", 1)[0].split()
-        user, nice, system, _idle, _iowait, irq, softirq, steal = map(int, f[1:9])
-        return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
-    except (OSError, ValueError, IndexError):
-        return math.nan
 
 
 def _process_tree_cpu_s() -> float:
@@ -82,7 +73,7 @@ def child(p: dict[str, Any]) -> dict[str, Any]:
     root = tmp / "data"
     out: dict[str, Any] = {"mode": p["mode"], "prestarted": p["prestarted"]}
     try:
-        busy0, cpu0 = _machine_busy_s(), _process_tree_cpu_s()
+        busy0, cpu0 = machine_busy_s(), _process_tree_cpu_s()
         t0 = time.perf_counter()
         t_start = t0                      # when the workers are up, for the started runs
         if kind == "pool":
@@ -98,7 +89,7 @@ def child(p: dict[str, Any]) -> dict[str, Any]:
         if not p["prestarted"]:
             t_end = time.perf_counter()
         wall = time.perf_counter() - t0
-        busy = _machine_busy_s() - busy0
+        busy = machine_busy_s() - busy0
         ours = _process_tree_cpu_s() - cpu0    # workers reaped by now (pool/cluster closed)
         rows = read_manifest(root)["sequences"]
     finally:
@@ -124,9 +115,9 @@ def wait_idle(limit_s: float, threshold_cores: float = 0.3) -> float:
     t_end = time.monotonic() + limit_s
     load = math.nan
     while True:
-        b0 = _machine_busy_s()
+        b0 = machine_busy_s()
         time.sleep(2.0)
-        load = (_machine_busy_s() - b0) / 2.0
+        load = (machine_busy_s() - b0) / 2.0
         if load < threshold_cores or time.monotonic() >= t_end:
             return load
 

@@ -76,6 +76,7 @@ import time
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
+from _table import machine_busy_s  # beside this script
 
 _REPO = Path(__file__).resolve().parents[1]
 if str(_REPO) not in sys.path:
@@ -90,16 +91,6 @@ _MEAN_DURATION_SCALE = 1.025
 
 
 # --------------------------------------------------------------------------- child: throughput
-
-
-def _machine_busy_s() -> float:
-    """CPU-seconds all processes on the machine have used so far (from /proc/stat)."""
-    try:
-        f = Path("/proc/stat").read_text().split("\n", 1)[0].split()
-        user, nice, system, _idle, _iowait, irq, softirq, steal = map(int, f[1:9])
-        return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
-    except (OSError, ValueError, IndexError):
-        return math.nan
 
 
 def _rusage_cpu_s() -> float:
@@ -140,11 +131,11 @@ def child_generate(p: dict[str, Any]) -> dict[str, Any]:
                     events.append((t, f"sequences/{entry.name}"))
 
     try:
-        cpu0, busy0 = _rusage_cpu_s(), _machine_busy_s()
+        cpu0, busy0 = _rusage_cpu_s(), machine_busy_s()
         t0 = time.perf_counter()
         generate(root, config, workers=p["workers"], progress=progress)
         wall = time.perf_counter() - t0
-        cpu, busy = _rusage_cpu_s() - cpu0, _machine_busy_s() - busy0
+        cpu, busy = _rusage_cpu_s() - cpu0, machine_busy_s() - busy0
         rows = read_manifest(root)["sequences"]
         n_frames = {r["file"]: int(r["n_frames"]) for r in rows}
         disk = sum(f.stat().st_size for f in seqdir.glob("*.npz"))
@@ -360,7 +351,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     # Timed passes: each stage's minimum over the passes (robust to interference from
     # other processes; every pass does identical work).
     passes = []
-    cpu0, busy0, t_all = time.process_time(), _machine_busy_s(), pc()
+    cpu0, busy0, t_all = time.process_time(), machine_busy_s(), pc()
     for _ in range(max(1, p.get("stage_repeats", 3))):
         T_pass: dict[str, float] = defaultdict(float)
         t = pc()
@@ -368,7 +359,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         passes.append((pc() - t, T_pass))
     wall_all = pc() - t_all
     own_cpu = time.process_time() - cpu0
-    other_cores = max(0.0, _machine_busy_s() - busy0 - own_cpu) / wall_all
+    other_cores = max(0.0, machine_busy_s() - busy0 - own_cpu) / wall_all
     T = {k: min(tp[k] for _, tp in passes) for k in passes[0][1]}
     timed_total = min(w for w, _ in passes)
     n = res["n"]
@@ -447,9 +438,9 @@ def wait_idle(max_wait_s: float, threshold_cores: float = 0.3, sample_s: float =
     """
     deadline = time.monotonic() + max_wait_s
     while True:
-        b0 = _machine_busy_s()
+        b0 = machine_busy_s()
         time.sleep(sample_s)
-        busy = (_machine_busy_s() - b0) / sample_s
+        busy = (machine_busy_s() - b0) / sample_s
         if not busy >= threshold_cores or time.monotonic() >= deadline:   # NaN: no /proc
             return busy
         print(f"    machine busy ({busy:.2f} cores used by other processes), waiting ...",
