@@ -42,8 +42,19 @@ FILLS: tuple[str, ...] = get_args(Fill)
 _PROPOSED_ONLY = ("arm_variant", "hand_position", "smooth_frames", "hand_point")
 
 
+class _Settings:
+    """What the settings dataclasses share: their field names and a JSON-ready dict."""
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
 @dataclass(frozen=True)
-class FeatureConfig:
+class FeatureConfig(_Settings):
     """Every choice of the per-frame feature extraction (all have the paper's value or a
     documented default). Field names are the keyword options of
     :func:`~jsl.recognizer.features.extract_frames`.
@@ -200,19 +211,13 @@ class FeatureConfig:
             raise ValueError(f"out_size ({self.out_size}) must be a multiple of n_blocks "
                              f"({self.n_blocks})")
 
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(cls))
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
 
 
 _DEFAULTS = {f.name: f.default for f in fields(FeatureConfig)}
 
 
 @dataclass(frozen=True)
-class HmmConfig:
+class HmmConfig(_Settings):
     """HMM training settings: the parameters of
     :class:`~jsl.recognizer.hmm.HmmSignClassifier` that do not depend on the data
     (see there for each; ``covar_scale`` and ``random_state`` are set by the recognizer).
@@ -254,12 +259,6 @@ class HmmConfig:
             raise ValueError(f"min_covar and tol must be positive, got {self.min_covar}, "
                              f"{self.tol}")
 
-    @classmethod
-    def names(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(cls))
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
 
 
 #: The project's proposed method: the paper's pipeline with its documented departures,

@@ -444,52 +444,48 @@ def test_error_unknown_handshape(tmp_path):
     assert "unknown handshape 'FLATT'" in msg and "CLAW" in msg and "t=0.5" in msg
 
 
-def test_error_non_unit_normal(tmp_path):
-    _write(tmp_path, n="[0, 0, 1.2]")
-    assert "not a unit vector" in _error(tmp_path)
+@pytest.mark.parametrize("field, message", [
+    ({"n": "[0, 0, 1.2]"}, "not a unit vector"),
+    ({"n": "[0.6, 0, 0.8]"}, "not orthogonal"),
+    ({"t_last": "0.90"}, "t=1"),
+    ({"t_last": "0.40"}, "increase"),
+], ids=["non-unit-normal", "non-orthogonal", "t-not-ending-at-1", "t-not-increasing"])
+def test_error_bad_keyframe(tmp_path, field, message):
+    _write(tmp_path, **field)
+    assert message in _error(tmp_path)
 
 
-def test_error_non_orthogonal(tmp_path):
-    _write(tmp_path, n="[0.6, 0, 0.8]")
-    assert "not orthogonal" in _error(tmp_path)
-
-
-def test_error_t_not_ending_at_1(tmp_path):
-    _write(tmp_path, t_last="0.90")
-    assert "t=1" in _error(tmp_path)
-
-
-def test_error_t_not_increasing(tmp_path):
-    _write(tmp_path, t_last="0.40")
-    assert "increase" in _error(tmp_path)
+def _good_with(old: str, new: str) -> str:
+    """The good script with one piece of text replaced."""
+    return GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace(old, new)
 
 
 def test_error_t_not_starting_at_0(tmp_path):
-    text = GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace("t: 0.00", "t: 0.10")
+    text = _good_with("t: 0.00", "t: 0.10")
     _write(tmp_path, text=text)
     assert "t=0" in _error(tmp_path)
 
 
 def test_error_missing_field(tmp_path):
-    text = GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace(
+    text = _good_with(
         "duration_s: 1.0\n", "")
     _write(tmp_path, text=text)
     assert "missing field" in _error(tmp_path) and "duration_s" in _error(tmp_path)
 
 
 def test_error_multiline_description(tmp_path):
-    text = GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace(
+    text = _good_with(
         '"A test sign."', '"two\\nlines"')
     _write(tmp_path, text=text)
     assert "one line" in _error(tmp_path)
 
 
 def test_error_unknown_pose_and_bad_key(tmp_path):
-    text = GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace(
+    text = _good_with(
         "{t: 0.00, L: REST, R: REST}", "{t: 0.00, both: RESTT}")
     _write(tmp_path, text=text)
     assert "unknown pose 'RESTT'" in _error(tmp_path)
-    text = GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace(
+    text = _good_with(
         "{t: 0.00, L: REST, R: REST}", "{t: 0.00, both: REST, L: REST}")
     _write(tmp_path, text=text)
     assert "cannot be combined" in _error(tmp_path)
@@ -503,7 +499,7 @@ def test_error_name_mismatch_and_yaml_syntax(tmp_path):
 
 
 def test_error_arm_without_end_key(tmp_path):
-    text = GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace(
+    text = _good_with(
         "{t: 1.0, L: REST, R: REST}", "{t: 1.0, R: REST}")
     _write(tmp_path, text=text)
     assert "arm L needs keys at t=0 and t=1" in _error(tmp_path)
