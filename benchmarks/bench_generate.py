@@ -224,11 +224,11 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     from jsl.sim.build import build_model
     from jsl.sim.dataset import spec_from_row
     from jsl.sim.noise import to_depth_mm
-    from jsl.sim.perform import neutral_point_world, perform
+    from jsl.sim.perform import perform
     from jsl.sim.render import DepthRenderer
-    from jsl.sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, simulate
+    from jsl.sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, place_camera, simulate
     from jsl.sim.signs import get_sign
-    from jsl.sim.skeleton import camera_pose, joint_visibility, set_camera, world_to_sdk
+    from jsl.sim.skeleton import joint_visibility, world_to_sdk
 
     pc = time.perf_counter
     config = _config(p)
@@ -257,16 +257,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         T["perform (IK)"] += pc() - t
 
         t = pc()
-        cam_pos, cam_axes = camera_pose(
-            neutral_point_world(sm, perf), spec.distance_mm / 1000.0,
-            height_m=sensor.height_m + perf.camera_height_m,
-            tilt_deg=sensor.tilt_deg + perf.camera_tilt_deg)
-        set_camera(m, cam_pos, cam_axes)
-        data = mujoco.MjData(m)
-        data.qpos[:] = qpos[0]
-        mujoco.mj_kinematics(m, data)
-        mujoco.mj_camlight(m, data)
-        background_m = renderer.render_m(data, signer=False)
+        data, background_m, cam_pos, cam_axes = place_camera(sm, renderer, spec, perf, qpos[0])
         n = len(qpos)
         depth_mm = np.empty((n, sensor.height, sensor.width), np.uint16)
         clean_m = np.empty((n, sensor.height, sensor.width), np.float32)

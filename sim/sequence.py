@@ -115,6 +115,27 @@ def simulate(spec: SequenceSpec, *, cache: _WorkerCache = worker_cache) -> Simul
                               rng_skel=rng_skel, cache=cache, source=f"<simulated {spec.sign}>")
 
 
+def place_camera(sm: SignerModel, renderer: DepthRenderer, spec: Any, perf: Performance,
+                 qpos0: NDArray[np.float64]
+                 ) -> tuple[mujoco.MjData, NDArray[np.float32], NDArray[np.float64],
+                            NDArray[np.float64]]:
+    """Aim the sensor at the performance's neutral point from ``spec.distance_mm`` (with
+    the performance's camera height and tilt); return the MuJoCo data in the first pose
+    ``qpos0``, the background's depth in metres (the scene without the signer) and the
+    camera's position and axes in the world."""
+    sensor = spec.sensor
+    cam_pos, cam_axes = camera_pose(
+        neutral_point_world(sm, perf), spec.distance_mm / 1000.0,
+        height_m=sensor.height_m + perf.camera_height_m,
+        tilt_deg=sensor.tilt_deg + perf.camera_tilt_deg)
+    set_camera(sm.model, cam_pos, cam_axes)
+    data = mujoco.MjData(sm.model)
+    data.qpos[:] = qpos0
+    mujoco.mj_kinematics(sm.model, data)
+    mujoco.mj_camlight(sm.model, data)
+    return data, renderer.render_m(data, signer=False), cam_pos, cam_axes
+
+
 def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[str, Any],
                        rng_depth: np.random.Generator, rng_skel: np.random.Generator,
                        t_norm: NDArray[np.float64] | None = None,
@@ -133,17 +154,7 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
     sensor = spec.sensor
     intr = sensor.intrinsics
     qpos, ik_err = perform(sm, sign, perf, fps=sensor.fps, t_norm=t_norm)
-    cam_pos, cam_axes = camera_pose(
-        neutral_point_world(sm, perf), spec.distance_mm / 1000.0,
-        height_m=sensor.height_m + perf.camera_height_m,
-        tilt_deg=sensor.tilt_deg + perf.camera_tilt_deg)
-    set_camera(m, cam_pos, cam_axes)
-
-    data = mujoco.MjData(m)
-    data.qpos[:] = qpos[0]
-    mujoco.mj_kinematics(m, data)
-    mujoco.mj_camlight(m, data)
-    background_m = renderer.render_m(data, signer=False)
+    data, background_m, cam_pos, cam_axes = place_camera(sm, renderer, spec, perf, qpos[0])
 
     n = len(qpos)
     depth_mm = np.empty((n, sensor.height, sensor.width), np.uint16)
