@@ -226,7 +226,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     from jsl.sim.noise import to_depth_mm
     from jsl.sim.perform import perform
     from jsl.sim.render import DepthRenderer
-    from jsl.sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, place_camera, simulate
+    from jsl.sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, frame_buffers, place_camera, simulate
     from jsl.sim.signs import get_sign
     from jsl.sim.skeleton import joint_visibility, world_to_sdk
 
@@ -259,10 +259,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         t = pc()
         data, background_m, cam_pos, cam_axes = place_camera(sm, renderer, spec, perf, qpos[0])
         n = len(qpos)
-        depth_mm = np.empty((n, sensor.height, sensor.width), np.uint16)
-        clean_m = np.empty((n, sensor.height, sensor.width), np.float32)
-        user = np.empty((n, sensor.height, sensor.width), np.bool_)
-        joints_world = np.empty((n, 20, 3))
+        depth_mm, clean_m, user, joints_world = frame_buffers(n, sensor)
         T["setup (camera, background)"] += pc() - t
 
         steps = spec.noise.steps

@@ -136,6 +136,16 @@ def place_camera(sm: SignerModel, renderer: DepthRenderer, spec: Any, perf: Perf
     return data, renderer.render_m(data, signer=False), cam_pos, cam_axes
 
 
+def frame_buffers(n: int, sensor: DepthSensor
+                  ) -> tuple[NDArray[np.uint16], NDArray[np.float32], NDArray[np.bool_],
+                             NDArray[np.float64]]:
+    """Arrays for ``n`` frames: noisy depth (mm), clean depth (m), user mask, and the 20
+    joints in the world."""
+    shape = (n, sensor.height, sensor.width)
+    return (np.empty(shape, np.uint16), np.empty(shape, np.float32), np.empty(shape, np.bool_),
+            np.empty((n, 20, 3)))
+
+
 def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[str, Any],
                        rng_depth: np.random.Generator, rng_skel: np.random.Generator,
                        t_norm: NDArray[np.float64] | None = None,
@@ -157,10 +167,7 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
     data, background_m, cam_pos, cam_axes = place_camera(sm, renderer, spec, perf, qpos[0])
 
     n = len(qpos)
-    depth_mm = np.empty((n, sensor.height, sensor.width), np.uint16)
-    clean_m = np.empty((n, sensor.height, sensor.width), np.float32)
-    user = np.empty((n, sensor.height, sensor.width), np.bool_)
-    joints_world = np.empty((n, 20, 3))
+    depth_mm, clean_m, user, joints_world = frame_buffers(n, sensor)
     for k in range(n):
         data.qpos[:] = qpos[k]
         mujoco.mj_kinematics(m, data)

@@ -460,35 +460,18 @@ def _good_with(old: str, new: str) -> str:
     return GOOD.format(name="probe", n="[0, 0, 1]", hs="FLAT", t_last="1.0").replace(old, new)
 
 
-def test_error_t_not_starting_at_0(tmp_path):
-    text = _good_with("t: 0.00", "t: 0.10")
-    _write(tmp_path, text=text)
-    assert "t=0" in _error(tmp_path)
-
-
-def test_error_missing_field(tmp_path):
-    text = _good_with(
-        "duration_s: 1.0\n", "")
-    _write(tmp_path, text=text)
-    assert "missing field" in _error(tmp_path) and "duration_s" in _error(tmp_path)
-
-
-def test_error_multiline_description(tmp_path):
-    text = _good_with(
-        '"A test sign."', '"two\\nlines"')
-    _write(tmp_path, text=text)
-    assert "one line" in _error(tmp_path)
-
-
-def test_error_unknown_pose_and_bad_key(tmp_path):
-    text = _good_with(
-        "{t: 0.00, L: REST, R: REST}", "{t: 0.00, both: RESTT}")
-    _write(tmp_path, text=text)
-    assert "unknown pose 'RESTT'" in _error(tmp_path)
-    text = _good_with(
-        "{t: 0.00, L: REST, R: REST}", "{t: 0.00, both: REST, L: REST}")
-    _write(tmp_path, text=text)
-    assert "cannot be combined" in _error(tmp_path)
+@pytest.mark.parametrize("old, new, messages", [
+    ("t: 0.00", "t: 0.10", ("t=0",)),
+    ("duration_s: 1.0\n", "", ("missing field", "duration_s")),
+    ('"A test sign."', '"two\\nlines"', ("one line",)),
+    ("{t: 0.00, L: REST, R: REST}", "{t: 0.00, both: RESTT}", ("unknown pose 'RESTT'",)),
+    ("{t: 0.00, L: REST, R: REST}", "{t: 0.00, both: REST, L: REST}", ("cannot be combined",)),
+], ids=["t-not-starting-at-0", "missing-field", "multiline-description", "unknown-pose",
+        "both-and-one-hand"])
+def test_error_in_script_text(tmp_path, old, new, messages):
+    _write(tmp_path, text=_good_with(old, new))
+    msg = _error(tmp_path)
+    assert all(m in msg for m in messages), msg
 
 
 def test_error_name_mismatch_and_yaml_syntax(tmp_path):
