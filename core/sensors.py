@@ -8,7 +8,7 @@ Kinect v2 one 365.456 px at 512x424.
 
 from __future__ import annotations
 
-__all__ = ["SENSOR_FOCAL", "SENSORS", "RESOLUTIONS", "NOISE_PRESETS"]
+__all__ = ["SENSOR_FOCAL", "SENSORS", "RESOLUTIONS", "NOISE_PRESETS", "SKELETON_NOISE_PRESETS"]
 
 #: Nominal depth focal length per sensor: (reference width in px, focal length there).
 SENSOR_FOCAL: dict[str, tuple[int, float]] = {"kinect_v1": (320, 285.63),
@@ -21,3 +21,6 @@ RESOLUTIONS: dict[str, tuple[int, int]] = {"320x240": (320, 240), "640x480": (64
 #: Depth noise models (``jsl.sim.noise.noise_preset``): none but the range limit, one per
 #: sensor, and the Kinect v1 model before its calibration on real depth frames.
 NOISE_PRESETS: tuple[str, ...] = ("ideal", "kinect_v1", "kinect_v1_legacy", "kinect_v2")
+#: Skeleton (tracker) noise models (``jsl.sim.skeleton_noise.SkeletonNoise.preset``): the
+#: one calibrated on real Kinect v1 skeletons, and the estimates used before it.
+SKELETON_NOISE_PRESETS: tuple[str, ...] = ("kinect_v1", "legacy")

@@ -438,7 +438,9 @@ def _generation_settings(config: dict[str, Any]) -> dict[str, Any]:
             "distances_mm": config["distances_mm"], "repetitions": config["repetitions"],
             "sensor": config["sensor"], "resolution": config["resolution"],
             "noise": config["noise"], "noise_scale": config["noise_scale"],
-            "skeleton_noise": config["skeleton_noise"], "variation": config["variation"]}
+            "skeleton_noise": config["skeleton_noise"],
+            "skeleton_model": config.get("skeleton_model", "kinect_v1"),
+            "variation": config["variation"]}
 
 
 def summarize(sweep: str, finished: Sequence[tuple[Run, dict[str, Any]]]) -> dict[str, Any]:
@@ -498,7 +500,7 @@ def summarize(sweep: str, finished: Sequence[tuple[Run, dict[str, Any]]]) -> dic
 _CSV_FIELDS = ("sweep", "level", "x", "line", "method", "features", "case", "accuracy", "mean",
                "std", "n_groups", "n_sequences", "values", "seeds", "data_dirs", "signs",
                "subjects", "distances_mm", "repetitions", "sensor", "resolution", "noise",
-               "noise_scale", "skeleton_noise", "variation")
+               "noise_scale", "skeleton_noise", "skeleton_model", "variation")
 
 
 def _csv_text(summary: dict[str, Any]) -> str:

@@ -18,7 +18,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from jsl.core.sensors import NOISE_PRESETS, RESOLUTIONS, SENSORS
+from jsl.core.sensors import NOISE_PRESETS, RESOLUTIONS, SENSORS, SKELETON_NOISE_PRESETS
 from jsl.recognizer.config import PROTOCOLS, SUBSETS, SYSTEMS
 
 __all__ = ["main"]
@@ -199,6 +199,7 @@ def _dataset_config(args: argparse.Namespace, **fixed):
         "noise": args.noise,
         "noise_scale": args.noise_scale,
         "skeleton_noise": args.skeleton_noise,
+        "skeleton_model": args.skeleton_model,
         "variation": False if args.no_variation else None,
         "vocabulary": _vocabulary(args.vocabulary),
     }
@@ -247,6 +248,9 @@ def _add_rendering_options(p: argparse.ArgumentParser) -> None:
                    "parts (default 1)")
     p.add_argument("--skeleton-noise", type=float, help="skeleton noise level (0 = clean, "
                    "1 = Kinect v1; default 1)")
+    p.add_argument("--skeleton-model", choices=SKELETON_NOISE_PRESETS, help="skeleton noise "
+                   "model the level scales: kinect_v1 (calibrated on real Kinect v1 skeletons) "
+                   "or legacy (the model before that calibration) (default kinect_v1)")
     p.add_argument("--no-variation", action="store_true", help="perform every sign "
                    "nominally (no per-performance variation)")
     _add_vocabulary_option(p)

@@ -52,7 +52,7 @@ from .perform import Variation
 from .sentence import SentenceSettings, SentenceSpec, sentence_spec, simulate_sentence
 from .sequence import GENERATOR_VERSION, SequenceSpec, simulate
 from .signs import DEFAULT_VOCABULARY, SignSpecError, load_signs
-from .skeleton_noise import SkeletonNoise
+from .skeleton_noise import SKELETON_NOISE_PRESETS, SkeletonNoise
 
 __all__ = ["DatasetConfig", "PRESETS", "preset_config", "generate", "sequence_seed",
            "sequence_specs", "spec_from_row", "resolve_subjects", "GenerationError",
@@ -98,6 +98,10 @@ class DatasetConfig:
     noise: str = "kinect_v1"
     noise_scale: float = 1.0
     skeleton_noise: float = 1.0
+    #: The tracker noise model that ``skeleton_noise`` scales
+    #: (:meth:`~jsl.sim.skeleton_noise.SkeletonNoise.preset`): ``"kinect_v1"`` (calibrated)
+    #: or ``"legacy"`` (the model before the calibration).
+    skeleton_model: str = "kinect_v1"
     variation: bool = True
     #: Sentences instead of single signs (:mod:`jsl.sim.sentence`): ``count`` per subject,
     #: each rendered at every distance; ``repetitions`` is then unused.
@@ -137,6 +141,9 @@ class DatasetConfig:
             raise GenerationError(f"noise levels must be non-negative numbers, got "
                                   f"--noise-scale {self.noise_scale}, --skeleton-noise "
                                   f"{self.skeleton_noise}")
+        if self.skeleton_model not in SKELETON_NOISE_PRESETS:
+            raise GenerationError(f"unknown skeleton-noise model {self.skeleton_model!r}; "
+                                  f"models: {', '.join(SKELETON_NOISE_PRESETS)}")
         self.sensor_model()          # validates sensor and resolution
         noise_preset(self.noise)     # validates the noise preset
 
@@ -157,6 +164,8 @@ class DatasetConfig:
             d["sentences"] = self.sentences.to_dict()
         if self.vocabulary == DEFAULT_VOCABULARY:
             del d["vocabulary"]                # JSL configs read as before
+        if self.skeleton_model == "kinect_v1":
+            del d["skeleton_model"]            # configs (and their hashes) read as before
         return d
 
     @classmethod
@@ -262,7 +271,7 @@ def _specs(config: DatasetConfig) -> list[tuple[str, Spec]]:
     noise = noise_preset(config.noise)
     if config.noise_scale != 1.0:
         noise = noise.scaled(config.noise_scale)
-    skel = SkeletonNoise(level=config.skeleton_noise)
+    skel = SkeletonNoise.preset(config.skeleton_model, level=config.skeleton_noise)
     variation = Variation(enabled=config.variation)
     jobs: list[tuple[str, Spec]] = []
     if config.sentences is not None:

@@ -82,11 +82,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from jsl.core.recording import INFERRED, JOINTS, NOT_TRACKED, TRACKED
+from jsl.core.sensors import SKELETON_NOISE_PRESETS  # names accepted by SkeletonNoise.preset
 
 __all__ = ["SkeletonNoise", "SWAP_PAIRS", "SKELETON_NOISE_PRESETS"]
-
-#: Names accepted by :meth:`SkeletonNoise.preset`.
-SKELETON_NOISE_PRESETS: tuple[str, ...] = ("kinect_v1", "legacy")
 
 _N_JOINTS = len(JOINTS)
 

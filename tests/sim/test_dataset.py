@@ -187,3 +187,20 @@ def test_gl_backend_error_is_clear(monkeypatch):
         _gl.ensure_gl_backend(candidates=("no-such-backend",))
     monkeypatch.setenv("MUJOCO_GL", "egl")
     assert _gl.ensure_gl_backend(candidates=("no-such-backend",)) == "egl"
+
+
+def test_skeleton_model_selects_the_tracker_noise_and_keeps_default_configs():
+    from jsl.cli import _dataset_config, build_parser
+    from jsl.sim.dataset import DatasetConfig, sequence_specs
+    from jsl.sim.skeleton_noise import SkeletonNoise
+    default = preset_config("quick", **TINY)
+    legacy = preset_config("quick", **TINY, skeleton_model="legacy", skeleton_noise=0.5)
+    assert "skeleton_model" not in default.to_dict()         # old manifests hash the same
+    assert DatasetConfig.from_dict(legacy.to_dict()) == legacy
+    assert all(s.skeleton_noise == SkeletonNoise() for s in sequence_specs(default))
+    assert all(s.skeleton_noise == SkeletonNoise.preset("legacy", 0.5)
+               for s in sequence_specs(legacy))
+    args = build_parser().parse_args(["generate", "--out", "x", "--skeleton-model", "legacy"])
+    assert _dataset_config(args).skeleton_model == "legacy"
+    with pytest.raises(GenerationError, match="unknown skeleton-noise model 'loud'"):
+        preset_config("quick", **TINY, skeleton_model="loud")
