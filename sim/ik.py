@@ -17,6 +17,7 @@ The legs (:func:`solve_leg`) are two links in a plane, solved in closed form.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -60,22 +61,31 @@ def _rotation_error(target: NDArray[np.float64], current: NDArray[np.float64]) -
     return vel
 
 
-def _damped_pinv(J: NDArray[np.float64], lam2: float) -> NDArray[np.float64]:
-    return J.T @ np.linalg.inv(J @ J.T + lam2 * np.eye(J.shape[0]))
+def _damped_pinv(J: NDArray[np.float64], damping: NDArray[np.float64]) -> NDArray[np.float64]:
+    """J^T (J J^T + damping)^-1, ``damping`` = lambda^2 I."""
+    return J.T @ np.linalg.inv(J @ J.T + damping)
 
 
-def _prioritised_step(jac_pos, jac_rot, err_pos, err_rot, lam2: float,
-                      lam2_rot: float) -> NDArray[np.float64]:
+def _prioritised_step(jac_pos, jac_rot, err_pos, err_rot, damping_pos: NDArray[np.float64],
+                      damping_rot: NDArray[np.float64], eye: NDArray[np.float64]
+                      ) -> NDArray[np.float64]:
     """Position first; orientation only in the position task's null space.
 
     Siciliano & Slotine, "A general framework for managing multiple tasks in highly
-    redundant robotic systems", ICAR 1991, with damped pseudo-inverses.
+    redundant robotic systems", ICAR 1991, with damped pseudo-inverses. ``damping_*``:
+    lambda^2 I of each task; ``eye``: the identity over the joints.
     """
-    jp_pinv = _damped_pinv(jac_pos, lam2)
+    jp_pinv = _damped_pinv(jac_pos, damping_pos)
     dq = jp_pinv @ err_pos
-    null = np.eye(jac_pos.shape[1]) - jp_pinv @ jac_pos
+    null = eye - jp_pinv @ jac_pos
     jr_null = jac_rot @ null
-    return dq + null @ (_damped_pinv(jr_null, lam2_rot) @ (err_rot - jac_rot @ dq))
+    return dq + null @ (_damped_pinv(jr_null, damping_rot) @ (err_rot - jac_rot @ dq))
+
+
+def _norm(v: NDArray[np.float64]) -> float:
+    """``np.linalg.norm`` of a vector (the same sqrt of the same dot product), without
+    its dispatch."""
+    return math.sqrt(v.dot(v))
 
 
 def solve_palm(sm: SignerModel, data: mujoco.MjData, side: str, target_pos_m: NDArray[np.float64],
@@ -94,8 +104,9 @@ def solve_palm(sm: SignerModel, data: mujoco.MjData, side: str, target_pos_m: ND
     lo, hi = m.jnt_range[jnt, 0], m.jnt_range[jnt, 1]
     jacp = np.zeros((3, m.nv))
     jacr = np.zeros((3, m.nv))
-    lam2 = settings.damping ** 2
-    lam2_rot = settings.damping_rot ** 2
+    damping_pos = settings.damping ** 2 * np.eye(3)
+    damping_rot = settings.damping_rot ** 2 * np.eye(3)
+    eye = np.eye(len(dofs))
     e = np.zeros(6)
     prev_rot_err = np.inf
     for it in range(settings.max_iters + 1):
@@ -103,8 +114,8 @@ def solve_palm(sm: SignerModel, data: mujoco.MjData, side: str, target_pos_m: ND
         pos = data.site_xpos[site]
         e[:3] = target_pos_m - pos
         e[3:] = _rotation_error(target_rot, data.site_xmat[site].reshape(3, 3))
-        pos_err = float(np.linalg.norm(e[:3]))
-        rot_err = float(np.linalg.norm(e[3:]))
+        pos_err = _norm(e[:3])
+        rot_err = _norm(e[3:])
         # Done when the palm is there and its orientation is reached or stops improving
         # (an orientation beyond the joint ranges is approached, never reached).
         if pos_err < settings.tol_pos_m and (rot_err < settings.tol_rot_rad or
@@ -118,7 +129,7 @@ def solve_palm(sm: SignerModel, data: mujoco.MjData, side: str, target_pos_m: ND
         jp, jr = jacp[:, dofs].copy(), jacr[:, dofs].copy()
         q = data.qpos[qadr]
         for _ in range(3):   # joints pushed against a limit leave the step (active set)
-            dq = _prioritised_step(jp, jr, e[:3], e[3:], lam2, lam2_rot)
+            dq = _prioritised_step(jp, jr, e[:3], e[3:], damping_pos, damping_rot, eye)
             blocked = ((q <= lo + 1e-6) & (dq < 0)) | ((q >= hi - 1e-6) & (dq > 0))
             if not blocked.any():
                 break

@@ -49,6 +49,8 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
+import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
@@ -80,6 +82,7 @@ __all__ = [
 
 _INF = np.float32(np.inf)
 _LUT_BITS = 16
+_LITTLE_ENDIAN = sys.byteorder == "little"
 
 
 @runtime_checkable
@@ -114,6 +117,25 @@ def _normal_table() -> NDArray[np.float32]:
     return table
 
 
+def _uint16_codes(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.uint16]:
+    """``rng.integers(0, 2**16, size=shape, dtype=np.uint16)``: the same numbers, and the
+    generator left in the same state.
+
+    For the full 16-bit range NumPy takes every code from a 32-bit draw, low half first,
+    and PCG64 makes its 32-bit draws from 64-bit outputs, low half first: the codes are
+    the raw 64-bit outputs read as little-endian 16-bit words. When they use whole
+    outputs (a multiple of 4 codes, no 32-bit half left over from an earlier draw) they
+    are read that way, twice as fast; otherwise (another bit generator, a big-endian
+    machine) ``integers`` draws them.
+    """
+    n = math.prod(shape)
+    bits = rng.bit_generator
+    if (n % 4 == 0 and _LITTLE_ENDIAN and type(bits) is np.random.PCG64
+            and not bits.state["has_uint32"]):
+        return bits.random_raw(n // 4).view(np.uint16).reshape(shape)
+    return rng.integers(0, 2 ** _LUT_BITS, size=shape, dtype=np.uint16)
+
+
 def _standard_normal(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArray[np.float32]:
     """N(0, 1) float32 samples by inverse-CDF lookup of 16-bit uniform integers.
 
@@ -121,7 +143,7 @@ def _standard_normal(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArra
     ±4.32 σ: indistinguishable from Gaussian for sensor noise, and about 4x faster
     than ``rng.standard_normal`` (0.2 vs 0.8 ms for 320x240 samples).
     """
-    codes = rng.integers(0, 2 ** _LUT_BITS, size=shape, dtype=np.uint16)
+    codes = _uint16_codes(rng, shape)
     return np.take(_normal_table(), codes.astype(np.int32))   # faster than uint16 indices
 
 
@@ -435,7 +457,7 @@ class LateralNoise:
                               -reach, reach).astype(np.int32) for f in fields)
             at = at + dv * (w + 2 * reach) + du
         else:
-            codes = rng.integers(0, 2 ** _LUT_BITS, size=(h, w), dtype=np.uint16).ravel()
+            codes = _uint16_codes(rng, (h, w)).ravel()
             at = at + np.take(offsets, codes if idx is None else codes[idx])
         if idx is None:
             return np.take(padded, at).reshape(h, w)

@@ -168,6 +168,7 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
 
     n = len(qpos)
     depth_mm, clean_m, user, joints_world = frame_buffers(n, sensor)
+    user_below_m = background_m - _USER_MARGIN_M
     for k in range(n):
         data.qpos[:] = qpos[k]
         mujoco.mj_kinematics(m, data)
@@ -175,7 +176,8 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
         clean = renderer.render_m(data)
         clean_m[k] = clean
         depth_mm[k] = to_depth_mm(spec.noise.apply(clean, sensor=sensor, rng=rng_depth))
-        user[k] = (clean < background_m - _USER_MARGIN_M) & (depth_mm[k] > 0)
+        np.less(clean, user_below_m, out=user[k])
+        user[k] &= depth_mm[k] > 0
         joints_world[k] = data.site_xpos[sm.joint_sites]
 
     joints_m = world_to_sdk(joints_world, cam_pos, cam_axes)

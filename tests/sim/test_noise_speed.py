@@ -121,6 +121,30 @@ def test_restore_isolated_with_and_without_the_dropped_indices():
     assert sorted(np.flatnonzero(back)) == [np.ravel_multi_index((10, 10), clean.shape)]
 
 
+@pytest.mark.parametrize("shape", [(240, 320), (120, 160), (4,), (6,), (1,), (3, 5)])
+@pytest.mark.parametrize("before", ["fresh", "half a 32-bit draw left", "a 64-bit draw"])
+def test_uint16_codes_are_the_generators_integers(shape, before):
+    """The fast 16-bit codes are ``Generator.integers``' numbers, and the generator
+    continues with the same numbers afterwards, whatever was drawn before (a 32-bit
+    half left over from an odd draw included) and for any count."""
+    def start():
+        rng = np.random.default_rng(42)
+        if before == "half a 32-bit draw left":
+            rng.integers(0, 2 ** 16, size=1, dtype=np.uint16)     # leaves a 32-bit half
+            assert rng.bit_generator.state["has_uint32"]
+        elif before == "a 64-bit draw":
+            rng.random(3)
+        return rng
+    a, b = start(), start()
+    want = a.integers(0, 2 ** 16, size=shape, dtype=np.uint16)
+    got = N._uint16_codes(b, shape)
+    assert got.dtype == np.uint16 and got.shape == shape
+    np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(b.integers(0, 2 ** 16, size=7, dtype=np.uint16),
+                                  a.integers(0, 2 ** 16, size=7, dtype=np.uint16))
+    assert b.random() == a.random()
+
+
 if __name__ == "__main__":
     for key, value in outputs().items():
         print(f"    {key!r}: {digest(value)!r},")
