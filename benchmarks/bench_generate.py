@@ -39,11 +39,21 @@ What is measured
 
 2. **Stage breakdown** of one process's per-frame cost, on one sequence (after an
    untimed warm-up run of the same sequence, ``--stage-repeats`` timed passes, each
-   stage's minimum over the passes, so the total is a best case): the steps of
+   stage's minimum over the passes, so the total is a best case), in CPU time (this
+   process and its threads, Mesa's rasteriser threads included: fair on a shared
+   machine, where wall time mostly measures the other jobs): the steps of
    :func:`jsl.sim.sequence.simulate` replicated here with timers (nothing in ``sim/``
    is modified), then :func:`jsl.core.recording.save_recording`. The replicated
    run is checked to produce exactly the arrays ``simulate()`` produces, so the
    breakdown cannot drift silently from the real code.
+
+3. **Render only vs the whole path**, side by side in the same process on the same
+   sequence, passes alternating: the poses' kinematics and depth renders alone (the
+   raw render rate) against ``simulate()`` + ``save_recording()``; CPU and wall, best
+   pass each. The ratio (whole-path frames/s over render-only frames/s) is the share
+   of the raw render rate generation keeps.
+
+Every run records the load average (1 min) at its start and end.
 
 Usage
 -----
@@ -86,6 +96,7 @@ _RESULT_TAG = "@@BENCH_RESULT@@ "
 #: Targets from the issue.
 TARGET_FPS_PER_PROC_320 = 100.0
 TARGET_SCALING = 1.8
+TARGET_RENDER_RATIO = 0.9
 #: Mean of Variation.duration_scale's U(0.85, 1.2): used only to pick a repetition count.
 _MEAN_DURATION_SCALE = 1.025
 
@@ -131,7 +142,7 @@ def child_generate(p: dict[str, Any]) -> dict[str, Any]:
                     events.append((t, f"sequences/{entry.name}"))
 
     try:
-        cpu0, busy0 = _rusage_cpu_s(), machine_busy_s()
+        cpu0, busy0, load0 = _rusage_cpu_s(), machine_busy_s(), os.getloadavg()[0]
         t0 = time.perf_counter()
         generate(root, config, workers=p["workers"], progress=progress)
         wall = time.perf_counter() - t0
@@ -146,6 +157,7 @@ def child_generate(p: dict[str, Any]) -> dict[str, Any]:
             events.append((wall, file))
     events.sort()
     return {"wall_s": wall, "cpu_s": cpu, "other_cpu_s": max(0.0, busy - cpu),
+            "load_avg": [load0, os.getloadavg()[0]],
             "disk_bytes": disk, "n_sequences": len(rows),
             "frames": sum(n_frames.values()),
             "completions": [(t, n_frames[f]) for t, f in events]}
@@ -158,6 +170,8 @@ def summarize_generate(run: dict[str, Any], workers: int) -> dict[str, Any]:
     out = {"wall_s": run["wall_s"], "frames": run["frames"], "n_sequences": run["n_sequences"],
            "fps_total": run["frames"] / run["wall_s"], "cpu_cores": run["cpu_s"] / run["wall_s"],
            "other_cores": run["other_cpu_s"] / run["wall_s"],
+           "cpu_s": run["cpu_s"], "cpu_ms_per_frame": 1000 * run["cpu_s"] / run["frames"],
+           "load_avg": run["load_avg"],
            "first_sequence_s": comp[0][0] if comp else math.nan,
            "disk_mb": run["disk_bytes"] / 1e6, "fps_steady": math.nan, "startup_s": math.nan}
     if len(comp) > w:
@@ -230,7 +244,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     from jsl.sim.signs import get_sign
     from jsl.sim.skeleton import joint_visibility, world_to_sdk
 
-    pc = time.perf_counter
+    pc = time.process_time           # stage costs in CPU time (fair on a shared machine)
     config = _config(p)
     spec = spec_from_row(config, {"sign": p["signs"][0], "subject": p["subjects"][0],
                                   "distance_mm": p["distances_mm"][0], "repetition": 0})
@@ -339,13 +353,14 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     # Timed passes: each stage's minimum over the passes (robust to interference from
     # other processes; every pass does identical work).
     passes = []
-    cpu0, busy0, t_all = time.process_time(), machine_busy_s(), pc()
+    cpu0, busy0, t_all = time.process_time(), machine_busy_s(), time.perf_counter()
+    load0 = os.getloadavg()[0]
     for _ in range(max(1, p.get("stage_repeats", 3))):
         T_pass: dict[str, float] = defaultdict(float)
-        t = pc()
+        t = time.perf_counter()
         res = staged(T_pass)
-        passes.append((pc() - t, T_pass))
-    wall_all = pc() - t_all
+        passes.append((time.perf_counter() - t, T_pass))
+    wall_all = time.perf_counter() - t_all
     own_cpu = time.process_time() - cpu0
     other_cores = max(0.0, machine_busy_s() - busy0 - own_cpu) / wall_all
     T = {k: min(tp[k] for _, tp in passes) for k in passes[0][1]}
@@ -353,45 +368,30 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     n = res["n"]
     file_bytes = (Path(p["save_dir"]) / "stage.npz").stat().st_size
 
-    # Render detail (second pass over the same poses): scene update vs GL draw + readback
-    # + depth linearisation inside mujoco.Renderer.render vs the mirror/inf step of render_m.
-    detail: dict[str, float] = {}
-    inner = getattr(renderer, "_renderer", None)
-    cam_id = getattr(renderer, "_cam_id", None)
-    if inner is not None and cam_id is not None:
-        data = mujoco.MjData(sm.model)
-        acc: dict[str, float] = {}
-        for _ in range(max(1, p.get("stage_repeats", 3))):
-            a = defaultdict(float)
-            for q in res["qpos"]:
-                data.qpos[:] = q
-                mujoco.mj_kinematics(sm.model, data)
-                mujoco.mj_camlight(sm.model, data)
-                t0 = pc()
-                inner.update_scene(data, camera=cam_id)
-                t1 = pc()
-                z = inner.render()
-                t2 = pc()
-                z = z[:, ::-1]
-                np.where(z < renderer._far_m, z, np.float32(np.inf)).astype(np.float32,
-                                                                            copy=False)
-                t3 = pc()
-                a["update_scene"] += t1 - t0
-                a["Renderer.render (GL draw, readback, linearise)"] += t2 - t1
-                a["mirror + inf (numpy)"] += t3 - t2
-            acc = {k: min(v, acc.get(k, math.inf)) for k, v in a.items()}
-        buf = np.random.default_rng(0).random((spec.sensor.height, spec.sensor.width),
-                                              dtype=np.float32)
-        lin = math.inf
-        for _ in range(max(1, p.get("stage_repeats", 3))):
-            t0 = pc()
-            for _ in range(n):         # what Renderer.render does after glReadPixels
-                b64 = buf.astype(np.float64)
-                buf2 = np.empty_like(buf)
-                buf2[:] = (np.float32(0.5) / (b64 + np.float32(0.25))).astype(np.float32)
-            lin = min(lin, pc() - t0)
-        acc["of which: linearise in float64 (numpy, estimate)"] = lin
-        detail = {k: 1000 * v / n for k, v in acc.items()}
+    # Render only vs the whole path, side by side: passes alternate over the same
+    # sequence, (a) the poses' kinematics and depth renders alone (the raw render rate),
+    # (b) simulate() and save_recording() (everything generation does for a sequence).
+    # CPU (this process and its threads, llvmpipe's included) and wall, best pass each.
+    data = mujoco.MjData(sm.model)
+    side: dict[str, float] = {}
+    for _ in range(max(1, p.get("stage_repeats", 3))):
+        c, w = time.process_time(), time.perf_counter()
+        for q in res["qpos"]:
+            data.qpos[:] = q
+            mujoco.mj_kinematics(sm.model, data)
+            mujoco.mj_camlight(sm.model, data)
+            renderer.render_m(data)
+        c, w = time.process_time() - c, time.perf_counter() - w
+        side["render_cpu_s"] = min(c, side.get("render_cpu_s", math.inf))
+        side["render_wall_s"] = min(w, side.get("render_wall_s", math.inf))
+        c, w = time.process_time(), time.perf_counter()
+        out = simulate(spec, cache=_OneModelCache(sm, renderer))
+        save_recording(Path(p["save_dir"]) / "side.npz", out.recording,
+                       skeleton_px=out.skeleton_px, skeleton_clean_px=out.skeleton_clean_px)
+        c, w = time.process_time() - c, time.perf_counter() - w
+        side["whole_cpu_s"] = min(c, side.get("whole_cpu_s", math.inf))
+        side["whole_wall_s"] = min(w, side.get("whole_wall_s", math.inf))
+    side = {k: 1000 * v / n for k, v in side.items()}          # ms per frame
 
     # The replicated run must be the real one: same arrays as simulate().
     simulate_s = math.inf
@@ -409,8 +409,9 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     return {"sign": spec.sign, "subject": spec.subject.name, "distance_mm": spec.distance_mm,
             "resolution": p["resolution"], "n_frames": n,
             "stages_ms_per_frame": {k: 1000 * T[k] / n for k in _stage_order(list(T))},
-            "render_detail_ms_per_frame": detail, "timed_total_s": timed_total,
+            "render_vs_whole_ms_per_frame": side, "timed_total_s": timed_total,
             "cpu_cores": own_cpu / wall_all, "other_cores": other_cores,
+            "load_avg": [load0, os.getloadavg()[0]],
             "simulate_ms_per_frame": 1000 * simulate_s / n, "matches_simulate": bool(same),
             "file_mb": file_bytes / 1e6, "one_time": one_time, "gl": gl}
 
@@ -482,8 +483,9 @@ def render_markdown(res: dict[str, Any]) -> str:
              f"shows min-max, and the ratios are medians of per-round ratios)", ""]
     lines += ["| resolution | procs | sequences | frames | wall s | fps total | fps steady "
               "| fps/proc (steady) | start-up s | CPU cores (ours) | CPU cores (others) "
-              "| x vs 1 proc (total) | x vs 1 proc (steady) |",
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+              "| x vs 1 proc (total) | x vs 1 proc (steady) | CPU s | CPU ms/frame "
+              "| load avg (start, end) |",
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     def spread(row: dict[str, Any]) -> str:
         lo, hi = row.get("fps_total_range", (None, None))
         return "" if len(row.get("runs", ())) < 2 else f" ({_f(lo)}-{_f(hi)})"
@@ -496,21 +498,24 @@ def render_markdown(res: dict[str, Any]) -> str:
             f"| {_f(row['fps_steady'] / row['workers'])} | {_f(row['startup_s'])} "
             f"| {_f(row['cpu_cores'], 2)} | {_f(row['other_cores'], 2)} "
             f"| {_f(row.get('scaling_total'), 2)} "
-            f"| {_f(row.get('scaling_steady'), 2)} |")
+            f"| {_f(row.get('scaling_steady'), 2)} | {_f(row['cpu_s'])} "
+            f"| {_f(row['cpu_ms_per_frame'], 2)} "
+            f"| {', '.join(_f(x, 1) for x in row['load_avg'])} |")
     busy = [r for r in res["throughput"] if r["other_cores"] > 0.2]
     if busy:
         lines += ["", "Warning: other processes used > 0.2 cores during "
                   + ", ".join(f"{r['resolution']}/{r['workers']} proc" for r in busy)
                   + "; those rows under-state the throughput."]
     lines.append("")
-    lines.append("Targets (issue): >= 100 frames/s per process at 320x240; >= 1.8x with 2 processes.")
+    lines.append("Targets: the whole path >= 0.9 of the render-only rate, >= 1.8x with 2 processes "
+                 "(start-up included), >= 100 frames/s per process at 320x240.")
     lines.append("")
     for t in res["targets"]:
         lines.append(f"- {t['name']}: {_f(t['value'], 2)} vs {t['target']:g} -> "
                      f"{'PASS' if t['ok'] else 'FAIL'}")
     if res["stages"]:
-        lines += ["", "## Per-frame cost by stage (1 process, one sequence after a warm-up; "
-                  "each stage's minimum over the timed passes)", ""]
+        lines += ["", "## Per-frame CPU cost by stage (1 process, one sequence after a warm-up; "
+                  "each stage's minimum over the timed passes; CPU ms per frame)", ""]
         st = res["stages"]
         totals = [sum(s["stages_ms_per_frame"].values()) for s in st]
         head = " | ".join(f"{s['resolution']} ms/frame | %" for s in st)
@@ -548,18 +553,24 @@ def render_markdown(res: dict[str, Any]) -> str:
                 f"the sequence {_f(s['one_time']['warmup_sequence_s'], 2)} s vs "
                 f"{_f(s['timed_total_s'], 2)} s timed (best pass); CPU cores during the timed "
                 f"passes: ours "
-                f"{_f(s['cpu_cores'], 2)}, other processes {_f(s['other_cores'], 2)}")
-        if any(s["render_detail_ms_per_frame"] for s in st):
-            lines += ["", "Render detail (second pass over the same poses, ms/frame):", "",
-                      "| render part | " + " | ".join(s["resolution"] for s in st) + " |",
-                      "|---|" + "---:|" * len(st)]
-            parts: list[str] = []
-            for s in st:
-                parts += [k for k in s["render_detail_ms_per_frame"] if k not in parts]
-            for part in parts:
-                lines.append(f"| {part} | " + " | ".join(
-                    _f(s["render_detail_ms_per_frame"].get(part, math.nan), 2) for s in st)
-                    + " |")
+                f"{_f(s['cpu_cores'], 2)}, other processes {_f(s['other_cores'], 2)}; load "
+                f"average {', '.join(_f(x, 1) for x in s['load_avg'])} (start, end)")
+        lines += ["", "Render only vs the whole path (one process, the same sequence, passes "
+                  "alternating; best pass; ms per frame):", "",
+                  "| resolution | render only CPU | whole path CPU | ratio (CPU) "
+                  "| render only wall | whole path wall | ratio (wall) |",
+                  "|---|---:|---:|---:|---:|---:|---:|"]
+        for s in st:
+            v = s["render_vs_whole_ms_per_frame"]
+            lines.append(f"| {s['resolution']} | {_f(v['render_cpu_s'], 2)} "
+                         f"| {_f(v['whole_cpu_s'], 2)} "
+                         f"| {_f(v['render_cpu_s'] / v['whole_cpu_s'], 2)} "
+                         f"| {_f(v['render_wall_s'], 2)} | {_f(v['whole_wall_s'], 2)} "
+                         f"| {_f(v['render_wall_s'] / v['whole_wall_s'], 2)} |")
+        lines.append("")
+        lines.append("Ratio = whole-path frames/s over render-only frames/s (target >= "
+                     f"{TARGET_RENDER_RATIO:g}). Whole path: simulate() (IK, renders, depth "
+                     "noise, skeleton noise) and save_recording().")
     return "\n".join(lines) + "\n"
 
 
@@ -702,6 +713,14 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"warning: {res} workers={w} rendered {row['frames']} frames, fewer than "
                       f"--min-frames {min_frames}", file=sys.stderr)
 
+    for st in result["stages"]:
+        v = st["render_vs_whole_ms_per_frame"]
+        for key in ("cpu", "wall"):
+            ratio = v[f"render_{key}_s"] / v[f"whole_{key}_s"]
+            result["targets"].append({
+                "name": f"whole path / render only at {st['resolution']}, {key.upper()}",
+                "value": ratio, "target": TARGET_RENDER_RATIO,
+                "ok": ratio >= TARGET_RENDER_RATIO})
     for row in result["throughput"]:
         if row["resolution"] == "320x240" and row["workers"] == 1:
             for key, label in (("fps_total", "fps per process at 320x240, 1 proc, total"),
