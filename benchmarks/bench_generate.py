@@ -65,7 +65,8 @@ Usage
     .venv/bin/python benchmarks/bench_generate.py --resolutions 320x240 --workers 1,2 \\
         --min-frames 4000 --repeat 3
 
-Prints Markdown tables (throughput, scaling 2-proc/1-proc, targets, stages).
+Prints Markdown tables (throughput, scaling 2-proc/1-proc, targets, stages, render only vs
+the whole path).
 """
 
 from __future__ import annotations
