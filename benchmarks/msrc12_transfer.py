@@ -24,13 +24,17 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
 
+from jsl.core.atomic import atomic_path
 from jsl.core.dataset import Dataset, write_json_atomic
 from jsl.recognizer.skeleton import SkeletonRecognizer, skeleton_features
 
@@ -47,15 +51,78 @@ def _features(ds: Dataset, est: SkeletonRecognizer, *, clean: bool = False) -> l
     return out
 
 
+def performed_skeletons(config: Any, *, clean: bool = False) -> Iterator[tuple[Any, np.ndarray]]:
+    """The sequences ``config`` describes, performed without rendering: (spec, skeleton).
+
+    The same specs, movements, camera placement and skeleton noise as ``jsl generate``
+    with ``config``, but a joint counts as seen wherever it is inside the image and the
+    sensor's range (no occlusion test, which needs the depth render): a quick estimate
+    for revising the scripts; measured numbers come from rendered datasets.
+    """
+    import mujoco
+
+    from jsl.sim.build import build_model
+    from jsl.sim.dataset import sequence_specs
+    from jsl.sim.perform import neutral_point_world, perform
+    from jsl.sim.signs import get_sign
+    from jsl.sim.skeleton import camera_pose, joint_visibility, world_to_sdk
+
+    models: dict = {}
+    for spec in sequence_specs(config):
+        rng_perf, _, rng_skel = (np.random.default_rng(s)
+                                 for s in np.random.SeedSequence(spec.seed).spawn(3))
+        perf = spec.variation.sample(rng=rng_perf)
+        if spec.subject not in models:
+            models[spec.subject] = build_model(spec.subject, spec.sensor)
+        sm = models[spec.subject]
+        qpos, _ = perform(sm, get_sign(spec.sign, spec.vocabulary), perf, fps=spec.sensor.fps)
+        cam_pos, cam_axes = camera_pose(
+            neutral_point_world(sm, perf), spec.distance_mm / 1000.0,
+            height_m=spec.sensor.height_m + perf.camera_height_m,
+            tilt_deg=spec.sensor.tilt_deg + perf.camera_tilt_deg)
+        data = mujoco.MjData(sm.model)
+        world = np.empty((len(qpos), 20, 3))
+        for k, q in enumerate(qpos):
+            data.qpos[:] = q
+            mujoco.mj_kinematics(sm.model, data)
+            world[k] = data.site_xpos[sm.joint_sites]
+        joints_m = world_to_sdk(world, cam_pos, cam_axes)
+        if clean:
+            yield spec, joints_m
+            continue
+        nothing_m = np.full((len(qpos), spec.sensor.height, spec.sensor.width), np.inf,
+                            np.float32)
+        visible = joint_visibility(joints_m, nothing_m, spec.sensor.intrinsics, spec.sensor)
+        yield spec, spec.skeleton_noise.apply(joints_m, visible, fps=spec.sensor.fps,
+                                              rng=rng_skel)[0]
+
+
+def performed_features(config: Any, est: SkeletonRecognizer, *, clean: bool = False
+                       ) -> tuple[list[np.ndarray], list[str], list[str]]:
+    """:func:`performed_skeletons`' features, sign names and subject names."""
+    feats, signs, subjects = [], [], []
+    for spec, sk in performed_skeletons(config, clean=clean):
+        feats.append(skeleton_features(sk, spec.sensor.fps, est.feature_config(),
+                                       source=spec.sign))
+        signs.append(spec.sign)
+        subjects.append(spec.subject.name)
+    return feats, signs, subjects
+
+
 def _real_features(ds: Dataset, est: SkeletonRecognizer, cache: Path | None) -> list[np.ndarray]:
+    """The real instances' features, read from ``cache`` when it holds them for the same
+    dataset and the same feature settings, else computed (and written there)."""
+    key = json.dumps({"manifest": ds.manifest_hash(),
+                      "features": est.feature_config().to_dict()}, sort_keys=True)
     if cache is not None and cache.is_file():
         with np.load(cache, allow_pickle=False) as z:
-            if str(z["manifest"]) == ds.manifest_hash():
+            if "key" in z and str(z["key"]) == key:
                 return [z[f"f{i}"] for i in range(len(ds))]
     feats = _features(ds, est)
     if cache is not None:
-        np.savez(cache, manifest=np.array(ds.manifest_hash()),
-                 **{f"f{i}": f for i, f in enumerate(feats)})
+        with atomic_path(cache) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, key=np.array(key), **{f"f{i}": f for i, f in enumerate(feats)})
     return feats
 
 
@@ -76,38 +143,68 @@ def _scores(truth: np.ndarray, pred: np.ndarray, people: np.ndarray,
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("synth", type=Path)
+    ap.add_argument("synth", type=Path, nargs="?",
+                    help="generated dataset to train on (or --perform)")
     ap.add_argument("real", type=Path)
     ap.add_argument("--label-map", type=Path,
                     default=Path(__file__).resolve().parents[1] / "assets/msrc12/_labels.yaml")
     ap.add_argument("--json", type=Path, help="write every number here")
     ap.add_argument("--cache", type=Path, help="npz keeping the real instances' features")
     ap.add_argument("--seeds", default="0,1", help="forest seeds")
+    ap.add_argument("--perform", metavar="SUBJECTS",
+                    help="train on the scripts performed without rendering for these "
+                         "subjects (e.g. random:8) instead of a generated dataset")
+    ap.add_argument("--vocabulary", default="msrc12", help="with --perform")
+    ap.add_argument("--distances", default="2500,3000", help="with --perform, in mm")
+    ap.add_argument("--reps", type=int, default=1, help="with --perform")
+    ap.add_argument("--quick", action="store_true",
+                    help="one run only (all signers, calibrated noise, first seed)")
     args = ap.parse_args(argv)
+    if (args.synth is None) == (args.perform is None):
+        ap.error("give a generated dataset or --perform SUBJECTS (one of them)")
 
     label_map = {str(k): str(v) for k, v in yaml.safe_load(args.label_map.read_text()).items()}
-    synth, real = Dataset.open(args.synth), Dataset.open(args.real)
+    real = Dataset.open(args.real)
     est = SkeletonRecognizer()
     t0 = time.perf_counter()
     real_x = _real_features(real, est, args.cache)
     truth = np.array([str(r["sign"]) for r in real.rows])
     people = np.array([str(r["subject"]) for r in real.rows])
     t_real = time.perf_counter() - t0
-    labels = [label_map.get(str(r["sign"]), str(r["sign"])) for r in synth.rows]
-    signers = [str(r["subject"]) for r in synth.rows]
+    t0 = time.perf_counter()
+    if args.perform is None:
+        synth = Dataset.open(args.synth)
+        signs = [str(r["sign"]) for r in synth.rows]
+        signers = [str(r["subject"]) for r in synth.rows]
+        feats = {"calibrated": _features(synth, est)}
+        if not args.quick:
+            feats["ideal"] = _features(synth, est, clean=True)
+    else:
+        from jsl.sim.dataset import preset_config
+        config = preset_config("quick", vocabulary=args.vocabulary, signs=None,
+                               subjects=args.perform, repetitions=args.reps,
+                               distances_mm=[float(d) for d in args.distances.split(",")])
+        feats = {}
+        feats["calibrated"], signs, signers = performed_features(config, est)
+        if not args.quick:
+            feats["ideal"] = performed_features(config, est, clean=True)[0]
+    t_synth = time.perf_counter() - t0
+    labels = [label_map.get(s, s) for s in signs]
     order = list(dict.fromkeys(signers))
     classes = sorted(set(labels), key=lambda c: int(c[1:]) if c[1:].isdigit() else c)
-    feats = {"calibrated": _features(synth, est), "ideal": _features(synth, est, clean=True)}
     seeds = [int(s) for s in args.seeds.split(",")]
 
-    results: dict = {"synth": str(args.synth), "real": str(args.real), "classes": classes,
-                     "n_real": len(real), "n_synth": len(synth), "signers": order,
-                     "seconds_real_features": round(t_real, 1), "runs": []}
+    results: dict = {"synth": str(args.synth) if args.perform is None
+                     else f"performed without rendering: {args.perform}",
+                     "real": str(args.real), "classes": classes,
+                     "n_real": len(real), "n_synth": len(labels), "signers": order,
+                     "seconds_real_features": round(t_real, 1),
+                     "seconds_synth_features": round(t_synth, 1), "runs": []}
     counts = sorted({1, 2, *range(4, len(order) + 1, 4), len(order)})
-    for model in ("calibrated", "ideal"):
-        for n in counts if model == "calibrated" else [len(order)]:
+    for model in feats:
+        for n in counts if model == "calibrated" and not args.quick else [len(order)]:
             keep = [i for i, s in enumerate(signers) if s in order[:n]]
-            for seed in seeds:
+            for seed in seeds[:1] if args.quick else seeds:
                 t1 = time.perf_counter()
                 rec = SkeletonRecognizer(random_state=seed).fit(
                     [feats[model][i] for i in keep], [labels[i] for i in keep])
@@ -125,10 +222,12 @@ def main(argv: list[str] | None = None) -> int:
     for part in ("all", "dev_p01_p10", "heldout_p11_p30"):
         print(f"\n{part}: " + ", ".join(f"{c} {100 * v:.1f}"
                                         for c, v in best[part]["per_class"].items()))
-    print("\nconfusion, held-out people p11-p30 (rows true, columns predicted):")
-    print("     " + " ".join(f"{c:>4s}" for c in classes))
-    for c, row in zip(classes, best["heldout_p11_p30"]["confusion"]):
-        print(f"{c:>4s} " + " ".join(f"{v:4d}" for v in row))
+    for part, who in (("dev_p01_p10", "development people p01-p10"),
+                      ("heldout_p11_p30", "held-out people p11-p30")):
+        print(f"\nconfusion, {who} (rows true, columns predicted):")
+        print("     " + " ".join(f"{c:>4s}" for c in classes))
+        for c, row in zip(classes, best[part]["confusion"]):
+            print(f"{c:>4s} " + " ".join(f"{v:4d}" for v in row))
     if args.json:
         write_json_atomic(args.json, results)
     return 0

@@ -4,7 +4,7 @@ name: change_weapon
 description: "The right hand reaches over the left shoulder for a weapon and brings it down to the waist, where the left hand holds it too."
 ja: "-"
 hands: 2
-duration_s: 2.2
+duration_s: 3.1
 confidence: medium (measured on the development people p01-p10)
 notes: "An MSRC-12 instance runs from halfway after the previous action point to halfway to the next, so the script covers the same stretch of the movement: the reach over the shoulder comes early."
 keys:
