@@ -8,17 +8,24 @@ reports besides:
 
 - accuracy on all people, on the development people p01-p10 (the ones the scripts were
   revised on) and on the held-out people p11-p30, per gesture and as a confusion matrix
-  (held-out people);
+  (development and held-out people);
 - the learning curve: the first 1, 2, 4, ... sampled signers of the synthetic set, two
   forest seeds each;
 - the sensor model: the same sequences with the tracker's noise (``skeleton_m``, the
   default calibrated Kinect v1 model) and without it (``skeleton_clean_m``, an ideal
   tracker), same signers, movements and forest seeds.
 
+``--perform random:8`` trains instead on the scripts performed without rendering
+(:func:`performed_skeletons`: the same movements and skeleton noise as ``jsl generate``,
+no occlusion): a one-minute estimate while revising the scripts; reported numbers come
+from rendered datasets. ``--quick`` makes one run only (all signers, calibrated noise,
+first forest seed).
+
 Usage::
 
     python benchmarks/msrc12_transfer.py SYNTH REAL --json transfer.json
     python benchmarks/msrc12_transfer.py SYNTH REAL --cache real_features.npz   # reuse
+    python benchmarks/msrc12_transfer.py --perform random:8 REAL --quick --cache real_features.npz
 """
 
 from __future__ import annotations
