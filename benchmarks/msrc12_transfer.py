@@ -164,6 +164,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--vocabulary", default="msrc12", help="with --perform")
     ap.add_argument("--distances", default="2500,3000", help="with --perform, in mm")
     ap.add_argument("--reps", type=int, default=1, help="with --perform")
+    ap.add_argument("--skeleton-noise", type=float, default=1.0,
+                    help="with --perform: the tracker noise level (1 = Kinect v1)")
     ap.add_argument("--quick", action="store_true",
                     help="one run only (all signers, calibrated noise, first seed)")
     args = ap.parse_args(argv)
@@ -190,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
         from jsl.sim.dataset import preset_config
         config = preset_config("quick", vocabulary=args.vocabulary, signs=None,
                                subjects=args.perform, repetitions=args.reps,
+                               skeleton_noise=args.skeleton_noise,
                                distances_mm=[float(d) for d in args.distances.split(",")])
         feats = {}
         feats["calibrated"], signs, signers = performed_features(config, est)
