@@ -562,16 +562,17 @@ def _spotter_config(args: argparse.Namespace):
 
 
 def _add_spotter_options(p: argparse.ArgumentParser) -> None:
+    from jsl.recognizer.stream import SpotterConfig
     g = p.add_argument_group("spotting (jsl.recognizer.stream)")
     g.add_argument("--margin", type=_finite, help="accept a sign when its HMM beats the "
                    "threshold model by this much log-likelihood per frame (default -10)")
     g.add_argument("--split-penalty", type=_non_negative, help="log-likelihood cost of a new sign "
-                   "inside one movement (default 200)")
+                   f"inside one movement (default {SpotterConfig.split_penalty:g})")
     g.add_argument("--no-split", action="store_true", help="one sign per movement between "
                    "rests (no Viterbi split of direct transitions)")
     g.add_argument("--early-frames", type=_non_negative_int, help="decide a sign inside a "
                    "running movement once the boundary after it is this many frames old "
-                   "(default 4; 0: at the movement's end)")
+                   f"(default {SpotterConfig.early_frames}; 0: at the movement's end)")
 
 
 def _recognize_stream(model, frames, args: argparse.Namespace) -> None:

@@ -145,10 +145,11 @@ class SpotterConfig:
     min_frames: int = 15
     max_frames: int = 450
     split: bool = True
-    split_penalty: float = 200.0
+    split_penalty: float = 100.0
     margin_per_frame: float = -10.0
-    early_frames: int = 4
-    check_every: int = 2
+    early_frames: int = 2
+    check_every: int = 1
+    settle_checks: int = 1
 
     def __post_init__(self) -> None:
         if not self.off_activity < self.on_activity:
@@ -156,7 +157,8 @@ class SpotterConfig:
                              f"{self.on_activity}")
         if self.early_frames < 0:
             raise ValueError(f"early_frames must be >= 0, got {self.early_frames}")
-        for name in ("smooth_frames", "close_frames", "min_frames", "check_every"):
+        for name in ("smooth_frames", "close_frames", "min_frames", "check_every",
+                     "settle_checks"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
         if self.pad_frames < 0:
@@ -234,7 +236,7 @@ class StreamNetworks:
 # ---------------------------------------------------------------------------- the spotter
 
 class _Candidate:
-    __slots__ = ("below", "boundary", "first", "last_active", "peak", "start")
+    __slots__ = ("below", "boundary", "first", "last_active", "peak", "seen", "start")
 
     def __init__(self, start: int):
         self.start = start
@@ -243,6 +245,7 @@ class _Candidate:
         self.below = 0
         self.first: int | None = None        # first frame to decode (None: start - pad)
         self.boundary: int | None = None     # the sign boundary the last check found
+        self.seen = 0                        # consecutive checks that found it there
 
 
 class StreamRecognizer:
@@ -426,14 +429,15 @@ class StreamRecognizer:
         # off the leading rest): the first boundary after it counts
         cuts = [a for a, _ in pieces[1:] if a >= cfg.min_frames]
         if not cuts:
-            cand.boundary = None
+            cand.boundary, cand.seen = None, 0
             return []
         b = first + cuts[0]
-        stable = cand.boundary is not None and abs(b - cand.boundary) <= 2
+        same = cand.boundary is not None and abs(b - cand.boundary) <= 2
+        cand.seen = cand.seen + 1 if same else 1
         cand.boundary = b
-        if not stable or t - b < cfg.early_frames:
+        if cand.seen < cfg.settle_checks or t - b < cfg.early_frames:
             return []
-        cand.first, cand.boundary = b, None
+        cand.first, cand.boundary, cand.seen = b, None, 0
         return self._decode_piece(first, b - 1, decided_at=t)
 
     def flush(self) -> list[SignEvent]:

@@ -70,9 +70,10 @@ def test_known_sentence_is_recognised_in_order(clean_model, clean_sentence):
     assert score["n_matched"] == 4 and score["edits"] == 0
     for e in events:
         assert e.start_frame <= e.end_frame <= e.decided_at_frame
-    # reported when the hands are back at rest: within a second of the true end (a frame or
-    # two early is possible, as the hand's approach to rest is slow at the very end)
-    assert all(-5 <= lat <= 30 for lat in score["latency_frames"])
+    # reported about when the hands are back at rest: within a second after the true end,
+    # or a few frames before it (the hand's approach to rest is slow at the very end, and
+    # an early decision may place the sign's end on the way down)
+    assert all(-10 <= lat <= 30 for lat in score["latency_frames"]), score["latency_frames"]
 
 
 def test_frames_one_at_a_time_equal_the_whole_recording(clean_model, clean_sentence):
