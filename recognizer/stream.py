@@ -44,10 +44,10 @@ Method (gesture spotting in three steps):
      already lost two thirds of the signs); with the garbage model it only guards
      against movements neither explains. Lee & Kim's final states are absorbing in a
      left-right model; here they take the mean self-transition of the other states.
-     ``split_penalty`` = 200 was chosen on the development sentences with early
-     decisions: 50 splits signs (WER 0 -> 11 %), 100-400 do not, and the lower the
-     penalty the sooner a boundary is found (early-decision latency, p95 of signs
-     followed by a direct transition: 17, 12 and 12 frames at 400, 200 and 100).
+     ``split_penalty`` = 100 was chosen on the development sentences with early
+     decisions: the lower the penalty, the sooner the Viterbi finds the boundary after
+     a sign (the next sign's frames must outweigh it), and 70 already split a sign
+     there (WER 0 -> 2.8 %); 100-200 split none.
 
 Features: a piece's features are those :func:`~jsl.recognizer.features.extract_frames`
 gives for the piece cut out as its own recording (what the HMMs were trained on), so
@@ -73,9 +73,11 @@ fraction of the per-call cost, so that a frame that closes a movement stays with
 sensor's frame time.
 
 Latency: a sign followed by rest is reported ``close_frames`` frames after the hands drop
-to rest (plus the smoothing delay); a sign followed by a direct transition as soon as the
-boundary after it has settled (``early_frames``; with ``early_frames=0``, when the whole
-run of signs ends).
+to rest (plus the smoothing delay), or earlier when the Viterbi already places its end on
+the way down; a sign followed by a direct transition as soon as the boundary after it is
+found (``early_frames``, ``settle_checks``; with ``early_frames=0``, when the whole run of
+signs ends). What remains is the time the next sign's frames need to outweigh the split
+penalty.
 """
 
 from __future__ import annotations
@@ -127,14 +129,17 @@ class SpotterConfig:
         Log-likelihood cost of starting another sign inside a candidate.
     margin_per_frame : float
         Accept a piece when (best sign log-likelihood - threshold model's) / frames >= this.
-    early_frames, check_every : int
+    early_frames, check_every, settle_checks : int
         Early decisions inside a running movement (:meth:`StreamRecognizer._commit_early`):
-        a sign boundary settled this many frames ago, checked every ``check_every``
-        frames; ``early_frames=0`` decides all signs of a movement at its end. The
-        defaults (4, 2), with ``split_penalty`` 200, were chosen on the development
-        sentences (docs/continuous.md): there the 95th percentile of the latency fell
-        from 2.0 s (``early_frames=0``, penalty 400) to 0.3 s at no cost in F1; what
-        remains is the time the Viterbi needs to find the boundary at all.
+        the open movement is decoded every ``check_every`` frames; the sign before the
+        first boundary is decided once ``settle_checks`` consecutive checks have placed
+        that boundary at the same frame (within 2) and it is ``early_frames`` old;
+        ``early_frames=0`` decides all signs of a movement at its end. The defaults
+        (2, 1, 1), with ``split_penalty`` 100, were chosen on the development sentences
+        (docs/continuous.md): against (4, 2, 2) at penalty 200 the 95th percentile of
+        the latency of signs followed by a direct transition fell from 11 to 6 frames
+        there, at no cost in F1 or WER. Once found, a boundary hardly moved on later
+        checks, so waiting for a second check only added its delay.
     """
 
     off_activity: float = 0.0
