@@ -186,6 +186,13 @@ def test_direct_transitions_are_split_and_early_decisions_come_sooner(clean_mode
               for e in live.push(rec.skeleton_m[t], rec.tracking_state[t], rec.depth_mm[t],
                                  rec.user_mask[t])] + live.flush()
     assert pushed == early
+    # the defaults decide at the first check that finds the boundary: no later than when
+    # three consecutive checks must agree on it, and the same signs
+    fast = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec)
+    slow = StreamRecognizer(model, dataclasses.replace(ACCEPT_ALL, settle_checks=3),
+                            intrinsics=rec.intrinsics).run(rec)
+    assert [e.sign for e in fast] == [e.sign for e in slow]
+    assert fast[0].decided_at_frame < slow[0].decided_at_frame < at_end[0].decided_at_frame
 
 
 

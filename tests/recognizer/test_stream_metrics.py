@@ -117,6 +117,8 @@ def test_spotter_config_is_checked():
         SpotterConfig(close_frames=0)
     with pytest.raises(ValueError, match="max_frames"):
         SpotterConfig(min_frames=20, max_frames=10)
+    with pytest.raises(ValueError, match="settle_checks"):
+        SpotterConfig(settle_checks=0)
 
 
 def test_two_stream_networks_score_as_the_recognizer():
