@@ -174,8 +174,8 @@ def main() -> None:
     per_fold = []
     for k, fold in enumerate(folds):
         model = fit([t for t in takes if t["subject"] not in fold], length, far, k, args.trees)
-        res = score(ActionPointDetector(model, all_peaks), [t for t in takes if t["subject"] in fold],
-                    [threshold], tolerances)
+        res = score(ActionPointDetector(model, all_peaks),
+                    [t for t in takes if t["subject"] in fold], [threshold], tolerances)
         for tol in tolerances:
             r = res[(threshold, tol)]
             for i, key in enumerate(("matched", "detections", "action_points")):

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .skeleton import SkeletonRecognizer
+from .skeleton import SkeletonRecognizer, skeleton_features
 
 __all__ = ["BACKGROUND", "ActionPoint", "ActionPointDetector", "DetectorConfig",
            "match_action_points", "training_windows", "window_starts"]
@@ -159,7 +159,6 @@ class ActionPointDetector:
     def vectors(self, skeleton_m: NDArray[np.floating], fps: float,
                 source: str = "<skeleton>") -> NDArray[np.float64]:
         """The classifier's per-frame vectors of a whole recording (every ``frame_step``-th)."""
-        from .skeleton import skeleton_features
         return skeleton_features(skeleton_m, fps, self.classifier.feature_config(), source=source)
 
     def scores(self, features: NDArray[np.floating]) -> NDArray[np.float64]:
