@@ -37,6 +37,14 @@ velocity joints and ``A = 4`` angles: 103 values):
 8. *Velocity*: central differences of the velocity joints' body-frame positions (hip-
    relative), in torso lengths per second.
 
+*Within-person smoothing* (forest, transductive; :func:`smooth_within_person`): when
+several instances are known to come from one person (leave-one-subject-out: the held-out
+person's recordings; at use: a user's recordings), :meth:`SkeletonRecognizer.predict`
+with ``same_person=True`` first computes every instance's vote shares independently, then
+lets each instance lean towards the instances of the same person with the most similar
+vote shares (label propagation over a k-nearest-neighbour graph). It reads no label of
+that person: only the forest's outputs on their own instances.
+
 Positions are first smoothed with a centred moving average of ``smooth_frames``
 frames; joints reported at the origin or as NaN are filled by linear interpolation in
 time (held at the ends).
@@ -45,7 +53,8 @@ Departures from the paper: this module is not in it (the paper's features need t
 depth image and describe arms only). The default classifier is a forest, not HMMs: on
 MSRC-12 it was both more accurate on the validation subjects (p01, p02) and about 20x
 faster to train on this project's 2-core machine; the bone directions and angles were
-added after a comparison on the development subjects p01-p05 (``docs/msrc12.md``). The
+added after a comparison on the development subjects p01-p05 (``docs/msrc12.md``), and so
+was the within-person smoothing (a transductive step with no counterpart in the paper). The
 HMM option uses ``n_states`` = 6 (whole-body gestures last longer than the paper's
 signs), a single EM start and per-feature standardisation as
 :class:`~jsl.recognizer.hmm.HmmSignClassifier` does.
@@ -68,6 +77,7 @@ from jsl.core.recording import JOINT_INDEX, Recording
 from .hmm import HmmSignClassifier, log_posterior
 
 __all__ = ["SkeletonFeatureConfig", "skeleton_features", "temporal_pool", "SkeletonRecognizer",
+           "smooth_within_person",
            "POSTURE_JOINTS", "VELOCITY_JOINTS"]
 
 #: Joints whose hip-relative positions form the posture part of the vector.
@@ -248,6 +258,46 @@ def temporal_pool(features: NDArray[np.floating], n_segments: int) -> NDArray[np
     return np.concatenate([*means, f.std(axis=0)])
 
 
+def smooth_within_person(proba: NDArray[np.floating], n_neighbours: int = 3,
+                         self_weight: float = 0.2, n_iter: int = 20) -> NDArray[np.float64]:
+    """Class probabilities of one person's instances, each pulled towards its neighbours.
+
+    Label propagation (Zhou et al. 2004) on the instances' own probability vectors: a
+    symmetric ``n_neighbours``-nearest-neighbour graph (Euclidean distance between rows of
+    ``proba``), rows normalised to ``W``, then ``F <- self_weight * proba + (1 - self_weight)
+    * W @ F`` for ``n_iter`` steps. Uses no labels; the rows keep summing to 1.
+
+    Parameters
+    ----------
+    proba : array (n, n_classes)
+        Independent class probabilities of n instances of one person.
+    n_neighbours : int
+        Neighbours per instance (0, or fewer than two instances: ``proba`` unchanged).
+    self_weight : float in (0, 1]
+        Weight of an instance's own probabilities.
+    n_iter : int
+    """
+    p = np.asarray(proba, dtype=np.float64)
+    if p.ndim != 2:
+        raise ValueError(f"proba must be (n, n_classes), got shape {p.shape}")
+    if not 0.0 < self_weight <= 1.0:
+        raise ValueError(f"self_weight must lie in (0, 1], got {self_weight}")
+    k = min(int(n_neighbours), len(p) - 1)
+    if k < 1:
+        return p.copy()
+    d = ((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=2)
+    np.fill_diagonal(d, np.inf)
+    near = np.argsort(d, axis=1, kind="stable")[:, :k]
+    w = np.zeros_like(d)
+    np.put_along_axis(w, near, 1.0, axis=1)
+    w = np.maximum(w, w.T)
+    w /= w.sum(axis=1, keepdims=True)
+    f = p.copy()
+    for _ in range(n_iter):
+        f = self_weight * p + (1.0 - self_weight) * (w @ f)
+    return f
+
+
 class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
     """Whole-body gestures from :func:`skeleton_features` (skeleton only; module docstring).
 
@@ -260,6 +310,8 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         HMM: states per gesture and Gaussians per state.
     n_iter, tol, n_restarts, min_covar, covar_scale
         HMM: passed to :class:`~jsl.recognizer.hmm.HmmSignClassifier`.
+    person_neighbours, person_self_weight : int, float, default 3, 0.2
+        Forest: :func:`smooth_within_person` settings for ``predict(..., same_person=True)``.
     smooth_frames : int, default 5
     frame_step : int, default 2
         Keep every second frame (15 Hz for Kinect data): half the HMM cost.
@@ -278,6 +330,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
     def __init__(self, classifier: str = "forest", n_segments: int = 8, n_trees: int = 200,
                  n_states: int = 6, n_mix: int = 2, n_iter: int = 30, tol: float = 1e-2,
                  n_restarts: int = 1, min_covar: float = 1e-2, covar_scale: float = 1.0,
+                 person_neighbours: int = 3, person_self_weight: float = 0.2,
                  smooth_frames: int = 5, frame_step: int = 2, velocity: bool = True,
                  random_state: int | None = 0):
         self.classifier = classifier
@@ -290,6 +343,8 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         self.n_restarts = n_restarts
         self.min_covar = min_covar
         self.covar_scale = covar_scale
+        self.person_neighbours = person_neighbours
+        self.person_self_weight = person_self_weight
         self.smooth_frames = smooth_frames
         self.frame_step = frame_step
         self.velocity = velocity
@@ -320,7 +375,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
 
     def fit(self, X: Sequence[Recording | NDArray[np.floating]],
             labels: Sequence[Any] | None = None) -> SkeletonRecognizer:
-        """Fit one HMM per gesture; labels default to each recording's ``meta["sign"]``."""
+        """Fit the forest or one HMM per gesture; labels default to each recording's ``meta["sign"]``."""
         if labels is None:
             labels = [x.meta.get("sign") if isinstance(x, Recording) else None for x in X]
             if any(lb is None for lb in labels):
@@ -353,19 +408,28 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
     def _pooled(self, seqs: list[NDArray[np.float64]]) -> NDArray[np.float64]:
         return np.stack([temporal_pool(s, self.n_segments) for s in seqs])
 
-    def decision_function(self, X: Sequence[Recording | NDArray[np.floating]]
-                          ) -> NDArray[np.float64]:
+    def decision_function(self, X: Sequence[Recording | NDArray[np.floating]], *,
+                          same_person: bool = False) -> NDArray[np.float64]:
         """Per-gesture scores, shape (n, n_classes): HMM log-likelihoods, or the log of the
-        forest's vote shares (floored at 1e-6)."""
+        forest's vote shares (floored at 1e-6). ``same_person``: the instances are one
+        person's, and the forest's vote shares are smoothed among them first
+        (:func:`smooth_within_person`; no effect on HMMs)."""
         check_is_fitted(self, "classifier_")
         seqs = self.transform(X)
         if self.classifier == "forest":
-            return np.log(np.maximum(self.classifier_.predict_proba(self._pooled(seqs)), 1e-6))
+            proba = self.classifier_.predict_proba(self._pooled(seqs))
+            if same_person:
+                proba = smooth_within_person(proba, self.person_neighbours,
+                                             self.person_self_weight)
+            return np.log(np.maximum(proba, 1e-6))
         return self.classifier_.decision_function(seqs)
 
-    def predict(self, X: Sequence[Recording | NDArray[np.floating]]) -> NDArray[Any]:
-        return self.classes_[np.argmax(self.decision_function(X), axis=1)]
+    def predict(self, X: Sequence[Recording | NDArray[np.floating]], *,
+                same_person: bool = False) -> NDArray[Any]:
+        """Gesture of each instance; ``same_person``: see :meth:`decision_function`."""
+        return self.classes_[np.argmax(self.decision_function(X, same_person=same_person),
+                                       axis=1)]
 
-    def predict_log_proba(self, X: Sequence[Recording | NDArray[np.floating]]
-                          ) -> NDArray[np.float64]:
-        return log_posterior(self.decision_function(X))
+    def predict_log_proba(self, X: Sequence[Recording | NDArray[np.floating]], *,
+                          same_person: bool = False) -> NDArray[np.float64]:
+        return log_posterior(self.decision_function(X, same_person=same_person))

@@ -8,7 +8,10 @@ at the top level, plus ``per_fold`` (LOSO) and ``settings``.
 
 - :func:`evaluate_loso`: every subject of the dataset (or only ``held_out`` ones) is
   tested by a recognizer trained on all the others; results are pooled over the tested
-  subjects.
+  subjects. The held-out person's instances are recognized together
+  (``SkeletonRecognizer.predict(..., same_person=True)``: transductive, no labels of that
+  person are read); ``settings["accuracy_instances_alone"]`` is the accuracy when each
+  instance is recognized on its own.
 - :func:`evaluate_transfer`: train on every sequence of one dataset, test on every
   sequence of another. A ``label_map`` renames training classes first (e.g. script names
   of a simulated vocabulary → the labels of an imported dataset). Every test class must
@@ -58,10 +61,14 @@ def read_label_map(path: str | os.PathLike[str]) -> dict[str, str]:
     return {str(k): str(v) for k, v in doc.items()}
 
 
-def _fit_predict(task: tuple) -> list[str]:
+def _fit_predict(task: tuple) -> tuple[list[str], list[str]]:
+    """Train on one fold; predict its held-out person's instances jointly
+    (``same_person=True``) and, for comparison, one by one. The held-out labels are not
+    part of the task."""
     params, train, labels, test = task
     est = SkeletonRecognizer(**params).fit(train, labels)
-    return est.predict(test).tolist()
+    return (est.predict(test, same_person=True).tolist(),
+            est.predict(test, same_person=False).tolist())
 
 
 def _result(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str],
@@ -114,11 +121,12 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
     t1 = time.perf_counter()
     preds = _pool_map(_fit_predict, tasks, workers, desc="folds", progress=progress)
     t_folds = time.perf_counter() - t1
-    truth, pred, who, per_fold = [], [], [], {}
-    for person, test, out in zip(tested, tests, preds):
+    truth, pred, alone, who, per_fold = [], [], [], [], {}
+    for person, test, (out, out_alone) in zip(tested, tests, preds):
         t = [labels[i] for i in test]
         truth += t
         pred += out
+        alone += out_alone
         who += [person] * len(test)
         per_fold[f"subject={person}"] = float(np.mean(np.asarray(t) == np.asarray(out)))
     settings = {"protocol": "loso", "dataset": str(ds.root),
@@ -126,7 +134,11 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
                 "held_out": tested, "all_subjects": len(people) == len(tested),
                 "features": "skeleton", "feature_config": est.feature_config().to_dict(),
                 "params": est.get_params(), "seconds_features": round(t_features, 1),
-                "seconds_folds": round(t_folds, 1), "workers": workers}
+                "seconds_folds": round(t_folds, 1), "workers": workers,
+                "accuracy_instances_alone": float(np.mean(np.asarray(truth) == np.asarray(alone))),
+                "per_subject_instances_alone": {
+                    p: float(np.mean([a == b for a, b, w in zip(truth, alone, who) if w == p]))
+                    for p in tested}}
     result = {**_result(truth, pred, sorted(set(labels)), who, settings), "per_fold": per_fold}
     if plots_dir is not None:
         title = (f"skeleton recognizer, leave one subject out ({len(tested)} folds): "
