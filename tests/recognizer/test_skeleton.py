@@ -13,7 +13,8 @@ from jsl.core.dataset import write_manifest
 from jsl.core.recording import JOINT_INDEX, Recording, save_recording
 from jsl.recognizer.experiment import ExperimentError
 from jsl.recognizer.model_io import ModelFileError, load_model, read_model_header, save_model
-from jsl.recognizer.skeleton import SkeletonFeatureConfig, SkeletonRecognizer, skeleton_features
+from jsl.recognizer.skeleton import (SkeletonFeatureConfig, SkeletonRecognizer, skeleton_features,
+                                    smooth_within_person)
 from jsl.recognizer.skeleton_eval import evaluate_loso, evaluate_transfer
 
 J = JOINT_INDEX
@@ -120,7 +121,9 @@ def test_missing_joints_are_interpolated_and_bad_input_named():
         skeleton_features(np.ones((5, 20, 3)), 30.0)
 
 
-def _write_dataset(root: Path, kinds, subjects, reps=3, seed=0, prefix="") -> Path:
+def _write_dataset(root: Path, kinds, subjects, reps=3, seed=0, prefix="",
+                   relabel: dict[str, dict[str, str]] | None = None) -> Path:
+    """A small dataset; ``relabel[subject]`` renames that subject's labels (same motions)."""
     rng = np.random.default_rng(seed)
     rows = []
     for si, subject in enumerate(subjects):
@@ -130,11 +133,11 @@ def _write_dataset(root: Path, kinds, subjects, reps=3, seed=0, prefix="") -> Pa
                            yaw_rad=rng.uniform(-0.3, 0.3), at=(rng.uniform(-0.3, 0.3), -0.9,
                                                               rng.uniform(2.2, 3.0)))
                 p += rng.normal(0, 0.01, p.shape)
-                name = f"{prefix}{kind}"
+                name = (relabel or {}).get(subject, {}).get(kind, f"{prefix}{kind}")
                 rec = Recording(skeleton_m=p.astype(np.float32),
                                 tracking_state=np.full(p.shape[:2], 2, np.uint8), fps=30.0,
                                 meta={"sign": name, "subject": subject, "repetition": r})
-                file = f"sequences/{name}_{subject}_{r}.npz"
+                file = f"sequences/{kind}_{subject}_{r}.npz"
                 save_recording(root / file, rec)
                 rows.append({"file": file, "sign": name, "subject": subject, "repetition": r})
     write_manifest(root, rows, generator={"name": "test"}, config={})
@@ -260,3 +263,38 @@ def test_cli_train_and_recognize_a_skeleton_model(tmp_path, capsys):
     assert doc["sign"] == "bow" and set(doc["scores"]) == {"raise", "duck", "bow"}
     assert main(["recognize", str(model), str(seq), "--stream"]) == 2
     assert "isolated gestures only" in capsys.readouterr().err
+
+
+def test_within_person_smoothing_pulls_an_outlier_to_its_neighbours():
+    a = [[0.6, 0.3, 0.1], [0.62, 0.28, 0.1], [0.58, 0.3, 0.12], [0.6, 0.32, 0.08]]
+    b = [[0.05, 0.15, 0.8], [0.1, 0.1, 0.8], [0.05, 0.2, 0.75], [0.08, 0.12, 0.8]]
+    odd = [0.4, 0.45, 0.15]                      # alone: class 1; its neighbours: class 0
+    p = np.array([*a, odd, *b])
+    f = smooth_within_person(p)
+    assert p.argmax(1).tolist() == [0] * 4 + [1] + [2] * 4
+    assert f.argmax(1).tolist() == [0] * 5 + [2] * 4
+    np.testing.assert_allclose(f.sum(axis=1), 1.0)
+    perm = np.random.default_rng(0).permutation(len(p))          # order does not matter
+    np.testing.assert_allclose(smooth_within_person(p[perm]), f[perm], atol=1e-12)
+    for same in (smooth_within_person(p, n_neighbours=0), smooth_within_person(p[:1]),
+                 smooth_within_person(p, self_weight=1.0)):
+        np.testing.assert_allclose(same, p[:len(same)])
+    with pytest.raises(ValueError, match="self_weight"):
+        smooth_within_person(p, self_weight=0.0)
+
+
+def test_loso_predictions_do_not_read_the_held_out_labels(tmp_path):
+    """The held-out person is recognized jointly (transductive) but without their labels:
+    swapping that person's labels swaps the rows of the confusion matrix, nothing else."""
+    kinds, people = ("raise", "duck", "bow"), ("p01", "p02", "p03")
+    params = {"n_trees": 20}
+    a = evaluate_loso(_write_dataset(tmp_path / "a", kinds, people), held_out=["p01"],
+                      params=params, progress=False)
+    swap = {"p01": {"raise": "duck", "duck": "raise"}}
+    b = evaluate_loso(_write_dataset(tmp_path / "b", kinds, people, relabel=swap),
+                      held_out=["p01"], params=params, progress=False)
+    assert a["classes"] == b["classes"] == ["bow", "duck", "raise"]
+    np.testing.assert_array_equal(np.asarray(b["confusion"]), np.asarray(a["confusion"])[[0, 2, 1]])
+    assert a["accuracy"] == 1.0 and b["accuracy"] == pytest.approx(1 / 3)
+    assert a["settings"]["accuracy_instances_alone"] == 1.0
+    assert a["settings"]["per_subject_instances_alone"] == {"p01": 1.0}
