@@ -375,7 +375,8 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
 
     def fit(self, X: Sequence[Recording | NDArray[np.floating]],
             labels: Sequence[Any] | None = None) -> SkeletonRecognizer:
-        """Fit the forest or one HMM per gesture; labels default to each recording's ``meta["sign"]``."""
+        """Fit the forest or one HMM per gesture; labels default to each recording's
+        ``meta["sign"]``."""
         if labels is None:
             labels = [x.meta.get("sign") if isinstance(x, Recording) else None for x in X]
             if any(lb is None for lb in labels):
