@@ -3,7 +3,9 @@
 Usage::
 
     python benchmarks/bench_handshape.py FOLDER --json OUT [--focal-px F] [--preset P]
-        [--descriptor {blocks,hog}] [--reduction {pca,lda}] [--n-pca K]
+        [--descriptor {blocks,hog}] [--reduction {pca,lda,pca-lda}] [--n-pca K]
+        [--out-size N] [--cells C] [--bins B] [--unsigned] [--sigma-px S]
+        [--gradient-on {hand,all}]
     python benchmarks/bench_handshape.py FOLDER --simulate --json OUT [--seed N]
 
 FOLDER holds one subfolder per handshape class with 16-bit depth PNG crops in
@@ -14,8 +16,10 @@ StandardScaler and a LinearSVC fitted on the training frames:
 
 - ``accuracy``: the pipeline's descriptor and reduction (``--preset``, default
   ``proposed``, its hand settings overridden by ``--descriptor``, ``--reduction``,
-  ``--n-pca``), the values the hand-stream HMMs see; the reduction is fitted on the
-  training frames with their handshape labels where it is a discriminant analysis;
+  ``--n-pca``, ``--out-size``, ``--cells``, ``--bins``, ``--unsigned``, ``--sigma-px``,
+  ``--gradient-on``), the values the
+  hand-stream HMMs see; the reduction is fitted on the training frames with their
+  handshape labels where it is a discriminant analysis;
 - ``descriptor_accuracy``: the same descriptor before the reduction;
 - ``paper_accuracy``: the paper's descriptor and PCA to 8 (the ``paper`` preset);
 - ``hog_accuracy``: Dalal & Triggs' HOG (9 unsigned orientations, 8 x 8 cells, 2 x 2
@@ -70,6 +74,10 @@ from jsl.recognizer.segment import nearest_component, segment_hand  # noqa: E402
 
 #: A Kinect v1's focal length at 640 x 480, pixels.
 KINECT_V1_FOCAL_640_PX = SENSOR_FOCAL["kinect_v1"][1] * 640 / SENSOR_FOCAL["kinect_v1"][0]
+
+
+#: Descriptor sizes above which :func:`svm_accuracy` solves the LinearSVC in the dual.
+DUAL_ABOVE = 256
 
 
 class HandshapeDataError(ValueError):
@@ -164,23 +172,31 @@ def crop_hog(crop_mm: NDArray[np.uint16], cfg: FeatureConfig) -> NDArray[np.floa
 
 
 def svm_accuracy(train: NDArray, train_y: NDArray, test: NDArray, test_y: NDArray) -> float:
-    """Test accuracy of StandardScaler + LinearSVC fitted on the training rows."""
-    clf = make_pipeline(StandardScaler(), LinearSVC(max_iter=5000, random_state=0))
+    """Test accuracy of StandardScaler + LinearSVC fitted on the training rows.
+
+    The LinearSVC is solved in the dual (liblinear's coordinate descent) for rows of
+    more than :data:`DUAL_ABOVE` values: the same fit, which the primal solver that
+    scikit-learn picks for more rows than columns takes minutes to reach on 1568- or
+    1764-value descriptors."""
+    dual = train.shape[1] > DUAL_ABOVE
+    clf = make_pipeline(StandardScaler(), LinearSVC(max_iter=5000, random_state=0, dual=dual))
     clf.fit(train, train_y)
     return float(np.mean(clf.predict(test) == test_y))
 
 
 def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
              descriptor: str | None = None, reduction: str | None = None,
-             n_pca: int | None = None) -> dict[str, object]:
+             n_pca: int | None = None, **features: object) -> dict[str, object]:
     """The benchmark's accuracies on one split (see the module docstring); ``descriptor``,
-    ``reduction`` and ``n_pca`` override the preset's hand settings."""
+    ``reduction``, ``n_pca`` and ``features`` (:class:`FeatureConfig` fields: ``out_size``,
+    ``n_blocks``, ``n_bins``, ``signed_bins``, ...) override the preset's hand settings."""
     out: dict[str, object] = {"n_train": len(split.train), "n_test": len(split.test),
                               "n_classes": len(split.classes), "classes": list(split.classes),
                               "preset": preset, "focal_px": focal_px}
     chosen = dict(PRESETS[preset])
     if descriptor is not None:
-        chosen["features"] = replace(chosen["features"], descriptor=descriptor)
+        features["descriptor"] = descriptor
+    chosen["features"] = replace(chosen["features"], **features)
     chosen.update({k: v for k, v in (("reduction", reduction), ("n_pca", n_pca))
                    if v is not None})
     for p, key in ((chosen, "accuracy"), (PRESETS["paper"], "paper_accuracy")):
@@ -199,6 +215,9 @@ def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
             out["n_reduced"] = int(p["n_pca"])
             out["reduction"] = p["reduction"]
             out["descriptor"] = cfg.descriptor
+            out.update(out_size=cfg.out_size, n_blocks=cfg.n_blocks, n_bins=cfg.n_bins,
+                       signed_bins=cfg.signed_bins, patch_sigma_px=cfg.patch_sigma_px,
+                       gradient_on=cfg.gradient_on)
     cfg = chosen["features"]
     tr = np.array([crop_hog(c, cfg) for c in split.train])
     te = np.array([crop_hog(c, cfg) for c in split.test])
@@ -270,6 +289,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--reduction", choices=REDUCTIONS,
                         help="override the preset's hand reduction")
     parser.add_argument("--n-pca", type=int, help="override the preset's components per hand")
+    parser.add_argument("--out-size", type=int, help="override the normalised patch's side")
+    parser.add_argument("--cells", type=int,
+                        help="override the blocks (cells for hog) per side of the patch")
+    parser.add_argument("--bins", type=int, help="override hog's orientation bins")
+    parser.add_argument("--sigma-px", type=float,
+                        help="override the smoothing of the hand's depth (patch pixels)")
+    parser.add_argument("--gradient-on", choices=("hand", "all"),
+                        help="override which patch pixels vote (hand pixels or all)")
+    parser.add_argument("--unsigned", action="store_true",
+                        help="hog's bins over half the circle (default: the preset's)")
     parser.add_argument("--simulate", action="store_true",
                         help="render FOLDER from the vocabulary's handshapes first")
     parser.add_argument("--seed", type=int, default=0, help="--simulate's dataset seed")
@@ -285,8 +314,13 @@ def main(argv: list[str] | None = None) -> int:
             focal = simulate_crops(args.folder, seed=args.seed, subjects=args.subjects,
                                    distances_mm=distances)
         t0 = time.perf_counter()
-        out = evaluate(load_split(args.folder), focal, args.preset,
-                       descriptor=args.descriptor, reduction=args.reduction, n_pca=args.n_pca)
+        features = {k: v for k, v in (("out_size", args.out_size), ("n_blocks", args.cells),
+                                      ("n_bins", args.bins), ("patch_sigma_px", args.sigma_px),
+                                      ("gradient_on", args.gradient_on)) if v is not None}
+        if args.unsigned:
+            features["signed_bins"] = False
+        out = evaluate(load_split(args.folder), focal, args.preset, descriptor=args.descriptor,
+                       reduction=args.reduction, n_pca=args.n_pca, **features)
     except ValueError as exc:            # HandshapeDataError, bad --simulate settings
         print(f"bench_handshape: error: {exc}", file=sys.stderr)
         return 2

@@ -6,7 +6,10 @@ Departures from the paper: one projection per hand (the paper does not say) fitt
 measured frames only (the paper does not discuss missing hands); optionally a linear
 discriminant analysis on the frames' sign labels instead of the PCA
 (``method="lda"``), which keeps the directions that separate the signs' hand shapes
-rather than those of largest variance (pose, size and depth noise).
+rather than those of largest variance (pose, size and depth noise), or the same
+analysis after a PCA to :data:`LDA_PRIOR_COMPONENTS` directions (``method="pca-lda"``,
+the "Fisherfaces" order of Belhumeur, Hespanha & Kriegman, TPAMI 19(7), 1997), which
+fits the discriminant on the descriptor's well-measured directions only.
 """
 
 from __future__ import annotations
@@ -26,8 +29,14 @@ from .frames import HANDS
 
 __all__ = ["HandPCA", "REDUCTIONS", "n_proposed_features"]
 
-#: Hand reductions: the paper's PCA, or a linear discriminant analysis on frame labels.
-REDUCTIONS: tuple[str, ...] = ("pca", "lda")
+#: Hand reductions: the paper's PCA, a linear discriminant analysis on frame labels, or
+#: a PCA followed by that analysis.
+REDUCTIONS: tuple[str, ...] = ("pca", "lda", "pca-lda")
+
+#: ``method="pca-lda"``: principal directions kept before the discriminant analysis
+#: (fewer where the training frames or the descriptor have fewer). Chosen on validation
+#: frames of real Kinect v1 handshape crops (``docs/handshape.md``).
+LDA_PRIOR_COMPONENTS = 128
 
 
 class HandPCA(TransformerMixin, BaseEstimator):
@@ -52,7 +61,9 @@ class HandPCA(TransformerMixin, BaseEstimator):
         to :meth:`fit` (in the recognizer, each frame gets its recording's sign), with
         a Ledoit-Wolf shrunk within-label covariance: the directions that separate the
         labels relative to their spread within a label, in units of that spread. At
-        most ``n_labels − 1`` components.
+        most ``n_labels − 1`` components. ``"pca-lda"`` (departure): the same analysis
+        on the first :data:`LDA_PRIOR_COMPONENTS` principal components of the valid
+        training frames, stored as one projection of the descriptor.
 
     Attributes
     ----------
@@ -100,9 +111,9 @@ class HandPCA(TransformerMixin, BaseEstimator):
         valid = np.ones((n, nh), bool) if valid is None else np.asarray(valid, bool)
         if valid.shape != (n, nh):
             raise ValueError(f"valid must have shape ({n}, {nh}), got {valid.shape}")
-        if self.method == "lda":
+        if self.method != "pca":
             if y is None:
-                raise ValueError("HandPCA(method='lda') needs frame labels y")
+                raise ValueError(f"HandPCA(method={self.method!r}) needs frame labels y")
             y = np.asarray(y)
             if y.shape != (n,):
                 raise ValueError(f"y must have shape ({n},), got {y.shape}")
@@ -114,9 +125,10 @@ class HandPCA(TransformerMixin, BaseEstimator):
                 names = ", ".join(HANDS[h] if nh == len(HANDS) else str(h) for h in g)
                 raise ValueError(f"HandPCA: no valid training frames for hand(s) {names}; "
                                  "cannot fit the hand-shape reduction (use subset='arm')")
-            if self.method == "lda":
+            if self.method != "pca":
                 labels = np.concatenate([y[valid[:, h]] for h in g])
-                self.pcas_.append(_lda_projection(rows, labels, self.n_components))
+                prior = LDA_PRIOR_COMPONENTS if self.method == "pca-lda" else None
+                self.pcas_.append(_lda_projection(rows, labels, self.n_components, prior))
             else:
                 k = max(1, min(self.n_components, rows.shape[0], d))
                 self.pcas_.append(PCA(n_components=k, svd_solver="full").fit(rows))
@@ -141,9 +153,14 @@ class HandPCA(TransformerMixin, BaseEstimator):
                         dtype=object)
 
 
-def _lda_projection(rows: NDArray[np.float64], labels: NDArray[Any], n_components: int) -> PCA:
+def _lda_projection(rows: NDArray[np.float64], labels: NDArray[Any], n_components: int,
+                    n_prior: int | None = None) -> PCA:
     """The discriminant directions of ``rows`` (n, D) for ``labels`` (n,), as a fitted PCA
     object (``mean_`` the rows' mean, ``components_`` the directions, ``whiten`` False).
+
+    With ``n_prior``, the analysis runs on the rows' first ``n_prior`` principal
+    components (at most ``min(n − 1, D)``) and its directions are mapped back to the
+    descriptor, so the result is again one projection of the rows.
 
     Fisher's LDA on the standardised columns: the generalised eigenvectors of the
     between-label covariance against the within-label covariance, the latter shrunk
@@ -152,6 +169,15 @@ def _lda_projection(rows: NDArray[np.float64], labels: NDArray[Any], n_component
     within-label variance. Columns constant over the rows (cells the hand never reaches)
     get weight 0. One label (nothing to discriminate) gives the PCA's first direction.
     """
+    if n_prior is not None and min(n_prior, rows.shape[0] - 1) < rows.shape[1]:
+        k = max(1, min(n_prior, rows.shape[0] - 1))
+        pca = PCA(n_components=k, svd_solver="randomized" if k < rows.shape[1] // 4 else "full",
+                  random_state=0).fit(rows)
+        proj = _lda_projection(pca.transform(rows), labels, n_components)
+        proj.components_ = proj.components_ @ pca.components_
+        proj.mean_ = pca.mean_
+        proj.n_features_in_ = rows.shape[1]
+        return proj
     mean = rows.mean(axis=0)
     scale = rows.std(axis=0)
     used = scale > 1e-9 * max(float(scale.max()), 1e-300)

@@ -193,6 +193,40 @@ def test_hand_lda_keeps_what_separates_the_labels():
         HandPCA(method="ica").fit(X2)
 
 
+def test_hand_pca_lda_is_the_discriminant_of_the_principal_components():
+    """method="pca-lda" with more columns than kept principal directions: one stored
+    projection of the descriptor equal to the LDA of the PCA's scores, which on new frames
+    still tells apart two shapes that differ along a small-variance direction."""
+    from sklearn.decomposition import PCA
+
+    from jsl.recognizer.reduce import LDA_PRIOR_COMPONENTS, _lda_projection
+    rng = np.random.default_rng(5)
+    n, d = 100, LDA_PRIOR_COMPONENTS + 72
+
+    def frames(m):
+        y = np.repeat(["fist", "flat"], m // 2)
+        X = rng.normal(scale=0.1, size=(m, d))
+        X[:, :10] += rng.normal(scale=3.0, size=(m, 10))        # nuisance: large variance
+        X[:, 10] += np.where(y == "fist", -0.6, 0.6)            # shape: small variance
+        return X, y
+
+    X, y = frames(n)
+    red = HandPCA(n_components=1, n_hands=1, method="pca-lda").fit(X, y)
+    proj = red.pcas_[0]
+    assert proj.components_.shape == (1, d) and proj.whiten is False
+    k = min(LDA_PRIOR_COMPONENTS, n - 1)
+    pca = PCA(n_components=k, svd_solver="full").fit(X)
+    ref = _lda_projection(pca.transform(X), y, 1).transform(pca.transform(X))
+    np.testing.assert_allclose(abs(np.corrcoef(red.transform(X)[:, 0], ref[:, 0])[0, 1]), 1.0,
+                               atol=1e-3)
+    Xn, yn = frames(400)
+    z = red.transform(Xn)[:, 0]
+    a, b = z[yn == "fist"], z[yn == "flat"]
+    assert abs(a.mean() - b.mean()) / np.sqrt(0.5 * (a.var() + b.var())) > 2
+    with pytest.raises(ValueError, match="needs frame labels"):
+        HandPCA(method="pca-lda").fit(np.concatenate([X, X], axis=1))
+
+
 def test_intrinsics_used_for_projection(rec):
     """Changing the focal length changes the crops (features), not the arm angles."""
     from jsl.recognizer import Intrinsics
