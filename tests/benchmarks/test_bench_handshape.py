@@ -66,6 +66,15 @@ def test_evaluate_separates_two_clear_shapes(folder: Path):
     assert out["n_descriptor"] == 49 * 32 and out["reduction"] == "lda"
 
 
+def test_evaluate_finer_cells_and_pca_lda(folder: Path):
+    out = bench.evaluate(bench.load_split(folder), FOCAL_PX, descriptor="hog",
+                         reduction="pca-lda", n_pca=23, out_size=64, n_blocks=16, n_bins=9,
+                         signed_bins=False, gradient_on="all")
+    assert out["accuracy"] == 1.0
+    assert out["n_descriptor"] == 15 * 15 * 4 * 9 and out["reduction"] == "pca-lda"
+    assert (out["n_blocks"], out["n_bins"], out["signed_bins"]) == (16, 9, False)
+
+
 def test_main_writes_json_and_rejects_bad_folders(folder: Path, tmp_path: Path, capsys):
     target = tmp_path / "out.json"
     assert bench.main([str(folder), "--json", str(target), "--focal-px", str(FOCAL_PX)]) == 0

@@ -54,15 +54,16 @@ def test_round_trip_identical_decisions(tmp_path, recordings, method, arm_weight
     assert h["params"]["features"]["method"] == method and h["classes"] == list(rec.classes_)
 
 
-def test_round_trip_with_hog_and_lda(tmp_path, recordings):
-    """The oriented-gradient descriptor and the discriminant reduction save and load like
+@pytest.mark.parametrize("reduction", ["lda", "pca-lda"])
+def test_round_trip_with_hog_and_lda(tmp_path, recordings, reduction):
+    """The oriented-gradient descriptor and the discriminant reductions save and load like
     the paper's: the same decisions, the reduction's method kept."""
     train, test = recordings
     feats = replace(SignRecognizer.preset("paper").features, descriptor="hog")
-    rec = paper(features=feats, reduction="lda", n_pca=3).fit(train)
-    assert rec.pca_.method == "lda" and rec.pca_.pcas_[0].n_components_ == 1   # 2 signs
+    rec = paper(features=feats, reduction=reduction, n_pca=3).fit(train)
+    assert rec.pca_.method == reduction and rec.pca_.pcas_[0].n_components_ == 1  # 2 signs
     loaded = load_model(save_model(tmp_path / "model.npz", rec))
-    assert loaded.get_params() == rec.get_params() and loaded.pca_.method == "lda"
+    assert loaded.get_params() == rec.get_params() and loaded.pca_.method == reduction
     np.testing.assert_array_equal(loaded.decision_function(test), rec.decision_function(test))
 
 
