@@ -69,12 +69,13 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         ``"paper"`` preset).
     pca_shared : bool, default False
         One PCA for both hands instead of one per hand.
-    reduction : {"pca", "lda"}, default "pca"
+    reduction : {"pca", "lda", "pca-lda"}, default "pca"
         How the hand descriptors are reduced to ``n_pca`` values per hand
         (:class:`~jsl.recognizer.reduce.HandPCA` ``method``): the paper's PCA, or
         (departure) a linear discriminant analysis with each training frame labelled
         with its recording's sign, which keeps what separates the signs' hand shapes
-        (at most ``n_signs − 1`` components; the rest are 0).
+        (at most ``n_signs − 1`` components; the rest are 0), on the descriptor
+        (``"lda"``) or on its first 128 principal components (``"pca-lda"``).
     arm_weight : float or None, default 0.35
         None: one HMM per sign on the concatenated per-frame vector (the paper). A
         number ``w`` (departure; ignored unless ``subset="both"``): two HMM streams per

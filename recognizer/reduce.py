@@ -55,7 +55,7 @@ class HandPCA(TransformerMixin, BaseEstimator):
         False: one projection per hand (left and right hands play different roles in
         signing, the dominant hand moves more, so their principal shapes differ); True:
         one fitted on the valid frames of both hands.
-    method : {"pca", "lda"}, default "pca"
+    method : {"pca", "lda", "pca-lda"}, default "pca"
         ``"pca"``: the directions of largest variance (the paper). ``"lda"``
         (departure): Fisher's linear discriminant analysis of the labels ``y`` given
         to :meth:`fit` (in the recognizer, each frame gets its recording's sign), with
