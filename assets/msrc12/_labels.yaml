@@ -12,3 +12,5 @@ had_enough: G9
 change_weapon: G10
 beat_both: G11
 kick: G12
+# Performance styles: a further script of a gesture, trained under the gesture's label.
+change_weapon_over: G10

@@ -21,7 +21,8 @@ meta:
 
 # Display order: the data set's gesture numbers.
 order: [lift_outstretched_arms, duck, push_right, goggles, wind_it_up, shoot, bow, throw,
-        had_enough, change_weapon, beat_both, kick]
+        had_enough, change_weapon, beat_both, kick,
+        change_weapon_over]
 
 # flex = [thumb, index, middle, ring, little], 0 = straight, 1 = fully curled.
 # Suggested joints (§3.5): MCP = 90°·flex, PIP = 100°·flex, DIP = 70°·flex; thumb IP/MCP = 80°/60°·flex.

@@ -57,3 +57,36 @@ def test_performed_skeletons_are_the_generators_clean_skeletons():
     (spec, clean), = bench.performed_skeletons(_one_kick(), clean=True)
     rendered = simulate(spec).recording.skeleton_clean_m
     np.testing.assert_allclose(clean, rendered, atol=1e-5)
+
+
+def test_every_msrc12_script_trains_under_its_gestures_label():
+    """Performance styles: several scripts of one gesture share the gesture's label."""
+    import yaml
+
+    from jsl.sim.signs import resolve_vocabulary, sign_names
+    names = sign_names("msrc12")
+    labels = yaml.safe_load((resolve_vocabulary("msrc12") / "_labels.yaml").read_text())
+    assert set(names) == set(labels)
+    assert {labels[n] for n in names} == {f"G{i}" for i in range(1, 13)}
+    base = {g: n for n, g in labels.items() if n in names and not any(
+        n.startswith(m + "_") for m in names)}
+    assert len(base) == 12                                     # one main script a gesture
+    styles = [n for n in names if n not in base.values()]
+    assert styles and all(n.startswith(base[labels[n]] + "_") for n in styles)
+
+
+def _right_hand_reach(sign):
+    """The right hand's highest point above the shoulder centre and furthest reach to the
+    left of it (m), performed without noise."""
+    config = preset_config("quick", vocabulary="msrc12", signs=(sign,), subjects="random:1",
+                           distances_mm=(2500.0,), repetitions=1)
+    (_, sk), = bench.performed_skeletons(config, clean=True)
+    rel = sk[:, JOINT_INDEX["HAND_RIGHT"]] - sk[:, JOINT_INDEX["SHOULDER_CENTER"]]
+    return rel[:, 1].max(), -rel[:, 0].min()        # SDK: +y up, +x the subject's right
+
+
+def test_change_weapon_over_reaches_higher_and_further_across_than_change_weapon():
+    up_m, across_m = _right_hand_reach("change_weapon")
+    over_up_m, over_across_m = _right_hand_reach("change_weapon_over")
+    assert over_up_m > up_m + 0.1 and over_across_m > across_m + 0.05
+    assert over_across_m > 0.1                    # past the midline, towards the left shoulder

@@ -187,7 +187,7 @@ def test_a_body_only_key_keeps_the_arms_on_their_own_keys(tmp_path):
 
 def test_the_msrc12_whole_body_gestures_move_the_legs_and_trunk():
     signs = S.load_signs("msrc12")
-    assert len(signs) == 12
+    assert len(signs) >= 12           # 12 gestures, some in several performance styles
     peak = {name: {f: float(v.max()) for f, v in signs[name].sample_body(
         np.linspace(0, 1, 101)).items()} for name in ("duck", "bow", "kick")}
     assert peak["duck"]["drop_L"] > 0.5 and peak["bow"]["bend_deg"] > 40

@@ -125,6 +125,6 @@ def test_msrc12_vocabulary_maps_onto_the_imported_labels():
     names = S.sign_names("msrc12")
     labels = yaml.safe_load((S.resolve_vocabulary("msrc12") / "_labels.yaml").read_text())
     assert set(names) <= set(labels)
-    assert sorted(labels.values(), key=lambda g: int(g[1:])) == [f"G{i}" for i in range(1, 13)]
+    assert sorted(set(labels.values()), key=lambda g: int(g[1:])) == [f"G{i}" for i in range(1, 13)]
     assert {"lift_outstretched_arms", "goggles", "had_enough", "beat_both"} <= set(names)
     assert preset_config("quick", vocabulary="msrc12").signs == names
