@@ -25,6 +25,23 @@ def _sleep(seconds: float) -> int:
     return os.getpid()
 
 
+def _running(pid: int) -> bool:
+    """Whether the operating system still runs ``pid`` (a zombie does not count).
+
+    ``Process.is_alive`` reports a child alive whenever ``waitpid`` fails, which it does
+    for a child already reaped elsewhere (the pool's manager thread joins the same
+    workers); the operating system is the one to ask."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
+    except FileNotFoundError:               # gone meanwhile, or no /proc
+        return not Path("/proc/self").exists()
+
+
 def test_an_interrupt_inside_the_pool_ends_its_workers_at_once():
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
@@ -38,7 +55,7 @@ def test_an_interrupt_inside_the_pool_ends_its_workers_at_once():
     for p in procs:                                 # reaped: a join returns at once
         p.join(10.0)
     assert time.perf_counter() - t0 < 20.0          # not the 60 s of the running tasks
-    assert not any(p.is_alive() for p in procs)
+    assert not any(_running(p.pid) for p in procs)
     assert all(f.cancelled() or f.done() for f in futures)
 
 
