@@ -122,8 +122,6 @@ def synth_metrics(root: Path, label_map: dict[str, str]) -> dict[str, list[dict[
 def scripted_metrics(vocabulary: str, names: list[str], n_signers: int, seed: int,
                      label_map: dict[str, str]) -> dict[str, list[dict[str, float]]]:
     """Perform every script for ``n_signers`` sampled signers (IK only, clean joints)."""
-    import mujoco
-
     from jsl.sim.body import sample_subject
     from jsl.sim.build import build_model
     from jsl.sim.camera import sensor_preset
@@ -136,15 +134,10 @@ def scripted_metrics(vocabulary: str, names: list[str], n_signers: int, seed: in
     out: dict[str, list[dict[str, float]]] = {}
     for k in range(n_signers):
         sm = build_model(sample_subject(f"sampled{k:03d}", rng=rng), sensor)
-        data = mujoco.MjData(sm.model)
         for name in names:
             perf = Variation().sample(rng=rng)
             qpos, _ = perform(sm, signs[name], perf, fps=sensor.fps)
-            world = np.empty((len(qpos), 20, 3))
-            for f, q in enumerate(qpos):
-                data.qpos[:] = q
-                mujoco.mj_kinematics(sm.model, data)
-                world[f] = data.site_xpos[sm.joint_sites]
+            world = sm.joint_positions_m(qpos)
             sdk = np.stack([-world[..., 1], world[..., 2], -world[..., 0]], axis=-1)
             out.setdefault(label_map.get(name, name), []).append(
                 instance_metrics(sdk, sensor.fps))

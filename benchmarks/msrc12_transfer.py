@@ -66,8 +66,6 @@ def performed_skeletons(config: Any, *, clean: bool = False) -> Iterator[tuple[A
     sensor's range (no occlusion test, which needs the depth render): a quick estimate
     for revising the scripts; measured numbers come from rendered datasets.
     """
-    import mujoco
-
     from jsl.sim.build import build_model
     from jsl.sim.dataset import sequence_specs
     from jsl.sim.perform import neutral_point_world, perform
@@ -87,13 +85,7 @@ def performed_skeletons(config: Any, *, clean: bool = False) -> Iterator[tuple[A
             neutral_point_world(sm, perf), spec.distance_mm / 1000.0,
             height_m=spec.sensor.height_m + perf.camera_height_m,
             tilt_deg=spec.sensor.tilt_deg + perf.camera_tilt_deg)
-        data = mujoco.MjData(sm.model)
-        world = np.empty((len(qpos), 20, 3))
-        for k, q in enumerate(qpos):
-            data.qpos[:] = q
-            mujoco.mj_kinematics(sm.model, data)
-            world[k] = data.site_xpos[sm.joint_sites]
-        joints_m = world_to_sdk(world, cam_pos, cam_axes)
+        joints_m = world_to_sdk(sm.joint_positions_m(qpos), cam_pos, cam_axes)
         if clean:
             yield spec, joints_m
             continue

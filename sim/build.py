@@ -398,6 +398,17 @@ class SignerModel:
     hand_qpos: dict[str, NDArray[np.int64]]  # side -> (20,) qpos addresses, HAND_JOINTS order
     leg_qpos: dict[str, NDArray[np.int64]]  # side -> (3,) qpos addresses, LEG_JOINTS order
 
+    def joint_positions_m(self, qpos: NDArray[np.floating]) -> NDArray[np.float64]:
+        """(T, 20, 3) world positions of the Kinect joint sites (JOINTS order, metres)
+        for a (T, nq) pose trajectory; forward kinematics only."""
+        data = mujoco.MjData(self.model)
+        out = np.empty((len(qpos), len(self.joint_sites), 3))
+        for k, q in enumerate(qpos):
+            data.qpos[:] = q
+            mujoco.mj_kinematics(self.model, data)
+            out[k] = data.site_xpos[self.joint_sites]
+        return out
+
     def qpos_addr(self, joint: str) -> int:
         jid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, joint)
         if jid < 0:

@@ -8,7 +8,6 @@ import json
 import shutil
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -68,13 +67,7 @@ def moves(tmp_path_factory):
 
 def _joints(signer, qpos: np.ndarray) -> np.ndarray:
     """(T, 20, 3) world positions of the Kinect joint sites; z up, x forward."""
-    data = mujoco.MjData(signer.model)
-    out = np.empty((len(qpos), 20, 3))
-    for k, q in enumerate(qpos):
-        data.qpos[:] = q
-        mujoco.mj_kinematics(signer.model, data)
-        out[k] = data.site_xpos[signer.joint_sites]
-    return out
+    return signer.joint_positions_m(qpos)
 
 
 def _track(joints: np.ndarray, name: str) -> np.ndarray:

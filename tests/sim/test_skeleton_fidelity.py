@@ -46,13 +46,7 @@ def _sites(subject: str, sign: str | None = None) -> np.ndarray:
     sm = build_model(get_subject(subject), sensor_preset("kinect_v1"))
     qpos = (sm.model.qpos0[None] if sign is None
             else perform(sm, get_sign(sign), NOMINAL, fps=FPS)[0])
-    data = mujoco.MjData(sm.model)
-    out = np.empty((len(qpos), 20, 3))
-    for k, q in enumerate(qpos):
-        data.qpos[:] = q
-        mujoco.mj_kinematics(sm.model, data)
-        out[k] = data.site_xpos[sm.joint_sites]
-    return out
+    return sm.joint_positions_m(qpos)
 
 
 def _recording(joints_m: np.ndarray, states: np.ndarray | None = None) -> Recording:
