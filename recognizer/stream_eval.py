@@ -16,7 +16,12 @@ Definitions (segments are frame ranges with both ends inclusive):
   detection covers at least half of it, else rejected; the share rejected is reported.
 - **Latency**: for each matched detection, ``decided_at_frame - true end_frame`` in frames
   (and in ms at the recording's frame rate): how long after the sign really ended it was
-  reported.
+  reported. Signs followed by a *direct transition* (the next sign starts on the frame
+  after, no rest between) are also summarized on their own (``direct_*`` keys of
+  :func:`pool_results`): they are the ones decided inside a running movement.
+- **Pooling** (:func:`pool_results`): several ``evaluate_stream`` results of the same
+  model and spotter settings on different datasets are scored as one set: counts summed,
+  every latency in one distribution (not an average of per-set numbers).
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ __all__ = [
     "format_stream_table",
     "levenshtein",
     "match_segments",
+    "pool_results",
     "sentence_scores",
     "summarize",
 ]
@@ -188,6 +194,83 @@ def evaluate_stream(model_path: str | os.PathLike[str], dataset_dir: str | os.Pa
                          "spotter": config.to_dict(),
                          "manifest_sha256": ds.manifest_hash(),
                          "match": "same label and |D ∩ G| >= 0.5 max(|D|, |G|)"}}
+
+
+def _direct_latencies_ms(sentence: dict[str, Any]) -> list[float]:
+    """Latencies (ms) of the matched signs of one scored sentence that a direct transition
+    follows (the next segment starts on the frame after the sign's end)."""
+    truth, dets = sentence["truth"], sentence["detections"]
+    starts = {g["start_frame"] for g in truth}
+    return [(dets[j]["decided_at_frame"] - truth[i]["end_frame"]) * 1000.0 / sentence["fps"]
+            for i, j in match_segments(truth, dets) if truth[i]["end_frame"] + 1 in starts]
+
+
+def pool_results(results: Sequence[dict[str, Any]], *,
+                 names: Sequence[str] | None = None) -> dict[str, Any]:
+    """Score several :func:`evaluate_stream` results as one benchmark.
+
+    Parameters
+    ----------
+    results : sequence of dict
+        ``evaluate_stream`` outputs (as written by ``jsl evaluate-stream --json``) of one
+        model and one spotter configuration on different sentence datasets.
+    names : sequence of str, optional
+        One name per result for error messages (e.g. the JSON files), default its dataset.
+
+    Returns
+    -------
+    dict
+        ``per_distance`` and ``all`` as in :func:`evaluate_stream`, over every sentence;
+        ``all`` adds ``direct_signs``, ``direct_latency_ms_median`` and
+        ``direct_latency_ms_p95`` (matched signs followed by a direct transition);
+        ``sets`` (per input: dataset, manifest hash, sentences, subjects) and ``settings``
+        (the common model and spotter settings).
+
+    Raises
+    ------
+    StreamEvaluationError
+        When ``results`` is empty, a result lacks the keys ``evaluate_stream`` writes, the
+        model or spotter settings differ, or one dataset (manifest hash) comes twice.
+    """
+    if not results:
+        raise StreamEvaluationError("nothing to pool: give one or more evaluate-stream results")
+    names = list(names) if names is not None else [str(r.get("settings", {}).get("dataset"))
+                                                   for r in results]
+    sentences, sets, seen = [], [], {}
+    ref = None
+    for name, res in zip(names, results):
+        try:
+            settings, rows = res["settings"], res["sentences"]
+            key = (settings["model"], settings["spotter"])
+            digest = settings["manifest_sha256"]
+        except (KeyError, TypeError):
+            raise StreamEvaluationError(f"{name}: not an evaluate-stream result (needs "
+                                        "'settings' and 'sentences')") from None
+        if ref is None:
+            ref = (name, key)
+        elif key != ref[1]:
+            raise StreamEvaluationError(f"{name}: model or spotter settings differ from "
+                                        f"{ref[0]}'s; pool runs of one configuration")
+        if digest in seen:
+            raise StreamEvaluationError(f"{name}: the same dataset as {seen[digest]}")
+        seen[digest] = name
+        sentences += rows
+        sets.append({"name": name, "dataset": settings.get("dataset"),
+                     "manifest_sha256": digest, "sentences": len(rows),
+                     "subjects": sorted({str(s.get("subject")) for s in rows})})
+    distances = sorted({s["distance_mm"] for s in sentences if s["distance_mm"] is not None})
+    direct = np.array([x for s in sentences for x in _direct_latencies_ms(s)], float)
+    overall = summarize(sentences)
+    overall.update({"direct_signs": int(direct.size),
+                    "direct_latency_ms_median": float(np.median(direct)) if direct.size else None,
+                    "direct_latency_ms_p95": (float(np.percentile(direct, 95))
+                                              if direct.size else None)})
+    return {"per_distance": {f"{d:g}": summarize([s for s in sentences
+                                                  if s["distance_mm"] == d])
+                             for d in distances},
+            "all": overall, "sets": sets,
+            "settings": {"model": ref[1][0], "spotter": ref[1][1],
+                         "match": results[0]["settings"].get("match")}}
 
 
 def format_stream_table(results: dict[str, Any]) -> str:

@@ -10,7 +10,9 @@ from jsl.recognizer.hmm import HmmNetwork
 from jsl.recognizer.stream import SignEvent, SpotterConfig
 from jsl.recognizer.stream_eval import (
     levenshtein,
+    StreamEvaluationError,
     match_segments,
+    pool_results,
     sentence_scores,
     summarize,
 )
@@ -66,6 +68,52 @@ def test_one_detection_spanning_two_signs_matches_neither_and_matching_is_one_to
     assert len(match_segments(truth[:1], two)) == 1          # one truth, at most one match
     empty = summarize([sentence_scores([], [], fps=30.0)])
     assert empty["precision"] == 1.0 and empty["recall"] == 1.0 and empty["wer"] is None
+
+
+def _result(dataset, sentences, spotter=None):
+    """A minimal ``evaluate_stream`` result of hand-made sentences (truth, detections)."""
+    rows = []
+    for dist, truth, dets in sentences:
+        rows.append({"distance_mm": dist, "subject": "s0", "truth": truth,
+                     "detections": [d.to_dict() for d in dets],
+                     **sentence_scores(truth, dets, fps=30.0)})
+    return {"sentences": rows,
+            "settings": {"model": "M.npz", "dataset": dataset, "manifest_sha256": dataset,
+                         "spotter": spotter or SpotterConfig().to_dict()}}
+
+
+def test_pool_results_scores_all_sentences_as_one_set():
+    # set A: a direct transition meet -> come (come starts on the frame after meet's end),
+    # meet decided 12 frames late, come 0; set B at another distance: one miss, one late sign
+    a = _result("A", [(2000.0, [seg("meet", 10, 49), seg("come", 50, 89)],
+                       [SignEvent("meet", 10, 49, 61, 0.0, 0.0),
+                        SignEvent("come", 50, 89, 89, 0.0, 0.0)])])
+    b = _result("B", [(3000.0, [seg("west", 0, 39), seg("which", 60, 99)],
+                       [SignEvent("west", 0, 39, 45, 0.0, 0.0)])])
+    out = pool_results([a, b])
+    assert out["all"]["sentences"] == 2 and out["all"]["true_signs"] == 4
+    assert out["all"]["matched"] == 3 and out["all"]["wer"] == pytest.approx(1 / 4)
+    # one latency distribution over both sets: 12, 0, 6 frames -> median 6 frames = 200 ms
+    assert out["all"]["latency_ms_median"] == pytest.approx(200.0)
+    assert out["all"]["direct_signs"] == 1
+    assert out["all"]["direct_latency_ms_median"] == pytest.approx(400.0)
+    assert set(out["per_distance"]) == {"2000", "3000"}
+    assert out["per_distance"]["3000"]["recall"] == pytest.approx(0.5)
+    assert [s["sentences"] for s in out["sets"]] == [1, 1]
+
+
+def test_pool_results_refuses_mixed_settings_and_repeated_sets():
+    a = _result("A", [(2000.0, [seg("meet", 10, 49)], [])])
+    other = _result("B", [(2000.0, [seg("meet", 10, 49)], [])],
+                    spotter=SpotterConfig(split_penalty=200.0).to_dict())
+    with pytest.raises(StreamEvaluationError, match="b.json: model or spotter settings"):
+        pool_results([a, other], names=["a.json", "b.json"])
+    with pytest.raises(StreamEvaluationError, match="the same dataset"):
+        pool_results([a, a])
+    with pytest.raises(StreamEvaluationError, match="not an evaluate-stream result"):
+        pool_results([{"all": {}}])
+    with pytest.raises(StreamEvaluationError, match="nothing to pool"):
+        pool_results([])
 
 
 @pytest.fixture(scope="module")
