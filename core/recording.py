@@ -407,6 +407,10 @@ class FrameReader:
     def n_frames(self) -> int:
         return self.recording.n_frames
 
+    @property
+    def intrinsics(self) -> Intrinsics | None:
+        return self.recording.intrinsics
+
     def close(self) -> None:
         self._zip.close()
 

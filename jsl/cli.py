@@ -501,9 +501,13 @@ MIN_CLIP_S = 0.2
 def _cmd_recognize(args: argparse.Namespace) -> None:
     from jsl.recognizer.model_io import load_model
     from jsl.core.recording import FrameReader, load_recording
+    from jsl.core.live import CaptureFolder
     model = load_model(args.model)
+    live = Path(args.sequence).is_dir()
+    if live and not args.stream:
+        raise CLIError(f"{args.sequence}: a capture folder is read with --stream")
     if args.stream:
-        with FrameReader(args.sequence) as frames:
+        with (CaptureFolder(args.sequence) if live else FrameReader(args.sequence)) as frames:
             _recognize_stream(model, frames, args)
         return
     _check_fits_in_memory(args.sequence, _available_memory_bytes())
@@ -581,7 +585,8 @@ def _add_spotter_options(p: argparse.ArgumentParser) -> None:
 
 def _recognize_stream(model, frames, args: argparse.Namespace) -> None:
     """``jsl recognize --stream``: push the frames one at a time (read lazily from
-    ``frames``, a :class:`~jsl.core.recording.FrameReader`), print each decided sign."""
+    ``frames``, a :class:`~jsl.core.recording.FrameReader` or, live, a
+    :class:`~jsl.core.live.CaptureFolder`), print each decided sign."""
     from jsl.recognizer.pipeline import SignRecognizer
     from jsl.recognizer.stream import StreamRecognizer
     if not isinstance(model, SignRecognizer):
@@ -593,7 +598,7 @@ def _recognize_stream(model, frames, args: argparse.Namespace) -> None:
         raise CLIError(f"{args.sequence}: the recording has no depth frames and the model "
                        "uses hand features")
     spotter = StreamRecognizer(model, _spotter_config(args),
-                               intrinsics=frames.recording.intrinsics)
+                               intrinsics=frames.intrinsics)
     if not args.json:
         print("sign\tstart_frame\tend_frame\tdecided_at_frame\tscore\tmargin", flush=True)
     n = 0
@@ -1024,7 +1029,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = command("recognize", "print the sign a model sees in a sequence file")
     p.add_argument("model", help="model file of jsl train")
-    p.add_argument("sequence", help="a recording (.npz, e.g. DATASET/sequences/...)")
+    p.add_argument("sequence", help="a recording (.npz, e.g. DATASET/sequences/...), or "
+                   "with --stream a capture folder being written (jsl.core.live)")
     p.add_argument("--stream", action="store_true", help="continuous recognition: feed the "
                    "frames one at a time and print each sign with its start and end frame "
                    "as soon as it is decided")

@@ -147,6 +147,39 @@ def test_cli_stream_prints_each_sign_and_rejects_bad_input(clean_model, clean_se
     assert "no sentence recordings" in capsys.readouterr().err
 
 
+def test_cli_stream_reads_a_capture_folder_as_it_is_written(clean_model, clean_sentence,
+                                                            tmp_path, capsys):
+    """A live source: the same signs from a capture folder that a writer fills frame by
+    frame while ``jsl recognize --stream`` reads it, as from the whole recording."""
+    import threading
+    import time
+
+    from jsl.core.live import CaptureWriter
+    model_path, _ = clean_model
+    rec = clean_sentence
+    path = save_recording(tmp_path / "sentence.npz", rec)
+    capsys.readouterr()
+    assert main(["recognize", str(model_path), str(path), "--stream", "--margin=-1e9"]) == 0
+    from_file = capsys.readouterr().out
+    folder = tmp_path / "capture"
+    writer = CaptureWriter(folder, fps=rec.fps, intrinsics=rec.intrinsics)
+
+    def capture():
+        for t in range(rec.n_frames):
+            writer.write(rec.skeleton_m[t], rec.tracking_state[t], rec.depth_mm[t],
+                         rec.user_mask[t])
+            time.sleep(0.002)
+        writer.close()
+
+    thread = threading.Thread(target=capture)
+    thread.start()
+    assert main(["recognize", str(model_path), str(folder), "--stream", "--margin=-1e9"]) == 0
+    thread.join()
+    assert capsys.readouterr().out == from_file
+    assert main(["recognize", str(model_path), str(folder)]) == 2
+    assert "a capture folder is read with --stream" in capsys.readouterr().err
+
+
 def test_evaluate_stream_on_a_generated_sentence(clean_model, tmp_path, capsys):
     model_path, _ = clean_model
     out = tmp_path / "sent"
