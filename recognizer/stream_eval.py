@@ -185,15 +185,19 @@ def evaluate_stream(model_path: str | os.PathLike[str], dataset_dir: str | os.Pa
     finally:
         if bar is not None:
             bar.close()
-    distances = sorted({s["distance_mm"] for s in per_sentence if s["distance_mm"] is not None})
-    return {"per_distance": {f"{d:g}": summarize([s for s in per_sentence
-                                                  if s["distance_mm"] == d])
-                             for d in distances},
+    return {"per_distance": _per_distance(per_sentence),
             "all": summarize(per_sentence), "sentences": per_sentence,
             "settings": {"model": str(Path(model_path)), "dataset": str(ds.root),
                          "spotter": config.to_dict(),
                          "manifest_sha256": ds.manifest_hash(),
                          "match": "same label and |D ∩ G| >= 0.5 max(|D|, |G|)"}}
+
+
+def _per_distance(sentences: Sequence[dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    """:func:`summarize` of the scored sentences at each distance, keyed ``"2000"`` etc."""
+    distances = sorted({s["distance_mm"] for s in sentences if s["distance_mm"] is not None})
+    return {f"{d:g}": summarize([s for s in sentences if s["distance_mm"] == d])
+            for d in distances}
 
 
 def _direct_latencies_ms(sentence: dict[str, Any]) -> list[float]:
@@ -258,17 +262,13 @@ def pool_results(results: Sequence[dict[str, Any]], *,
         sets.append({"name": name, "dataset": settings.get("dataset"),
                      "manifest_sha256": digest, "sentences": len(rows),
                      "subjects": sorted({str(s.get("subject")) for s in rows})})
-    distances = sorted({s["distance_mm"] for s in sentences if s["distance_mm"] is not None})
     direct = np.array([x for s in sentences for x in _direct_latencies_ms(s)], float)
     overall = summarize(sentences)
     overall.update({"direct_signs": int(direct.size),
                     "direct_latency_ms_median": float(np.median(direct)) if direct.size else None,
                     "direct_latency_ms_p95": (float(np.percentile(direct, 95))
                                               if direct.size else None)})
-    return {"per_distance": {f"{d:g}": summarize([s for s in sentences
-                                                  if s["distance_mm"] == d])
-                             for d in distances},
-            "all": overall, "sets": sets,
+    return {"per_distance": _per_distance(sentences), "all": overall, "sets": sets,
             "settings": {"model": ref[1][0], "spotter": ref[1][1],
                          "match": results[0]["settings"].get("match")}}
 
