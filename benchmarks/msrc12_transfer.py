@@ -15,6 +15,10 @@ reports besides:
   default calibrated Kinect v1 model) and without it (``skeleton_clean_m``, an ideal
   tracker), same signers, movements and forest seeds.
 
+``--adapt`` adapts every forest to the real people without their labels
+(:func:`jsl.recognizer.adapt.adapt_transfer`, as ``jsl evaluate --adapt``); each run
+keeps the plain forest's scores too (``plain``).
+
 ``--perform random:8`` trains instead on the scripts performed without rendering
 (:func:`performed_skeletons`: the same movements and skeleton noise as ``jsl generate``,
 no occlusion): a one-minute estimate while revising the scripts; reported numbers come
@@ -25,6 +29,7 @@ Usage::
 
     python benchmarks/msrc12_transfer.py SYNTH REAL --json transfer.json
     python benchmarks/msrc12_transfer.py SYNTH REAL --cache real_features.npz   # reuse
+    python benchmarks/msrc12_transfer.py SYNTH REAL --adapt --json adapted.json
     python benchmarks/msrc12_transfer.py --perform random:8 REAL --quick --cache real_features.npz
 """
 
@@ -43,7 +48,10 @@ import yaml
 
 from jsl.core.atomic import atomic_path
 from jsl.core.dataset import Dataset, write_json_atomic
-from jsl.recognizer.skeleton import SkeletonRecognizer, skeleton_features
+from sklearn.base import clone
+
+from jsl.recognizer.adapt import AdaptSettings, adapt_transfer
+from jsl.recognizer.skeleton import SkeletonRecognizer, skeleton_features, temporal_pool
 
 DEV_PEOPLE = frozenset(f"p{i:02d}" for i in range(1, 11))
 
@@ -158,6 +166,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--reps", type=int, default=1, help="with --perform")
     ap.add_argument("--skeleton-noise", type=float, default=1.0,
                     help="with --perform: the tracker noise level (1 = Kinect v1)")
+    ap.add_argument("--adapt", action="store_true",
+                    help="adapt each forest to the real people (no labels read)")
     ap.add_argument("--quick", action="store_true",
                     help="one run only (all signers, calibrated noise, first seed)")
     args = ap.parse_args(argv)
@@ -171,6 +181,7 @@ def main(argv: list[str] | None = None) -> int:
     real_x = _real_features(real, est, args.cache)
     truth = np.array([str(r["sign"]) for r in real.rows])
     people = np.array([str(r["subject"]) for r in real.rows])
+    real_pooled = np.stack([temporal_pool(x, est.n_segments) for x in real_x])
     t_real = time.perf_counter() - t0
     t0 = time.perf_counter()
     if args.perform is None:
@@ -198,6 +209,7 @@ def main(argv: list[str] | None = None) -> int:
 
     results: dict = {"synth": str(args.synth) if args.perform is None
                      else f"performed without rendering: {args.perform}",
+                     "adapt": AdaptSettings().to_dict() if args.adapt else None,
                      "real": str(args.real), "classes": classes,
                      "n_real": len(real), "n_synth": len(labels), "signers": order,
                      "seconds_real_features": round(t_real, 1),
@@ -212,13 +224,25 @@ def main(argv: list[str] | None = None) -> int:
                     [feats[model][i] for i in keep], [labels[i] for i in keep])
                 pred = rec.predict(real_x).astype(str)
                 run = {"sensor_model": model, "n_signers": n, "n_train": len(keep),
-                       "seed": seed, "seconds": round(time.perf_counter() - t1, 1),
-                       **_scores(truth, pred, people, classes)}
+                       "seed": seed}
+                if args.adapt:
+                    run["plain"] = _scores(truth, pred, people, classes)
+                    got, proba = adapt_transfer(
+                        lambda: clone(rec.classifier_),
+                        np.stack([temporal_pool(feats[model][i], est.n_segments) for i in keep]),
+                        [labels[i] for i in keep], [signers[i] for i in keep], real_pooled,
+                        people, AdaptSettings())
+                    pred = got[proba.argmax(axis=1)].astype(str)
+                run.update(seconds=round(time.perf_counter() - t1, 1),
+                           **_scores(truth, pred, people, classes))
                 results["runs"].append(run)
+                plain = (f" (plain forest: all {100 * run['plain']['all']['accuracy']:.1f} %, "
+                         f"p01-p10 {100 * run['plain']['dev_p01_p10']['accuracy']:.1f} %)"
+                         if args.adapt else "")
                 print(f"{model:10s} signers={n:2d} n_train={len(keep):4d} seed={seed}: "
                       f"all {100 * run['all']['accuracy']:.1f} %, p01-p10 "
                       f"{100 * run['dev_p01_p10']['accuracy']:.1f} %, p11-p30 "
-                      f"{100 * run['heldout_p11_p30']['accuracy']:.1f} %", flush=True)
+                      f"{100 * run['heldout_p11_p30']['accuracy']:.1f} %{plain}", flush=True)
     best = next(r for r in results["runs"] if r["sensor_model"] == "calibrated"
                 and r["n_signers"] == len(order) and r["seed"] == seeds[0])
     for part in ("all", "dev_p01_p10", "heldout_p11_p30"):

@@ -431,6 +431,7 @@ def _cmd_evaluate_skeleton(args: argparse.Namespace) -> None:
     """``jsl evaluate --features skeleton`` (LOSO) and ``jsl evaluate A --test-on B``."""
     from jsl.core.dataset import write_json_atomic
     from jsl.recognizer import skeleton_eval as se
+    from jsl.recognizer.adapt import AdaptSettings
     if args.method or (args.features and args.features != ["skeleton"]):
         raise CLIError("--features skeleton and --test-on use the skeleton recognizer; "
                        "leave out --method and other --features")
@@ -439,10 +440,11 @@ def _cmd_evaluate_skeleton(args: argparse.Namespace) -> None:
         label_map = se.read_label_map(args.label_map) if args.label_map else None
         result = se.evaluate_transfer(args.dataset, args.test_on, label_map=label_map,
                                       seed=args.seed, params=params,
-                                      shared_only=args.shared_classes_only)
+                                      shared_only=args.shared_classes_only,
+                                      adapt=AdaptSettings() if args.adapt else None)
     else:
-        if args.label_map or args.shared_classes_only:
-            raise CLIError("--label-map and --shared-classes-only are for --test-on")
+        if args.label_map or args.shared_classes_only or args.adapt:
+            raise CLIError("--label-map, --shared-classes-only and --adapt are for --test-on")
         result = se.evaluate_loso(args.dataset, held_out=_csv(args.folds or ""),
                                   seed=args.seed, workers=args.workers, params=params,
                                   plots_dir=args.plots)
@@ -461,8 +463,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
     if args.test_on or args.features == ["skeleton"]:
         _cmd_evaluate_skeleton(args)
         return
-    if args.label_map or args.classifier or args.shared_classes_only:
-        raise CLIError("--label-map, --shared-classes-only and --classifier are for "
+    if args.label_map or args.classifier or args.shared_classes_only or args.adapt:
+        raise CLIError("--label-map, --shared-classes-only, --adapt and --classifier are for "
                        "--features skeleton / --test-on")
     finished: list[dict] = []
     partial = Path(args.json).with_suffix(".partial.json") if args.json else None
@@ -651,6 +653,7 @@ def _cmd_reproduce_msrc12(args: argparse.Namespace) -> None:
     """``jsl reproduce --msrc12 DIR``: real-trained LOSO, then simulator-trained, real-tested."""
     from jsl.core.dataset import write_json_atomic
     from jsl.recognizer import skeleton_eval as se
+    from jsl.recognizer.adapt import AdaptSettings
     from jsl.sim.dataset import generate, preset_config, resolve_subjects
     from jsl.sim.signs import resolve_vocabulary
 
@@ -668,7 +671,7 @@ def _cmd_reproduce_msrc12(args: argparse.Namespace) -> None:
     print("[3/3] simulator-trained, real-tested", file=sys.stderr)
     labels = se.read_label_map(resolve_vocabulary("msrc12") / "_labels.yaml")
     transfer = se.evaluate_transfer(data, args.msrc12, label_map=labels, seed=args.seed,
-                                    shared_only=True)
+                                    shared_only=True, adapt=AdaptSettings())
     write_json_atomic(out / "msrc12_transfer.json", transfer)
     print(se.format_summary(loso))
     print(se.format_summary(transfer))
@@ -1003,6 +1006,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "to DIR's labels")
     p.add_argument("--shared-classes-only", action="store_true", help="--test-on: test only "
                    "DIR's sequences of classes that DATASET has (default: all must be)")
+    p.add_argument("--adapt", action="store_true", help="--test-on: adapt the forest to "
+                   "DIR's people without their labels (per-person standardisation, "
+                   "self-training on its surest predictions; reads DIR's subjects)")
     p.add_argument("--classifier", choices=("forest", "hmm"), help="skeleton recognizer: "
                    "extremely randomised trees on time-pooled features (default) or one "
                    "left-right HMM per class")
@@ -1055,7 +1061,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=_non_negative_int, default=0, help="dataset and HMM seed")
     p.add_argument("--msrc12", metavar="DIR", help="instead: the MSRC-12 experiments on DIR "
                    "(made by `jsl import --format msrc12`): leave-one-person-out, then train "
-                   "on simulated msrc12 gestures and test on DIR")
+                   "on simulated msrc12 gestures and test on DIR (adapted to DIR's people "
+                   "as `jsl evaluate --adapt` does)")
     _add_cluster_options(p)
     p.set_defaults(func=_cmd_reproduce)
 

@@ -16,7 +16,8 @@ at the top level, plus ``per_fold`` (LOSO) and ``settings``.
   sequence of another. A ``label_map`` renames training classes first (e.g. script names
   of a simulated vocabulary → the labels of an imported dataset). Every test class must
   be a training class, else :class:`~jsl.recognizer.experiment.ExperimentError` names the
-  test dataset and the class.
+  test dataset and the class. ``adapt`` adapts the forest to the unlabelled test people
+  (:mod:`jsl.recognizer.adapt`).
 """
 
 from __future__ import annotations
@@ -29,10 +30,13 @@ from typing import Any
 
 import numpy as np
 import yaml
+from sklearn.base import clone
 
 from jsl.core.dataset import Dataset
+
+from .adapt import AdaptSettings, adapt_transfer
 from .experiment import ExperimentError, _pool_map, _summary, open_dataset, plot_confusion
-from .skeleton import SkeletonRecognizer, skeleton_features
+from .skeleton import SkeletonRecognizer, skeleton_features, temporal_pool
 
 __all__ = ["evaluate_loso", "evaluate_transfer", "train_skeleton", "read_label_map",
            "format_summary"]
@@ -152,13 +156,16 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
 def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.PathLike[str], *,
                       params: Mapping[str, Any] | None = None,
                       label_map: Mapping[str, str] | None = None, seed: int = 0,
-                      max_train: int | None = None, shared_only: bool = False
-                      ) -> dict[str, Any]:
+                      max_train: int | None = None, shared_only: bool = False,
+                      adapt: AdaptSettings | None = None) -> dict[str, Any]:
     """Train on ``train_dir``, test on every sequence of ``test_dir`` (module docstring).
 
     ``max_train``: use only the first N training sequences of each class (learning curves).
     ``shared_only``: test only the sequences whose class is a training class (the others
     are counted in ``settings["left_out_classes"]``) instead of refusing them.
+    ``adapt``: adapt the forest to the test people, label-free
+    (:func:`~jsl.recognizer.adapt.adapt_transfer`; the test rows' ``subject`` is the
+    person); ``settings["accuracy_without_adaptation"]`` is the plain forest's accuracy.
     """
     train, test = open_dataset(train_dir), open_dataset(test_dir)
     label_map = dict(label_map or {})
@@ -183,6 +190,8 @@ def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.Path
                               f"classes of {train.root} ({', '.join(sorted(known))})")
     params = {**dict(params or {}), "random_state": seed}
     est = SkeletonRecognizer(**params)
+    if adapt is not None and est.classifier != "forest":
+        raise ExperimentError("adaptation to the test people needs the forest classifier")
     keep = list(range(len(train)))
     if max_train is not None:
         count: dict[str, int] = {}
@@ -194,15 +203,30 @@ def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.Path
     train = Dataset(train.root, tuple(train.rows[i] for i in keep), train.generator, train.config)
     train_labels = [train_labels[i] for i in keep]
     t0 = time.perf_counter()
-    est.fit(_features(train, est), train_labels)
+    train_x = _features(train, est)
+    est.fit(train_x, train_labels)
     t_fit = time.perf_counter() - t0
-    pred = est.predict(_features(test, est)).tolist()
+    test_x = _features(test, est)
+    pred = est.predict(test_x).tolist()
+    adapted: dict[str, Any] = {}
+    if adapt is not None:
+        plain = float(np.mean(np.asarray(pred) == np.asarray(test_labels)))
+        t0 = time.perf_counter()
+        classes_, proba = adapt_transfer(
+            lambda: clone(est.classifier_),
+            np.stack([temporal_pool(x, est.n_segments) for x in train_x]), train_labels,
+            [r.get("subject") for r in train.rows],
+            np.stack([temporal_pool(x, est.n_segments) for x in test_x]),
+            [r.get("subject") for r in test.rows], adapt)
+        pred = classes_[proba.argmax(axis=1)].tolist()
+        adapted = {"adapt": adapt.to_dict(), "accuracy_without_adaptation": plain,
+                   "seconds_adapt": round(time.perf_counter() - t0, 1)}
     settings = {"protocol": "transfer", "train": str(train.root), "test": str(test.root),
                 "train_manifest_sha256": train.manifest_hash(),
                 "test_manifest_sha256": test.manifest_hash(), "n_train": len(train),
                 "label_map": label_map, "left_out_classes": left_out, "features": "skeleton",
                 "feature_config": est.feature_config().to_dict(), "params": est.get_params(),
-                "seconds_fit": round(t_fit, 1)}
+                "seconds_fit": round(t_fit, 1), **adapted}
     classes = sorted(known)
     return _result(test_labels, pred, classes, [r.get("subject") for r in test.rows], settings)
 
