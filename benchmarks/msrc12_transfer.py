@@ -17,13 +17,15 @@ reports besides:
 
 ``--adapt`` adapts every forest to the real people without their labels
 (:func:`jsl.recognizer.adapt.adapt_transfer`, as ``jsl evaluate --adapt``); each run
-keeps the plain forest's scores too (``plain``).
+keeps the plain forest's scores too (``plain``). ``--adapt KEY=VALUE,...`` changes
+fields of :class:`~jsl.recognizer.adapt.AdaptSettings` (e.g.
+``standardise=false,self_train_rounds=0``).
 
 ``--perform random:8`` trains instead on the scripts performed without rendering
 (:func:`performed_skeletons`: the same movements and skeleton noise as ``jsl generate``,
 no occlusion): a one-minute estimate while revising the scripts; reported numbers come
-from rendered datasets. ``--quick`` makes one run only (all signers, calibrated noise,
-first forest seed).
+from rendered datasets. ``--quick`` makes one run a forest seed (all signers, calibrated
+noise; ``--seeds``, default the first seed only).
 
 Usage::
 
@@ -148,6 +150,18 @@ def _scores(truth: np.ndarray, pred: np.ndarray, people: np.ndarray,
     return out
 
 
+def _adapt_settings(text: str) -> AdaptSettings:
+    """``--adapt KEY=VALUE,...``: the default settings with those fields changed (values
+    read as YAML: true, 2, 0.5)."""
+    pairs = [kv.split("=", 1) for kv in text.split(",") if kv]
+    if any(len(kv) != 2 for kv in pairs):
+        raise SystemExit(f"--adapt: expected KEY=VALUE,..., got {text!r}")
+    try:
+        return AdaptSettings(**{k.strip(): yaml.safe_load(v) for k, v in pairs})
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(f"--adapt: {exc}") from None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("synth", type=Path, nargs="?",
@@ -157,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
                     default=Path(__file__).resolve().parents[1] / "assets/msrc12/_labels.yaml")
     ap.add_argument("--json", type=Path, help="write every number here")
     ap.add_argument("--cache", type=Path, help="npz keeping the real instances' features")
-    ap.add_argument("--seeds", default="0,1", help="forest seeds")
+    ap.add_argument("--seeds", help="forest seeds (default 0,1; --quick: 0)")
     ap.add_argument("--perform", metavar="SUBJECTS",
                     help="train on the scripts performed without rendering for these "
                          "subjects (e.g. random:8) instead of a generated dataset")
@@ -166,8 +180,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--reps", type=int, default=1, help="with --perform")
     ap.add_argument("--skeleton-noise", type=float, default=1.0,
                     help="with --perform: the tracker noise level (1 = Kinect v1)")
-    ap.add_argument("--adapt", action="store_true",
-                    help="adapt each forest to the real people (no labels read)")
+    ap.add_argument("--adapt", nargs="?", const="", metavar="KEY=VALUE,...",
+                    help="adapt each forest to the real people (no labels read); optionally "
+                         "with AdaptSettings fields changed")
     ap.add_argument("--quick", action="store_true",
                     help="one run only (all signers, calibrated noise, first seed)")
     args = ap.parse_args(argv)
@@ -205,11 +220,12 @@ def main(argv: list[str] | None = None) -> int:
     labels = [label_map.get(s, s) for s in signs]
     order = list(dict.fromkeys(signers))
     classes = sorted(set(labels), key=lambda c: int(c[1:]) if c[1:].isdigit() else c)
-    seeds = [int(s) for s in args.seeds.split(",")]
+    seeds = [int(s) for s in (args.seeds or ("0" if args.quick else "0,1")).split(",")]
+    adapt = None if args.adapt is None else _adapt_settings(args.adapt)
 
     results: dict = {"synth": str(args.synth) if args.perform is None
                      else f"performed without rendering: {args.perform}",
-                     "adapt": AdaptSettings().to_dict() if args.adapt else None,
+                     "adapt": None if adapt is None else adapt.to_dict(),
                      "real": str(args.real), "classes": classes,
                      "n_real": len(real), "n_synth": len(labels), "signers": order,
                      "seconds_real_features": round(t_real, 1),
@@ -218,33 +234,38 @@ def main(argv: list[str] | None = None) -> int:
     for model in feats:
         for n in counts if model == "calibrated" and not args.quick else [len(order)]:
             keep = [i for i, s in enumerate(signers) if s in order[:n]]
-            for seed in seeds[:1] if args.quick else seeds:
+            for seed in seeds:
                 t1 = time.perf_counter()
                 rec = SkeletonRecognizer(random_state=seed).fit(
                     [feats[model][i] for i in keep], [labels[i] for i in keep])
                 pred = rec.predict(real_x).astype(str)
                 run = {"sensor_model": model, "n_signers": n, "n_train": len(keep),
                        "seed": seed}
-                if args.adapt:
+                if adapt is not None:
                     run["plain"] = _scores(truth, pred, people, classes)
                     got, proba = adapt_transfer(
                         lambda: clone(rec.classifier_),
                         np.stack([temporal_pool(feats[model][i], est.n_segments) for i in keep]),
                         [labels[i] for i in keep], [signers[i] for i in keep], real_pooled,
-                        people, AdaptSettings())
+                        people, adapt)
                     pred = got[proba.argmax(axis=1)].astype(str)
                 run.update(seconds=round(time.perf_counter() - t1, 1),
                            **_scores(truth, pred, people, classes))
                 results["runs"].append(run)
                 plain = (f" (plain forest: all {100 * run['plain']['all']['accuracy']:.1f} %, "
                          f"p01-p10 {100 * run['plain']['dev_p01_p10']['accuracy']:.1f} %)"
-                         if args.adapt else "")
+                         if adapt is not None else "")
                 print(f"{model:10s} signers={n:2d} n_train={len(keep):4d} seed={seed}: "
                       f"all {100 * run['all']['accuracy']:.1f} %, p01-p10 "
                       f"{100 * run['dev_p01_p10']['accuracy']:.1f} %, p11-p30 "
                       f"{100 * run['heldout_p11_p30']['accuracy']:.1f} %{plain}", flush=True)
     best = next(r for r in results["runs"] if r["sensor_model"] == "calibrated"
                 and r["n_signers"] == len(order) and r["seed"] == seeds[0])
+    full = [r for r in results["runs"] if r["sensor_model"] == "calibrated"
+            and r["n_signers"] == len(order)]
+    print(f"\nmean over forest seeds {', '.join(str(r['seed']) for r in full)}: " + ", ".join(
+        f"{part} {100 * np.mean([r[part]['accuracy'] for r in full]):.1f} %"
+        for part in ("all", "dev_p01_p10", "heldout_p11_p30")))
     for part in ("all", "dev_p01_p10", "heldout_p11_p30"):
         print(f"\n{part}: " + ", ".join(f"{c} {100 * v:.1f}"
                                         for c, v in best[part]["per_class"].items()))
