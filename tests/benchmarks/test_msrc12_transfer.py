@@ -90,3 +90,16 @@ def test_change_weapon_over_reaches_higher_and_further_across_than_change_weapon
     over_up_m, over_across_m = _right_hand_reach("change_weapon_over")
     assert over_up_m > up_m + 0.1 and over_across_m > across_m + 0.05
     assert over_across_m > 0.1                    # past the midline, towards the left shoulder
+
+
+def test_adapt_options_change_fields_of_the_settings_and_bad_ones_are_named():
+    from jsl.recognizer.adapt import AdaptSettings
+    assert bench._adapt_settings("") == AdaptSettings()
+    got = bench._adapt_settings("standardise=false,self_train_fraction=0.8")
+    assert got == AdaptSettings(standardise=False, self_train_fraction=0.8)
+    with pytest.raises(SystemExit, match="--adapt: .*colour"):
+        bench._adapt_settings("colour=red")
+    with pytest.raises(SystemExit, match="self_train_fraction"):
+        bench._adapt_settings("self_train_fraction=2")
+    with pytest.raises(SystemExit, match="KEY=VALUE"):
+        bench._adapt_settings("standardise")
