@@ -164,8 +164,9 @@ def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.Path
     ``shared_only``: test only the sequences whose class is a training class (the others
     are counted in ``settings["left_out_classes"]``) instead of refusing them.
     ``adapt``: adapt the forest to the test people, label-free
-    (:func:`~jsl.recognizer.adapt.adapt_transfer`; the test rows' ``subject`` is the
-    person); ``settings["accuracy_without_adaptation"]`` is the plain forest's accuracy.
+    (:func:`~jsl.recognizer.adapt.adapt_transfer`; the rows' ``subject`` is the person,
+    rows without one count as one person); ``settings["accuracy_without_adaptation"]`` is
+    the plain forest's accuracy.
     """
     train, test = open_dataset(train_dir), open_dataset(test_dir)
     label_map = dict(label_map or {})
