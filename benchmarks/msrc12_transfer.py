@@ -141,6 +141,8 @@ def _scores(truth: np.ndarray, pred: np.ndarray, people: np.ndarray,
     for name, keep in (("all", np.ones(len(truth), bool)),
                        ("dev_p01_p10", np.isin(people, sorted(DEV_PEOPLE))),
                        ("heldout_p11_p30", ~np.isin(people, sorted(DEV_PEOPLE)))):
+        if not keep.any():
+            continue
         t, p = truth[keep], pred[keep]
         out[name] = {
             "accuracy": float(np.mean(t == p)), "n_test": int(keep.sum()),
@@ -148,6 +150,15 @@ def _scores(truth: np.ndarray, pred: np.ndarray, people: np.ndarray,
             "confusion": [[int(np.sum((t == a) & (p == b))) for b in classes] for a in classes],
         }
     return out
+
+
+_PARTS = ("all", "dev_p01_p10", "heldout_p11_p30")
+
+
+def _line(run: dict) -> str:
+    """'all 83.4 %, p01-p10 81.5 %, p11-p30 84.3 %' for the parts a run has."""
+    names = {"all": "all", "dev_p01_p10": "p01-p10", "heldout_p11_p30": "p11-p30"}
+    return ", ".join(f"{names[p]} {100 * run[p]['accuracy']:.1f} %" for p in _PARTS if p in run)
 
 
 def _adapt_settings(text: str) -> AdaptSettings:
@@ -183,6 +194,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--adapt", nargs="?", const="", metavar="KEY=VALUE,...",
                     help="adapt each forest to the real people (no labels read); optionally "
                          "with AdaptSettings fields changed")
+    ap.add_argument("--heldout-only", action="store_true",
+                    help="test on p11-p30 only (with --adapt: no development person is seen)")
     ap.add_argument("--quick", action="store_true",
                     help="one run only (all signers, calibrated noise, first seed)")
     args = ap.parse_args(argv)
@@ -196,6 +209,9 @@ def main(argv: list[str] | None = None) -> int:
     real_x = _real_features(real, est, args.cache)
     truth = np.array([str(r["sign"]) for r in real.rows])
     people = np.array([str(r["subject"]) for r in real.rows])
+    if args.heldout_only:
+        test = ~np.isin(people, sorted(DEV_PEOPLE))
+        real_x, truth, people = [x for x, t in zip(real_x, test) if t], truth[test], people[test]
     real_pooled = np.stack([temporal_pool(x, est.n_segments) for x in real_x])
     t_real = time.perf_counter() - t0
     t0 = time.perf_counter()
@@ -252,25 +268,23 @@ def main(argv: list[str] | None = None) -> int:
                 run.update(seconds=round(time.perf_counter() - t1, 1),
                            **_scores(truth, pred, people, classes))
                 results["runs"].append(run)
-                plain = (f" (plain forest: all {100 * run['plain']['all']['accuracy']:.1f} %, "
-                         f"p01-p10 {100 * run['plain']['dev_p01_p10']['accuracy']:.1f} %)"
-                         if adapt is not None else "")
+                plain = (f" (plain forest: {_line(run['plain'])})" if adapt is not None else "")
                 print(f"{model:10s} signers={n:2d} n_train={len(keep):4d} seed={seed}: "
-                      f"all {100 * run['all']['accuracy']:.1f} %, p01-p10 "
-                      f"{100 * run['dev_p01_p10']['accuracy']:.1f} %, p11-p30 "
-                      f"{100 * run['heldout_p11_p30']['accuracy']:.1f} %{plain}", flush=True)
+                      f"{_line(run)}{plain}", flush=True)
     best = next(r for r in results["runs"] if r["sensor_model"] == "calibrated"
                 and r["n_signers"] == len(order) and r["seed"] == seeds[0])
     full = [r for r in results["runs"] if r["sensor_model"] == "calibrated"
             and r["n_signers"] == len(order)]
     print(f"\nmean over forest seeds {', '.join(str(r['seed']) for r in full)}: " + ", ".join(
         f"{part} {100 * np.mean([r[part]['accuracy'] for r in full]):.1f} %"
-        for part in ("all", "dev_p01_p10", "heldout_p11_p30")))
-    for part in ("all", "dev_p01_p10", "heldout_p11_p30"):
+        for part in _PARTS if part in best))
+    for part in (p for p in _PARTS if p in best):
         print(f"\n{part}: " + ", ".join(f"{c} {100 * v:.1f}"
                                         for c, v in best[part]["per_class"].items()))
     for part, who in (("dev_p01_p10", "development people p01-p10"),
                       ("heldout_p11_p30", "held-out people p11-p30")):
+        if part not in best:
+            continue
         print(f"\nconfusion, {who} (rows true, columns predicted):")
         print("     " + " ".join(f"{c:>4s}" for c in classes))
         for c, row in zip(classes, best[part]["confusion"]):
