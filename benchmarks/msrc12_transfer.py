@@ -15,16 +15,23 @@ reports besides:
   default calibrated Kinect v1 model) and without it (``skeleton_clean_m``, an ideal
   tracker), same signers, movements and forest seeds.
 
+``--adapt`` adapts every forest to the real people without their labels
+(:func:`jsl.recognizer.adapt.adapt_transfer`, as ``jsl evaluate --adapt``); each run
+keeps the plain forest's scores too (``plain``). ``--adapt KEY=VALUE,...`` changes
+fields of :class:`~jsl.recognizer.adapt.AdaptSettings` (e.g.
+``standardise=false,self_train_rounds=0``).
+
 ``--perform random:8`` trains instead on the scripts performed without rendering
 (:func:`performed_skeletons`: the same movements and skeleton noise as ``jsl generate``,
 no occlusion): a one-minute estimate while revising the scripts; reported numbers come
-from rendered datasets. ``--quick`` makes one run only (all signers, calibrated noise,
-first forest seed).
+from rendered datasets. ``--quick`` makes one run a forest seed (all signers, calibrated
+noise; ``--seeds``, default the first seed only).
 
 Usage::
 
     python benchmarks/msrc12_transfer.py SYNTH REAL --json transfer.json
     python benchmarks/msrc12_transfer.py SYNTH REAL --cache real_features.npz   # reuse
+    python benchmarks/msrc12_transfer.py SYNTH REAL --adapt --json adapted.json
     python benchmarks/msrc12_transfer.py --perform random:8 REAL --quick --cache real_features.npz
 """
 
@@ -43,7 +50,10 @@ import yaml
 
 from jsl.core.atomic import atomic_path
 from jsl.core.dataset import Dataset, write_json_atomic
-from jsl.recognizer.skeleton import SkeletonRecognizer, skeleton_features
+from sklearn.base import clone
+
+from jsl.recognizer.adapt import AdaptSettings, adapt_transfer
+from jsl.recognizer.skeleton import SkeletonRecognizer, skeleton_features, temporal_pool
 
 DEV_PEOPLE = frozenset(f"p{i:02d}" for i in range(1, 11))
 
@@ -131,6 +141,8 @@ def _scores(truth: np.ndarray, pred: np.ndarray, people: np.ndarray,
     for name, keep in (("all", np.ones(len(truth), bool)),
                        ("dev_p01_p10", np.isin(people, sorted(DEV_PEOPLE))),
                        ("heldout_p11_p30", ~np.isin(people, sorted(DEV_PEOPLE)))):
+        if not keep.any():
+            continue
         t, p = truth[keep], pred[keep]
         out[name] = {
             "accuracy": float(np.mean(t == p)), "n_test": int(keep.sum()),
@@ -138,6 +150,27 @@ def _scores(truth: np.ndarray, pred: np.ndarray, people: np.ndarray,
             "confusion": [[int(np.sum((t == a) & (p == b))) for b in classes] for a in classes],
         }
     return out
+
+
+_PARTS = ("all", "dev_p01_p10", "heldout_p11_p30")
+
+
+def _line(run: dict) -> str:
+    """'all 83.4 %, p01-p10 81.5 %, p11-p30 84.3 %' for the parts a run has."""
+    names = {"all": "all", "dev_p01_p10": "p01-p10", "heldout_p11_p30": "p11-p30"}
+    return ", ".join(f"{names[p]} {100 * run[p]['accuracy']:.1f} %" for p in _PARTS if p in run)
+
+
+def _adapt_settings(text: str) -> AdaptSettings:
+    """``--adapt KEY=VALUE,...``: the default settings with those fields changed (values
+    read as YAML: true, 2, 0.5)."""
+    pairs = [kv.split("=", 1) for kv in text.split(",") if kv]
+    if any(len(kv) != 2 for kv in pairs):
+        raise SystemExit(f"--adapt: expected KEY=VALUE,..., got {text!r}")
+    try:
+        return AdaptSettings(**{k.strip(): yaml.safe_load(v) for k, v in pairs})
+    except (TypeError, ValueError) as exc:
+        raise SystemExit(f"--adapt: {exc}") from None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -149,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
                     default=Path(__file__).resolve().parents[1] / "assets/msrc12/_labels.yaml")
     ap.add_argument("--json", type=Path, help="write every number here")
     ap.add_argument("--cache", type=Path, help="npz keeping the real instances' features")
-    ap.add_argument("--seeds", default="0,1", help="forest seeds")
+    ap.add_argument("--seeds", help="forest seeds (default 0,1; --quick: 0)")
     ap.add_argument("--perform", metavar="SUBJECTS",
                     help="train on the scripts performed without rendering for these "
                          "subjects (e.g. random:8) instead of a generated dataset")
@@ -158,6 +191,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--reps", type=int, default=1, help="with --perform")
     ap.add_argument("--skeleton-noise", type=float, default=1.0,
                     help="with --perform: the tracker noise level (1 = Kinect v1)")
+    ap.add_argument("--adapt", nargs="?", const="", metavar="KEY=VALUE,...",
+                    help="adapt each forest to the real people (no labels read); optionally "
+                         "with AdaptSettings fields changed")
+    ap.add_argument("--heldout-only", action="store_true",
+                    help="test on p11-p30 only (with --adapt: no development person is seen)")
     ap.add_argument("--quick", action="store_true",
                     help="one run only (all signers, calibrated noise, first seed)")
     args = ap.parse_args(argv)
@@ -171,6 +209,10 @@ def main(argv: list[str] | None = None) -> int:
     real_x = _real_features(real, est, args.cache)
     truth = np.array([str(r["sign"]) for r in real.rows])
     people = np.array([str(r["subject"]) for r in real.rows])
+    if args.heldout_only:
+        test = ~np.isin(people, sorted(DEV_PEOPLE))
+        real_x, truth, people = [x for x, t in zip(real_x, test) if t], truth[test], people[test]
+    real_pooled = np.stack([temporal_pool(x, est.n_segments) for x in real_x])
     t_real = time.perf_counter() - t0
     t0 = time.perf_counter()
     if args.perform is None:
@@ -194,10 +236,12 @@ def main(argv: list[str] | None = None) -> int:
     labels = [label_map.get(s, s) for s in signs]
     order = list(dict.fromkeys(signers))
     classes = sorted(set(labels), key=lambda c: int(c[1:]) if c[1:].isdigit() else c)
-    seeds = [int(s) for s in args.seeds.split(",")]
+    seeds = [int(s) for s in (args.seeds or ("0" if args.quick else "0,1")).split(",")]
+    adapt = None if args.adapt is None else _adapt_settings(args.adapt)
 
     results: dict = {"synth": str(args.synth) if args.perform is None
                      else f"performed without rendering: {args.perform}",
+                     "adapt": None if adapt is None else adapt.to_dict(),
                      "real": str(args.real), "classes": classes,
                      "n_real": len(real), "n_synth": len(labels), "signers": order,
                      "seconds_real_features": round(t_real, 1),
@@ -206,26 +250,41 @@ def main(argv: list[str] | None = None) -> int:
     for model in feats:
         for n in counts if model == "calibrated" and not args.quick else [len(order)]:
             keep = [i for i, s in enumerate(signers) if s in order[:n]]
-            for seed in seeds[:1] if args.quick else seeds:
+            for seed in seeds:
                 t1 = time.perf_counter()
                 rec = SkeletonRecognizer(random_state=seed).fit(
                     [feats[model][i] for i in keep], [labels[i] for i in keep])
                 pred = rec.predict(real_x).astype(str)
                 run = {"sensor_model": model, "n_signers": n, "n_train": len(keep),
-                       "seed": seed, "seconds": round(time.perf_counter() - t1, 1),
-                       **_scores(truth, pred, people, classes)}
+                       "seed": seed}
+                if adapt is not None:
+                    run["plain"] = _scores(truth, pred, people, classes)
+                    got, proba = adapt_transfer(
+                        lambda: clone(rec.classifier_),
+                        np.stack([temporal_pool(feats[model][i], est.n_segments) for i in keep]),
+                        [labels[i] for i in keep], [signers[i] for i in keep], real_pooled,
+                        people, adapt)
+                    pred = got[proba.argmax(axis=1)].astype(str)
+                run.update(seconds=round(time.perf_counter() - t1, 1),
+                           **_scores(truth, pred, people, classes))
                 results["runs"].append(run)
+                plain = (f" (plain forest: {_line(run['plain'])})" if adapt is not None else "")
                 print(f"{model:10s} signers={n:2d} n_train={len(keep):4d} seed={seed}: "
-                      f"all {100 * run['all']['accuracy']:.1f} %, p01-p10 "
-                      f"{100 * run['dev_p01_p10']['accuracy']:.1f} %, p11-p30 "
-                      f"{100 * run['heldout_p11_p30']['accuracy']:.1f} %", flush=True)
+                      f"{_line(run)}{plain}", flush=True)
     best = next(r for r in results["runs"] if r["sensor_model"] == "calibrated"
                 and r["n_signers"] == len(order) and r["seed"] == seeds[0])
-    for part in ("all", "dev_p01_p10", "heldout_p11_p30"):
+    full = [r for r in results["runs"] if r["sensor_model"] == "calibrated"
+            and r["n_signers"] == len(order)]
+    print(f"\nmean over forest seeds {', '.join(str(r['seed']) for r in full)}: " + ", ".join(
+        f"{part} {100 * np.mean([r[part]['accuracy'] for r in full]):.1f} %"
+        for part in _PARTS if part in best))
+    for part in (p for p in _PARTS if p in best):
         print(f"\n{part}: " + ", ".join(f"{c} {100 * v:.1f}"
                                         for c, v in best[part]["per_class"].items()))
     for part, who in (("dev_p01_p10", "development people p01-p10"),
                       ("heldout_p11_p30", "held-out people p11-p30")):
+        if part not in best:
+            continue
         print(f"\nconfusion, {who} (rows true, columns predicted):")
         print("     " + " ".join(f"{c:>4s}" for c in classes))
         for c, row in zip(classes, best[part]["confusion"]):
