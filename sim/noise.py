@@ -51,7 +51,7 @@ import dataclasses
 import functools
 import math
 import sys
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
@@ -147,40 +147,64 @@ def _standard_normal(rng: np.random.Generator, shape: tuple[int, ...]) -> NDArra
     return np.take(_normal_table(), codes.astype(np.int32))   # faster than uint16 indices
 
 
+@functools.lru_cache(maxsize=32)
+def _byte_normal_table(scale: float) -> NDArray[np.float32]:
+    """``scale`` times the standard-normal quantiles at the centres of 256
+    equal-probability bins, renormalised to unit variance: a (1, 256) table for
+    ``cv2.LUT``. Read-only: it is shared."""
+    from scipy.special import ndtri
+
+    q = ndtri((np.arange(256) + 0.5) / 256)
+    table = (q * (scale / q.std())).astype(np.float32).reshape(1, 256)
+    table.setflags(write=False)
+    return table
+
+
+def _white_bytes(rng: np.random.Generator, shape: tuple[int, ...], scale: float
+                 ) -> NDArray[np.float32]:
+    """White noise for smooth fields: unit-variance samples (times ``scale``) read from
+    one uniform byte each through :func:`_byte_normal_table`.
+
+    A byte resolves the normal distribution only to 1/256 in probability (tails cut
+    at ±2.9 σ), but every field blurs at least 12 such samples into each value, so the
+    field is Gaussian to within the central limit (excess kurtosis under 0.01), with
+    the same variance and the same correlation. Eight bytes come from each raw 64-bit
+    output of the bit generator.
+    """
+    n = math.prod(shape)
+    codes = rng.bit_generator.random_raw(-(-n // 8)).view(np.uint8)[:n].reshape(shape)
+    return cv2.LUT(codes, _byte_normal_table(float(scale)))
+
+
 @functools.lru_cache(maxsize=8)
-def _shift_sampler(sigma_px: float, height: int, width: int
-                   ) -> tuple[int, NDArray[np.int32], NDArray[np.int32]]:
+def _shift_sampler(sigma_px: float) -> tuple[int, NDArray[np.int32], NDArray[np.int32]]:
     """Tables that draw rounded 2-D Gaussian pixel shifts with one 16-bit code per pixel.
 
     The shift (round(σ·n_v), round(σ·n_u)), n ~ N(0, 1) independent, takes
     values in [-R, R]² with R = ceil(4.4·σ − 0.5) (a larger shift has probability
     1e-5, under the table's resolution). Its joint distribution is tabulated as an
-    inverse CDF over 2**16 equal-probability codes, each holding the shift as a
-    flat index offset into the image padded by R pixels. The arrays are read-only.
+    inverse CDF over 2**16 equal-probability codes. The arrays are read-only.
 
     Returns
     -------
-    (R, base, offsets)
-        ``base`` (H, W): flat index of every pixel in the padded image;
-        ``offsets`` (2**16,): flat index offset for each code.
+    (R, dv, du)
+        The reach R and the row and column shift for each code (2**16,).
     """
     from scipy.special import ndtr
 
     reach = max(0, int(np.ceil(4.4 * sigma_px - 0.5)))
     k = np.arange(-reach, reach + 1)
     p = ndtr((k + 0.5) / sigma_px) - ndtr((k - 0.5) / sigma_px)
-    padded_w = width + 2 * reach
     joint = np.outer(p, p).ravel()
-    flat_offset = (k[:, None] * padded_w + k[None, :]).ravel()
     cdf = np.cumsum(joint) / joint.sum()
     codes = (np.arange(2 ** _LUT_BITS) + 0.5) / 2 ** _LUT_BITS
     pick = np.minimum(np.searchsorted(cdf, codes), joint.size - 1)
-    offsets = flat_offset[pick].astype(np.int32)
-    base = ((np.arange(height)[:, None] + reach) * padded_w
-            + np.arange(width)[None, :] + reach).astype(np.int32)
-    base.setflags(write=False)
-    offsets.setflags(write=False)
-    return reach, base, offsets
+    dv, du = (a.astype(np.int32) for a in np.divmod(pick, k.size))
+    dv -= reach
+    du -= reach
+    for a in (dv, du):
+        a.setflags(write=False)
+    return reach, dv, du
 
 
 @functools.lru_cache(maxsize=16)
@@ -192,26 +216,47 @@ def _blur_gain(sigma_px: float) -> tuple[int, float]:
     return ksize, float(1.0 / np.sum(k * k))
 
 
-def _smooth_normal(rng: np.random.Generator, shape: tuple[int, int],
-                   sigma_px: float) -> NDArray[np.float32]:
-    """A spatially correlated N(0, 1) field: white noise blurred by a Gaussian of
-    ``sigma_px`` and rescaled to unit variance (lag-1 correlation exp(-1/(4·σ²))).
+def _smooth_normal(rng: np.random.Generator, shape: tuple[int, int], sigma_px: float, *,
+                   channels: int = 1, scale: float = 1.0) -> NDArray[np.float32]:
+    """A stationary, spatially correlated N(0, ``scale``²) field of ``shape``: white noise
+    blurred by a Gaussian of ``sigma_px`` and rescaled (lag-1 correlation
+    exp(-1/(4·σ²))). ``channels`` > 1 gives that many independent fields, stacked last.
 
-    For ``sigma_px`` >= 2 the white noise is drawn at half resolution, blurred by
-    ``sigma_px``/2 and upsampled bilinearly (4x fewer random numbers; the variance
-    between the coarse samples dips by under 10 %).
+    The white noise covers the field and a margin of the blur's reach, so every value,
+    also at the border, has the same statistics (a window cut from a field over a
+    larger image is distributed alike, which lets the steps draw fields over the part
+    of the image they act on only). For ``sigma_px`` >= 2 the white noise is drawn at
+    half resolution, blurred by ``sigma_px``/2 and upsampled bilinearly (4x fewer
+    random numbers; the variance between the coarse samples dips by under 10 %).
     """
-    if sigma_px <= 0:
-        return _standard_normal(rng, shape)
     h, w = shape
+    full = shape if channels == 1 else (h, w, channels)
+    if sigma_px <= 0:
+        return np.float32(scale) * _standard_normal(rng, full)
     if sigma_px >= 2.0:
-        coarse = _smooth_normal(rng, ((h + 1) // 2, (w + 1) // 2), sigma_px / 2)
-        return cv2.resize(coarse, (w, h), interpolation=cv2.INTER_LINEAR)
-    white = _standard_normal(rng, shape)
+        # Coarse pixel j sits at full-resolution position 2j + 0.5; the first and last
+        # two upsampled rows and columns lean on the resize's border and are cut off.
+        ch, cw = (h + 1) // 2 + 2, (w + 1) // 2 + 2
+        coarse = _smooth_normal(rng, (ch, cw), sigma_px / 2, channels=channels, scale=scale)
+        up = cv2.resize(coarse, (2 * cw, 2 * ch), interpolation=cv2.INTER_LINEAR)
+        return up[2:2 + h, 2:2 + w]
     ksize, gain = _blur_gain(float(sigma_px))
-    out = cv2.GaussianBlur(white, (ksize, ksize), sigma_px, borderType=cv2.BORDER_REFLECT)
-    out *= np.float32(gain)
-    return out
+    m = ksize // 2
+    white = _white_bytes(rng, (h + 2 * m, w + 2 * m) + full[2:], scale * gain)
+    return cv2.GaussianBlur(white, (ksize, ksize), sigma_px, dst=white)[m:m + h, m:m + w]
+
+
+def _field_at(rng: np.random.Generator, v: NDArray[np.intp], u: NDArray[np.intp],
+              sigma_px: float, *, channels: int = 1, scale: float = 1.0) -> NDArray[np.float32]:
+    """The values of a field of :func:`_smooth_normal` at pixels (``v``, ``u``), non-empty:
+    the field is drawn over their bounding box only (from an even row and column, the
+    phase of the half-resolution grid). Shape (n,) or (n, ``channels``)."""
+    v0, u0 = int(v.min()) & ~1, int(u.min()) & ~1
+    fh, fw = int(v.max()) + 1 - v0, int(u.max()) + 1 - u0
+    field = np.ascontiguousarray(_smooth_normal(rng, (fh, fw), sigma_px, channels=channels,
+                                                scale=scale))
+    at = (v - v0) * fw + (u - u0)
+    return field.reshape(fh * fw, channels)[at] if channels > 1 else _pixels(field)[at]
 
 
 #: Second-difference kernels: horizontal, vertical and both diagonals.
@@ -221,25 +266,52 @@ _KINK_KERNELS = tuple(np.array(k, np.float32) for k in (
 _KERNEL3 = np.ones((3, 3), np.uint8)
 
 
-def _disparity_kink(inv_m: NDArray[np.float32], valid: NDArray[np.bool_]) -> NDArray[np.float32]:
+def _disparity_kink(depth_m: NDArray[np.float32]) -> NDArray[np.float32]:
     """Largest departure from planarity of inverse depth at each pixel, in 1/m.
 
     A plane is affine in inverse depth, so its second differences vanish at any
     incidence angle; at a depth step they equal the step. The maximum over the
     horizontal, vertical and both diagonal second differences is returned; pixels
     with a neighbour without a reading, and the image's outermost pixels, get 0
-    (holes do not grow).
+    (holes do not grow). A value depends on the pixel's 3x3 neighbourhood only.
     """
-    inv0 = np.where(valid, inv_m, np.float32(0))
-    kink = np.zeros(inv_m.shape, np.float32)
+    inv0 = np.float32(1.0) / depth_m             # no reading (inf) -> 0
+    kink = None
     for k in _KINK_KERNELS:
         second = cv2.filter2D(inv0, -1, k, borderType=cv2.BORDER_REPLICATE)
-        np.maximum(kink, np.abs(second, out=second), out=kink)
+        np.abs(second, out=second)
+        kink = second if kink is None else np.maximum(kink, second, out=kink)
     # Incomplete neighbourhoods (a hole, the image border) are not tested.
-    complete = cv2.erode(valid.view(np.uint8), _KERNEL3, borderType=cv2.BORDER_CONSTANT,
-                         borderValue=0)
-    kink[complete == 0] = 0
+    complete = cv2.erode(np.isfinite(depth_m).view(np.uint8), _KERNEL3,
+                         borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    np.multiply(kink, complete, out=kink)
     return kink
+
+
+def _bounding_box(v: NDArray[np.intp], u: NDArray[np.intp], grow: int, h: int, w: int
+                  ) -> tuple[int, int, int, int]:
+    """Rows [v0, v1) and columns [u0, u1) around the pixels, grown by ``grow`` px and
+    clipped to the image."""
+    return (max(int(v.min()) - grow, 0), min(int(v.max()) + 1 + grow, h),
+            max(int(u.min()) - grow, 0), min(int(u.max()) + 1 + grow, w))
+
+
+def _kink_after_change(kink: NDArray[np.float32], depth_m: NDArray[np.float32],
+                       v: NDArray[np.intp], u: NDArray[np.intp]) -> None:
+    """Turn ``kink``, :func:`_disparity_kink` of a depth map that differs from
+    ``depth_m`` only at the pixels (``v``, ``u``) (non-empty), into that of ``depth_m``,
+    in place.
+
+    Only pixels within one pixel of a change can differ: they are recomputed, over
+    the bounding box of the changes grown by one pixel, from a crop grown by one
+    more (so that their neighbourhoods are the image's; where the crop meets the
+    image border, the border pixels' value is 0 in both).
+    """
+    h, w = depth_m.shape
+    v0, v1, u0, u1 = _bounding_box(v, u, 1, h, w)
+    c0, c1, d0, d1 = max(v0 - 1, 0), min(v1 + 1, h), max(u0 - 1, 0), min(u1 + 1, w)
+    local = _disparity_kink(np.ascontiguousarray(depth_m[c0:c1, d0:d1]))
+    kink[v0:v1, u0:u1] = local[v0 - c0:v1 - c0, u0 - d0:u1 - d0]
 
 
 _RING8 = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], np.float32)
@@ -288,46 +360,141 @@ def _ray_tables(width: int, height: int, fx: float, fy: float, cx: float, cy: fl
     return x, y, inv_norm
 
 
-_DIFF_U = np.array([[-0.5, 0, 0.5]], np.float32)
+@functools.lru_cache(maxsize=8)
+def _diff_kernels(fx: float, fy: float) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    """Central-difference kernels (1x3 and 3x1) scaled to derivatives per unit of the
+    normalised image coordinates."""
+    return (np.array([[-0.5 * fx, 0, 0.5 * fx]], np.float32),
+            np.array([[-0.5 * fy], [0], [0.5 * fy]], np.float32))
 
 
 def _incidence_cos(depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray[np.float32]:
-    """Cosine of the angle between each pixel's ray and the surface normal.
+    """Cosine of the angle between the ray and the surface normal, on every other row
+    and column (pixel (2i, 2j) of ``depth_m`` at [i, j]).
 
     From the gradient of inverse depth w = 1/z, which is affine for a plane
     n·X = c: with normalised image coordinates (x, y), ∂w/∂x = n_x/c, ∂w/∂y = n_y/c
     and w − x·∂w/∂x − y·∂w/∂y = n_z/c, so cos θ = w / (|g|·sqrt(1 + x² + y²)).
-    The angle varies slowly, so it is computed on every other row and column
-    (central differences over 2 px there) and repeated. It is 1 (normal incidence)
-    where a neighbour has no reading and across depth steps (a second difference of
-    inverse depth above 0.5 native disparity px, :func:`_disparity_kink`'s edge
-    threshold), where a surface angle means nothing.
+    The angle varies slowly, so it is computed at half resolution (central
+    differences over 2 px) and stands for the 2x2 block (:func:`_oblique_pixels`).
+    It is 1 (normal incidence) where a neighbour has no reading and across depth
+    steps (a second difference of inverse depth above 0.5 native disparity px,
+    :func:`_disparity_kink`'s edge threshold), where a surface angle means nothing.
+    A value depends on the 3x3 half-resolution neighbourhood only.
     """
     intr = sensor.intrinsics
-    sub = depth_m[::2, ::2]
-    x, y, inv_norm = _ray_tables(sub.shape[1], sub.shape[0], intr.fx / 2, intr.fy / 2,
+    inv = np.float32(1.0) / depth_m[::2, ::2]               # no reading (inf) -> 0
+    x, y, inv_norm = _ray_tables(inv.shape[1], inv.shape[0], intr.fx / 2, intr.fy / 2,
                                  intr.cx / 2, intr.cy / 2)
-    valid = np.isfinite(sub)
-    inv = np.where(valid, np.float32(1.0) / sub, np.float32(0))
-    gx = cv2.filter2D(inv, -1, _DIFF_U, borderType=cv2.BORDER_REPLICATE)
-    gy = cv2.filter2D(inv, -1, _DIFF_U.T, borderType=cv2.BORDER_REPLICATE)
-    gx *= np.float32(intr.fx / 2)
-    gy *= np.float32(intr.fy / 2)
+    kx, ky = _diff_kernels(intr.fx / 2, intr.fy / 2)
+    gx = cv2.filter2D(inv, -1, kx, borderType=cv2.BORDER_REPLICATE)
+    gy = cv2.filter2D(inv, -1, ky, borderType=cv2.BORDER_REPLICATE)
     gz = inv - x * gx - y * gy
     norm = cv2.magnitude(cv2.magnitude(gx, gy), gz)
     with np.errstate(divide="ignore", invalid="ignore"):
         cos = inv * inv_norm / norm
-    complete = cv2.erode(valid.view(np.uint8), _KERNEL3).astype(bool)
+    complete = cv2.erode((inv > 0).view(np.uint8), _KERNEL3).view(bool)
     if sensor.baseline_m > 0:
         step_inv_m = np.float32(0.5 / (sensor.baseline_m * sensor.disparity_focal_px))
         for k in (_KINK_KERNELS[0], _KINK_KERNELS[1]):
             second = cv2.filter2D(inv, -1, k, borderType=cv2.BORDER_REPLICATE)
             complete &= np.abs(second) <= step_inv_m
     cos[~(complete & (cos <= 1))] = 1.0          # also NaN (0/0 without readings)
-    h, w = depth_m.shape
-    full = cv2.resize(cos, (2 * cos.shape[1], 2 * cos.shape[0]),
-                      interpolation=cv2.INTER_NEAREST)
-    return full[:h, :w]
+    return cos
+
+
+def _oblique_pixels(cos_half: NDArray[np.float32], below: float, shape: tuple[int, int]
+                    ) -> tuple[NDArray[np.float32], NDArray[np.intp], NDArray[np.bool_] | None]:
+    """The pixels whose incidence cosine, from the half-resolution map of
+    :func:`_incidence_cos`, is below ``below``: every half-resolution pixel stands for
+    its 2x2 block of an image of ``shape``.
+
+    Returns
+    -------
+    (cos, idx, keep)
+        The cosine of each such block (n,); the flat indices of their pixels, the
+        blocks' top-left pixels first, then the top-right, bottom-left and
+        bottom-right ones; and, where the image's edge cuts blocks (odd sizes), which
+        of the 4n block pixels exist (else None). :func:`_per_pixel` spreads per-block
+        values over ``idx``.
+    """
+    h, w = shape
+    hw = cos_half.shape[1]
+    half = np.flatnonzero(cos_half < np.float32(below))
+    i, j = np.divmod(half, hw)
+    base = 2 * i * w + 2 * j
+    idx = np.concatenate((base, base + 1, base + w, base + w + 1))
+    keep = None
+    if h % 2 or w % 2:
+        keep = np.concatenate((np.ones(half.size, bool), 2 * j + 1 < w, 2 * i + 1 < h,
+                               (2 * i + 1 < h) & (2 * j + 1 < w)))
+        idx = idx[keep]
+    return _pixels(cos_half)[half], idx, keep
+
+
+def _per_pixel(values: NDArray[Any], keep: NDArray[np.bool_] | None) -> NDArray[Any]:
+    """Per-block values of :func:`_oblique_pixels` for each of its pixels."""
+    out = np.tile(values, 4)
+    return out if keep is None else out[keep]
+
+
+class _Frame:
+    """Maps the steps derive from one frame's depth, passed from step to step.
+
+    Each map belongs to one depth array (held, compared by identity): a step asks for
+    the map of its input and gets it computed once. A step that knows how its output
+    differs from its input carries the map over: after pixels change their values
+    (:meth:`moved`) the planarity map is recomputed around them only; after pixels
+    lose their readings (:meth:`dropped`) the incidence map is set to normal
+    incidence around them, which is what recomputing it would give. A map nobody
+    carried over is computed afresh, so the result never depends on the carrying.
+    """
+
+    __slots__ = ("kink_of", "kink_map", "cos_of", "cos_map")
+
+    def __init__(self) -> None:
+        self.kink_of = self.cos_of = None
+
+    def kink(self, depth_m: NDArray[np.float32]) -> NDArray[np.float32]:
+        """:func:`_disparity_kink` of ``depth_m`` (read-only)."""
+        if self.kink_of is not depth_m:
+            self.kink_of, self.kink_map = depth_m, _disparity_kink(depth_m)
+        return self.kink_map
+
+    def cos(self, depth_m: NDArray[np.float32], sensor: DepthSensor) -> NDArray[np.float32]:
+        """:func:`_incidence_cos` of ``depth_m`` (read-only)."""
+        if self.cos_of is not depth_m:
+            self.cos_of, self.cos_map = depth_m, _incidence_cos(depth_m, sensor)
+        return self.cos_map
+
+    def moved(self, before: NDArray[np.float32], after: NDArray[np.float32],
+              v: NDArray[np.intp], u: NDArray[np.intp]) -> None:
+        """``after`` is ``before`` except at the pixels (``v``, ``u``)."""
+        if self.kink_of is before:
+            self.kink_of = after
+            if v.size:            # the map is the frame's own: updated in place
+                _kink_after_change(self.kink_map, after, v, u)
+
+    def dropped(self, before: NDArray[np.float32], after: NDArray[np.float32],
+                idx: NDArray[np.intp]) -> None:
+        """``after`` is ``before`` with the pixels ``idx`` (flat) set to inf."""
+        if self.cos_of is before:
+            self.cos_of = after
+            w = before.shape[1]
+            v, u = np.divmod(idx, w)
+            sampled = (v % 2 == 0) & (u % 2 == 0)     # pixels the half-resolution map reads
+            if sampled.any():
+                hit = np.zeros(self.cos_map.shape, np.uint8)
+                hit[v[sampled] // 2, u[sampled] // 2] = 1
+                self.cos_map[cv2.dilate(hit, _KERNEL3).view(bool)] = 1.0   # the frame's own
+
+
+@functools.lru_cache(maxsize=8)
+def _column_table(width: int) -> NDArray[np.float32]:
+    """Column numbers 0 .. ``width`` - 1 as a read-only float32 row (1, W)."""
+    u = np.arange(width, dtype=np.float32)[None, :]
+    u.setflags(write=False)
+    return u
 
 
 def _pixels(image: NDArray[Any]) -> NDArray[Any]:
@@ -434,35 +601,43 @@ class LateralNoise:
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
         """Resample ``depth_m`` at randomly shifted pixel positions; see the class docstring."""
-        d = _as_depth(depth_m, sensor)
+        return self._run(_as_depth(depth_m, sensor), sensor, rng, _Frame())
+
+    def _run(self, d: NDArray[np.float32], sensor: DepthSensor, rng: np.random.Generator,
+             frame: _Frame) -> NDArray[np.float32]:
         if self.sigma_px == 0:
             return d.copy()
         h, w = d.shape
-        reach, base, offsets = _shift_sampler(float(self.sigma_px), h, w)
+        reach, dv_table, du_table = _shift_sampler(float(self.sigma_px))
         if self.edge_jump_disparity_px > 0 and sensor.baseline_m > 0:
-            kink_px = _disparity_kink(np.float32(1.0) / d, np.isfinite(d)) * np.float32(
-                sensor.baseline_m * sensor.disparity_focal_px)
-            near_edge = cv2.dilate((kink_px > self.edge_jump_disparity_px).view(np.uint8),
-                                   _KERNEL3)
-            idx = np.flatnonzero(near_edge)
+            jump_inv_m = np.float32(self.edge_jump_disparity_px
+                                    / (sensor.baseline_m * sensor.disparity_focal_px))
+            near_edge = cv2.dilate((frame.kink(d) > jump_inv_m).view(np.uint8), _KERNEL3)
+            idx = np.flatnonzero(near_edge.view(bool))
+            v, u = np.divmod(idx, w)
+        else:                                    # every pixel
+            idx = None
+            v, u = (a.ravel() for a in np.indices((h, w)))
+        if v.size == 0:
+            out = d.copy()
         else:
-            idx = None                       # every pixel
-        # Edge replication = clamping the shifted position to the image.
-        padded = cv2.copyMakeBorder(d, reach, reach, reach, reach, cv2.BORDER_REPLICATE).ravel()
-        at = base.ravel() if idx is None else base.ravel()[idx]
-        if self.coherence_px > 0:
-            sigma = np.float32(self.sigma_px)
-            fields = [_smooth_normal(rng, (h, w), self.coherence_px) for _ in range(2)]
-            dv, du = (np.clip(np.rint(sigma * (f.ravel() if idx is None else f.ravel()[idx])),
-                              -reach, reach).astype(np.int32) for f in fields)
-            at = at + dv * (w + 2 * reach) + du
-        else:
-            codes = _uint16_codes(rng, (h, w)).ravel()
-            at = at + np.take(offsets, codes if idx is None else codes[idx])
-        if idx is None:
-            return np.take(padded, at).reshape(h, w)
-        out = d.copy()
-        _pixels(out)[idx] = np.take(padded, at)
+            if self.coherence_px > 0:
+                field = (_field_at(rng, v, u, self.coherence_px, channels=2,
+                                   scale=self.sigma_px) if idx is not None else
+                         _smooth_normal(rng, (h, w), self.coherence_px, channels=2,
+                                        scale=self.sigma_px).reshape(-1, 2))
+                shift = np.clip(np.rint(field), -reach, reach).astype(np.intp)
+                dv, du = shift[:, 0], shift[:, 1]
+            else:
+                codes = _uint16_codes(rng, (v.size,))
+                dv, du = dv_table[codes], du_table[codes]
+            # Clamping the shifted position to the image = edge replication.
+            at = np.clip(v + dv, 0, h - 1) * w + np.clip(u + du, 0, w - 1)
+            if idx is None:
+                return _pixels(d)[at].reshape(h, w)
+            out = d.copy()
+            _pixels(out)[idx] = _pixels(d)[at]
+        frame.moved(d, out, v, u)
         return out
 
     def scaled(self, factor: float) -> LateralNoise:
@@ -538,7 +713,10 @@ class DisparityNoise:
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
         """Add disparity noise and quantize; see the class docstring."""
-        d = _as_depth(depth_m, sensor)
+        return self._run(_as_depth(depth_m, sensor), sensor, rng, _Frame())
+
+    def _run(self, d: NDArray[np.float32], sensor: DepthSensor, rng: np.random.Generator,
+             frame: _Frame) -> NDArray[np.float32]:
         if sensor.baseline_m == 0:
             return d.copy()
         k = np.float32(self.subpixel * sensor.baseline_m * sensor.disparity_focal_px)
@@ -546,38 +724,42 @@ class DisparityNoise:
         if self.sigma_raw > 0:
             f = self.correlated_fraction
             if f > 0:
-                n = np.float32(np.sqrt(f)) * _smooth_normal(rng, d.shape, self.correlation_px)
-                if f < 1:
-                    n += np.float32(np.sqrt(1 - f)) * _standard_normal(rng, d.shape)
-            else:
-                n = _standard_normal(rng, d.shape)
-            raw += np.float32(self.sigma_raw) * n
+                raw += _smooth_normal(rng, d.shape, self.correlation_px,
+                                      scale=self.sigma_raw * math.sqrt(f))
+            if f < 1:
+                raw += np.float32(self.sigma_raw * math.sqrt(1 - f)) * _standard_normal(
+                    rng, d.shape)
         if self.incidence_scale > 0:
-            idx, sigma = self._incidence_sigma_raw(d, raw, sensor)
-            _pixels(raw)[idx] += sigma * _standard_normal(rng, (idx.size,))
-        raw = np.rint(raw)
+            idx, sigma = self._incidence_sigma_raw(d, frame.cos(d, sensor), sensor)
+            if idx.size:
+                _pixels(raw)[idx] += sigma * _standard_normal(rng, (idx.size,))
+        np.rint(raw, out=raw)
         # r' <= 0 (beyond ~500 m, or no reading) has no depth.
-        good = np.isfinite(d) & (raw > 0)
-        return np.divide(k, raw, out=np.full_like(d, _INF), where=good)
+        raw[~np.isfinite(d)] = 0
+        np.maximum(raw, 0, out=raw)
+        with np.errstate(divide="ignore"):
+            return np.divide(k, raw, out=raw)          # k / 0 = inf
 
-    def _incidence_sigma_raw(self, d: NDArray[np.float32], raw: NDArray[np.float32],
+    def _incidence_sigma_raw(self, d: NDArray[np.float32], cos_half: NDArray[np.float32],
                              sensor: DepthSensor
                              ) -> tuple[NDArray[np.intp], NDArray[np.float32]]:
-        """Flat indices of the pixels seen beyond 60 deg, and Nguyen's extra σ there
-        (times ``incidence_scale``) in raw units."""
-        cos = _incidence_cos(d, sensor)
-        idx = np.flatnonzero(cos < np.float32(0.5))   # beyond 60 deg only
-        theta = np.arccos(_pixels(cos)[idx])
-        z = _pixels(d)[idx]
+        """Flat indices of the pixels seen beyond 60 deg (from the half-resolution
+        incidence map ``cos_half``), and Nguyen's extra σ there (times
+        ``incidence_scale``) in raw units, computed once per 2x2 block at the depth of
+        the block's top-left pixel (the one the angle is computed from)."""
+        cos, idx, keep = _oblique_pixels(cos_half, 0.5, d.shape)     # beyond 60 deg only
+        theta = np.arccos(cos)
+        z = _pixels(d)[idx[:cos.size]]                 # the blocks' top-left pixels
         # Nguyen's term, switched on beyond 60 deg (it is 0.3 mm there at 2 m).
         sigma_m = (np.float32(1e-4) / np.sqrt(z) * theta ** 2
                    / np.maximum(np.float32(np.pi / 2) - theta, np.float32(1e-3)) ** 2)
-        # raw = k/z, so σ_raw = σ_z·k/z² = σ_z·raw/z. Nguyen adds the term to σ, so an
-        # independent term x on top of the base b = sqrt(sigma_raw² + 1/12) is
-        # sqrt(x² + 2·b·x): then sqrt(b² + that²) = b + x.
-        x = np.float32(self.incidence_scale) * sigma_m * _pixels(raw)[idx] / z
+        # raw = k/z, so σ_raw = σ_z·k/z². Nguyen adds the term to σ, so an independent
+        # term x on top of the base b = sqrt(sigma_raw² + 1/12) is sqrt(x² + 2·b·x):
+        # then sqrt(b² + that²) = b + x.
+        k = np.float32(self.subpixel * sensor.baseline_m * sensor.disparity_focal_px)
+        x = np.float32(self.incidence_scale) * sigma_m * k / (z * z)
         b = np.float32(np.sqrt(self.sigma_raw ** 2 + 1 / 12))
-        return idx, np.sqrt(x * x + 2 * b * x).astype(np.float32)
+        return idx, _per_pixel(np.sqrt(x * x + 2 * b * x).astype(np.float32), keep)
 
     def scaled(self, factor: float) -> DisparityNoise:
         """sigma_raw and incidence_scale times ``factor``."""
@@ -621,17 +803,21 @@ class ProjectorShadow:
         if sensor.baseline_m == 0:
             return d.copy()
         h, w = d.shape
-        shift_px = np.float32(sensor.focal_px * sensor.baseline_m) / d  # inf -> 0
-        u_p = shift_px + np.arange(w, dtype=np.float32)
-        reach = int(np.ceil(shift_px.max() - shift_px.min())) + 1
+        u_p = np.float32(sensor.focal_px * sensor.baseline_m) / d  # shift in px; inf -> 0
+        lo, hi, _, _ = cv2.minMaxLoc(u_p)
+        reach = int(np.ceil(hi - lo)) + 1
+        u_p += _column_table(w)
+        out = d.copy()
         if reach < w:
-            # max over the window [u - reach + 1, u]; the border counts as -inf.
-            running = cv2.dilate(u_p, np.ones((1, reach), np.uint8), anchor=(reach - 1, 0))
+            # max over the window [u - reach, u - 1]; the border counts as -inf.
+            window = np.ones((1, reach + 1), np.uint8)
+            window[0, -1] = 0
+            before = cv2.dilate(u_p, window, anchor=(reach, 0))
+            out[cv2.compare(u_p, before, cv2.CMP_LE).view(bool)] = _INF
         else:
             running = np.maximum.accumulate(u_p, axis=1)
-        lit = np.ones((h, w), dtype=bool)
-        lit[:, 1:] = u_p[:, 1:] > running[:, :-1]
-        return np.where(lit, d, _INF)
+            out[:, 1:][u_p[:, 1:] <= running[:, :-1]] = _INF
+        return out
 
     def scaled(self, factor: float) -> ProjectorShadow:
         _check_factor(factor)
@@ -702,30 +888,33 @@ class EdgeDropout:
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
         """Drop edge pixels at random; see the class docstring."""
-        d = _as_depth(depth_m, sensor)
+        return self._run(_as_depth(depth_m, sensor), sensor, rng, _Frame())
+
+    def _run(self, d: NDArray[np.float32], sensor: DepthSensor, rng: np.random.Generator,
+             frame: _Frame) -> NDArray[np.float32]:
         out = d.copy()
         if self.probability == 0 or sensor.baseline_m == 0:
             return out
-        valid = np.isfinite(d)
         # jump in native pixels = b·f·Δ(1/z); compare in 1/m instead.
-        min_jump_inv_m = self.min_jump_disparity_px / (sensor.baseline_m
-                                                       * sensor.disparity_focal_px)
+        min_jump_inv_m = np.float32(self.min_jump_disparity_px
+                                    / (sensor.baseline_m * sensor.disparity_focal_px))
         if self.planar:
-            jump = _disparity_kink(np.float32(1.0) / d, valid)
+            edge = frame.kink(d) > min_jump_inv_m      # 0 where a neighbour has no reading
         else:
+            valid = np.isfinite(d)
             inv_lo, inv_hi = _local_range(np.float32(1.0) / d, valid, self.window_px)
-            jump = inv_hi - inv_lo
-        edge = valid & (jump > min_jump_inv_m)
+            edge = valid & (inv_hi - inv_lo > min_jump_inv_m)
+        edge_idx = np.flatnonzero(edge)
         if self.coherence_px > 0:
             from scipy.special import ndtri
 
-            field = _smooth_normal(rng, d.shape, self.coherence_px)
-            drop = np.flatnonzero(edge & (field < np.float32(ndtri(self.probability))))
-            if drop.size:
+            if edge_idx.size:
+                v, u = np.divmod(edge_idx, d.shape[1])
+                field = _field_at(rng, v, u, self.coherence_px)
+                drop = edge_idx[field < np.float32(ndtri(self.probability))]
                 _pixels(out)[drop] = _INF
                 _restore_isolated(out, d, drop)
             return out
-        edge_idx = np.flatnonzero(edge)
         _pixels(out)[edge_idx[rng.random(edge_idx.size) < self.probability]] = _INF
         return out
 
@@ -771,29 +960,62 @@ class GrazingDropout:
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
               rng: np.random.Generator) -> NDArray[np.float32]:
         """Drop patches of grazing-angle pixels; see the class docstring."""
-        from scipy.special import ndtr
+        return self._run(_as_depth(depth_m, sensor), sensor, rng, _Frame())
 
-        d = _as_depth(depth_m, sensor)
+    def _run(self, d: NDArray[np.float32], sensor: DepthSensor, rng: np.random.Generator,
+             frame: _Frame) -> NDArray[np.float32]:
         out = d.copy()
         if self.strength == 0:
             return out
-        cos = _incidence_cos(d, sensor)
-        idx = np.flatnonzero(cos < np.float32(np.cos(np.deg2rad(self.start_deg))))
+        cos_start = math.cos(math.radians(self.start_deg))
+        cos, idx, keep = _oblique_pixels(frame.cos(d, sensor), cos_start, d.shape)
         if idx.size == 0:
             return out
-        field = _smooth_normal(rng, d.shape, self.coherence_px)
-        theta_deg = np.degrees(np.arccos(_pixels(cos)[idx]))
-        frac = np.clip((theta_deg - self.start_deg) / (self.full_deg - self.start_deg), 0, 1)
-        p = np.minimum(self.strength * frac * frac, 1.0)
-        # Φ(field) is uniform on [0, 1] and spatially smooth.
-        drop = idx[ndtr(_pixels(field)[idx]) < p]
+        # Φ(field) is uniform on [0, 1] and spatially smooth: drop where Φ(field) < p,
+        # i.e. where the field is under the p-quantile (one per 2x2 block).
+        nodes = self._quantile_table()
+        at = cos * np.float32((nodes.size - 2) / cos_start)
+        i = at.astype(np.intp)
+        at -= i
+        quantile = nodes[i] + at * (nodes[i + 1] - nodes[i])
+        v, u = np.divmod(idx, d.shape[1])
+        field = _field_at(rng, v, u, self.coherence_px)
+        drop = idx[field < _per_pixel(quantile, keep)]
         _pixels(out)[drop] = _INF
         _restore_isolated(out, d, drop)
+        frame.dropped(d, out, drop[~np.isfinite(_pixels(out)[drop])])
         return out
+
+    def drop_probability(self, cos: NDArray[np.floating]) -> NDArray[np.float64]:
+        """The drop probability at incidence cosines ``cos``: the model above."""
+        theta_deg = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        frac = np.clip((theta_deg - self.start_deg) / (self.full_deg - self.start_deg), 0, 1)
+        return np.minimum(self.strength * frac * frac, 1.0)
+
+    def _quantile_table(self) -> NDArray[np.float32]:
+        """Φ⁻¹ of :meth:`drop_probability` at 4096 equal steps of the cosine from 0 to
+        cos(``start_deg``) (and once more past it), clipped to ±8 (a probability under
+        1e-15 or over 1 - 1e-15): read by linear interpolation, it moves a
+        probability by under 1e-4 of itself where that is above 1e-4."""
+        return _grazing_quantiles(self.start_deg, self.full_deg, self.strength)
 
     def scaled(self, factor: float) -> GrazingDropout:
         """Strength times ``factor``."""
         return dataclasses.replace(self, strength=self.strength * _check_factor(factor))
+
+
+@functools.lru_cache(maxsize=16)
+def _grazing_quantiles(start_deg: float, full_deg: float, strength: float
+                       ) -> NDArray[np.float32]:
+    """:meth:`GrazingDropout._quantile_table`, cached per parameters (read-only)."""
+    from scipy.special import ndtri
+
+    n = 4096
+    cos = np.arange(n + 2) * (math.cos(math.radians(start_deg)) / n)
+    p = GrazingDropout(start_deg, full_deg, strength).drop_probability(cos)
+    table = np.clip(ndtri(p), -8.0, 8.0).astype(np.float32)
+    table.setflags(write=False)
+    return table
 
 
 @dataclass(frozen=True, slots=True)
@@ -844,21 +1066,25 @@ class RandomHoles:
         return out
 
     def _punch(self, out: NDArray[np.float32], n: int, rng: np.random.Generator) -> None:
-        """Set ``n`` random ellipses of ``out`` to inf, in place."""
+        """Set ``n`` random ellipses of ``out`` to inf, in place (all at once: each is
+        tested on the square of side 2·ceil(``max_radius_px``) + 1 around the pixel
+        holding its centre)."""
         h, w = out.shape
-        centre_v = rng.uniform(0, h, n)
-        centre_u = rng.uniform(0, w, n)
-        semi = rng.uniform(self.min_radius_px, self.max_radius_px, (n, 2))
-        angle = rng.uniform(0, np.pi, n)
+        draws = rng.uniform(size=(5, n))
+        centre_v, centre_u = draws[0] * h, draws[1] * w
+        ra, rb = self.min_radius_px + draws[2:4] * (self.max_radius_px - self.min_radius_px)
+        angle = draws[4] * np.pi
         r_max = int(np.ceil(self.max_radius_px))
-        for cv, cu, (ra, rb), th in zip(centre_v, centre_u, semi, angle):  # n is ~2
-            v0, v1 = max(0, int(cv) - r_max), min(h, int(cv) + r_max + 1)
-            u0, u1 = max(0, int(cu) - r_max), min(w, int(cu) + r_max + 1)
-            dv = np.arange(v0, v1)[:, None] - cv
-            du = np.arange(u0, u1)[None, :] - cu
-            c, s = np.cos(th), np.sin(th)
-            inside = ((du * c + dv * s) / ra) ** 2 + ((dv * c - du * s) / rb) ** 2 <= 1.0
-            out[v0:v1, u0:u1][inside] = _INF
+        k = np.arange(-r_max, r_max + 1)
+        v = centre_v.astype(np.intp)[:, None, None] + k[None, :, None]      # (n, K, 1)
+        u = centre_u.astype(np.intp)[:, None, None] + k[None, None, :]      # (n, 1, K)
+        dv, du = v - centre_v[:, None, None], u - centre_u[:, None, None]
+        c, s = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
+        inside = (((du * c + dv * s) / ra[:, None, None]) ** 2
+                  + ((dv * c - du * s) / rb[:, None, None]) ** 2 <= 1.0)
+        inside &= (v >= 0) & (v < h) & (u >= 0) & (u < w)
+        v, u = np.broadcast_arrays(v, u)
+        out[v[inside], u[inside]] = _INF
 
     def scaled(self, factor: float) -> RandomHoles:
         """Rate and pixel_rate (capped at 1) times ``factor`` (hole sizes unchanged)."""
@@ -876,9 +1102,10 @@ class RangeLimit:
               rng: np.random.Generator) -> NDArray[np.float32]:
         """Set out-of-range depths to inf; ``rng`` is unused."""
         d = _as_depth(depth_m, sensor)
-        inside = (d >= np.float32(sensor.min_range_mm / 1000.0)) & (
-            d <= np.float32(sensor.max_range_mm / 1000.0))
-        return np.where(inside, d, _INF)
+        out = d.copy()
+        out[(d < np.float32(sensor.min_range_mm / 1000.0))
+            | (d > np.float32(sensor.max_range_mm / 1000.0))] = _INF
+        return out
 
     def scaled(self, factor: float) -> RangeLimit:
         _check_factor(factor)
@@ -1029,13 +1256,33 @@ class DepthNoise:
         numpy.ndarray
             New float32 (H, W) depth map, inf = no reading.
         """
+        out = None
+        for _, out in self.stages(depth_m, sensor=sensor, rng=rng):
+            pass
+        if out is None:                                  # no steps
+            return _as_depth(depth_m, sensor).copy()
+        return out.copy() if out is depth_m else out
+
+    def stages(self, depth_m: NDArray[np.floating], *, sensor: DepthSensor,
+               rng: np.random.Generator) -> Iterator[tuple[NoiseStep, NDArray[np.float32]]]:
+        """Run the chain step by step: yields each step and its output, in order (the
+        last output is what :meth:`apply` returns). Same arguments as :meth:`apply`.
+
+        The steps of one frame share the maps they derive from the depth (the
+        planarity test, the incidence angle): each is computed once and carried
+        from step to step where a step knows what it changed (:class:`_Frame`);
+        a step run on its own computes them itself, with the same result.
+        """
         d = _as_depth(depth_m, sensor)
         if not np.all(d > 0):
             raise ValueError("depth_m must be positive metres or inf (found NaN, 0 or < 0)")
+        frame = _Frame()
         out = d
         for step in self.steps:  # every step returns a new array
-            out = step.apply(out, sensor=sensor, rng=rng)
-        return out.copy() if out is d else out
+            run = getattr(step, "_run", None)
+            out = (run(_as_depth(out, sensor), sensor, rng, frame) if run is not None
+                   else step.apply(out, sensor=sensor, rng=rng))
+            yield step, out
 
     def scaled(self, factor: float) -> DepthNoise:
         """The same chain with every stochastic magnitude multiplied by ``factor``.
