@@ -1,11 +1,12 @@
-"""The fast paths of jsl.sim.noise give exactly the depth maps of the straightforward
-code they replaced (the same bits for the same seed).
+"""The fast paths of jsl.sim.noise: the maps the steps of one frame share are exactly
+what each step would compute on its own, the random fields keep their statistics, and
+the chain's output is pinned by digests.
 
-The digests below are SHA-256 of the outputs of the code before the speed work, on a
+The digests below are SHA-256 of the outputs of the generator-1.3.0 chain on a
 synthetic scene with everything the steps react to: a floor seen at grazing angles, a
 wall, a torso and a hand in front of it (depth steps, projector shadows) and holes.
 A deliberate change of a step's model changes its digest: regenerate them with
-``python tests/sim/test_noise_speed.py`` from the code whose output is the reference.
+``python tests/sim/test_noise_speed.py`` (and bump the generator version).
 """
 
 from __future__ import annotations
@@ -76,19 +77,19 @@ def digest(a: np.ndarray) -> str:
 
 REFERENCE = {
     'ProjectorShadow': '89c35097154460adb44e5c92',
-    'LateralNoise': 'd0cdc70befb816e126354aed',
-    'EdgeDropout': 'dd81295bc45a2578269590d7',
-    'GrazingDropout': '958e464e84f420330e9c52c5',
-    'DisparityNoise': '1ca577e284cf4160bfb458e0',
-    'RandomHoles': '385319fec491a1bcf21a55e6',
+    'LateralNoise': 'a10a223b7bb8bdef38ca4a16',
+    'EdgeDropout': '633b762499bb7953ff9770a6',
+    'GrazingDropout': 'dbc966e22f7257c19b8adf54',
+    'DisparityNoise': '2522b90845a60430d1330825',
+    'RandomHoles': '5cfd663e11ac9b9ee32a8ca8',
     'RangeLimit': '26f6ed29fe5fd3e3b2904a2f',
-    'chain seed 2': '77d0b11d92902610cc7e2484',
-    'chain seed 3': '7282960915c2477ccf15cbd2',
+    'chain seed 2': 'c07f55347697b18db2519ff5',
+    'chain seed 3': '84d62b328ed71631a1ffa19f',
 }
 
 
 @pytest.mark.parametrize("name", sorted(REFERENCE))
-def test_same_bits_as_the_reference_code(name):
+def test_same_bits_as_recorded(name):
     got = outputs()[name]
     assert digest(got) == REFERENCE[name]
 
@@ -143,6 +144,104 @@ def test_uint16_codes_are_the_generators_integers(shape, before):
     np.testing.assert_array_equal(b.integers(0, 2 ** 16, size=7, dtype=np.uint16),
                                   a.integers(0, 2 ** 16, size=7, dtype=np.uint16))
     assert b.random() == a.random()
+
+
+def test_chain_shares_maps_without_changing_the_result():
+    """The chain hands the planarity and incidence maps from step to step; running the
+    steps one by one (each computing its maps afresh) gives the same bits."""
+    for seed, shape in ((4, None), (5, (239, 317))):        # also odd sizes
+        sensor = SENSOR if shape is None else SENSOR.at_resolution(shape[1], shape[0])
+        d = scene_depth_m() if shape is None else scene_depth_m()[:shape[0], :shape[1]]
+        chain = N.DepthNoise("v1", kinect_v1_steps())
+        a = chain.apply(d, sensor=sensor, rng=np.random.default_rng(seed))
+        b, rng = d, np.random.default_rng(seed)
+        for step in chain.steps:
+            b = step.apply(b, sensor=sensor, rng=rng)
+        np.testing.assert_array_equal(a, b)
+        stages = list(chain.stages(d, sensor=sensor, rng=np.random.default_rng(seed)))
+        assert [s for s, _ in stages] == list(chain.steps)
+        np.testing.assert_array_equal(stages[-1][1], a)
+
+
+def test_planarity_map_after_a_change_is_recomputed_exactly():
+    """Changing some pixels (also on the image border) and refreshing the map around
+    them gives the map of the changed depth."""
+    rng = np.random.default_rng(0)
+    d = scene_depth_m()
+    for rows, cols in (([0, 5, 6, 120], [3, 0, 319, 200]), ([239, 238], [319, 100])):
+        kink = N._disparity_kink(d)
+        e = d.copy()
+        v, u = np.array(rows), np.array(cols)
+        e[v, u] = rng.choice([np.inf, 1.0, 2.5], v.size).astype(np.float32)
+        N._kink_after_change(kink, e, v, u)
+        np.testing.assert_array_equal(kink, N._disparity_kink(e))
+
+
+def test_incidence_map_after_drops_equals_recomputation():
+    """Pixels that lose their reading set the half-resolution incidence map to normal
+    incidence around them: the map of the new depth, bit for bit."""
+    d = scene_depth_m()
+    idx = np.random.default_rng(1).choice(d.size, 3000, replace=False)
+    e = d.copy()
+    e.reshape(-1)[idx] = np.inf
+    frame = N._Frame()
+    frame.cos(d, SENSOR)
+    frame.dropped(d, e, idx)
+    assert frame.cos_of is e
+    np.testing.assert_array_equal(frame.cos(e, SENSOR), N._incidence_cos(e, SENSOR))
+
+
+@pytest.mark.parametrize("shape", [(240, 320), (239, 317)])
+def test_oblique_pixels_are_the_blocks_below_the_threshold(shape):
+    d = scene_depth_m()[:shape[0], :shape[1]]
+    sensor = SENSOR.at_resolution(shape[1], shape[0])
+    cos_half = N._incidence_cos(d, sensor)
+    cos, idx, keep = N._oblique_pixels(cos_half, 0.5, shape)
+    full = np.repeat(np.repeat(cos_half, 2, 0), 2, 1)[:shape[0], :shape[1]]
+    assert sorted(idx) == list(np.flatnonzero(full < 0.5))
+    np.testing.assert_array_equal(N._per_pixel(cos, keep), full.reshape(-1)[idx])
+
+
+@pytest.mark.parametrize("sigma_px", [1.0, 1.5, 2.0, 3.0])
+def test_smooth_fields_keep_their_statistics(sigma_px):
+    """Unit variance (less the dip between half-resolution samples for sigma >= 2),
+    Gaussian lag-1 correlation exp(-1/(4 sigma²)) below 2 px, a Gaussian marginal,
+    the same at the border as inside (stationary), independent channels."""
+    from scipy.stats import kurtosis
+
+    rng = np.random.default_rng(7)
+    f = np.stack([N._smooth_normal(rng, (120, 160), sigma_px, channels=2, scale=2.0)
+                  for _ in range(12)])
+    assert f.shape == (12, 120, 160, 2) and f.dtype == np.float32
+    x = f[..., 0] / 2.0
+    var = {1.0: 1.0, 1.5: 1.0, 2.0: 0.84, 3.0: 0.93}[sigma_px]
+    assert x.var() == pytest.approx(var, rel=0.06)
+    assert x[:, :6].var() == pytest.approx(x[:, 50:70].var(), rel=0.15)     # the border
+    if sigma_px < 2:
+        lag1 = np.mean(x[..., 1:] * x[..., :-1]) / x.var()
+        assert lag1 == pytest.approx(np.exp(-1 / (4 * sigma_px ** 2)), abs=0.02)
+    assert abs(kurtosis(x.ravel())) < 0.1
+    assert abs(np.corrcoef(f[..., 0].ravel(), f[..., 1].ravel())[0, 1]) < 0.05
+
+
+def test_field_at_reads_a_field_of_the_bounding_box():
+    v, u = np.array([3, 10, 40]), np.array([7, 2, 30])
+    a = N._field_at(np.random.default_rng(3), v, u, 2.0, channels=2)
+    box = N._smooth_normal(np.random.default_rng(3), (39, 29), 2.0, channels=2)
+    np.testing.assert_array_equal(a, box[v - 2, u - 2])       # the box starts at (2, 2)
+
+
+def test_grazing_quantile_table_gives_the_model_probability():
+    from scipy.special import ndtr
+
+    step = N.GrazingDropout()
+    nodes = step._quantile_table()
+    cos_start = np.cos(np.deg2rad(step.start_deg))
+    cos = np.random.default_rng(0).uniform(0, cos_start, 100_000).astype(np.float32)
+    at = cos * np.float32((nodes.size - 2) / cos_start)
+    i = at.astype(np.intp)
+    q = nodes[i] + (at - i) * (nodes[i + 1] - nodes[i])
+    assert np.max(np.abs(ndtr(q) - step.drop_probability(cos))) < 2e-4
 
 
 if __name__ == "__main__":
