@@ -51,7 +51,9 @@ What is measured
    sequence, passes alternating: the poses' kinematics and depth renders alone (the
    raw render rate) against ``simulate()`` + ``save_recording()``; CPU and wall, best
    pass each. The ratio (whole-path frames/s over render-only frames/s) is the share
-   of the raw render rate generation keeps.
+   of the raw render rate generation keeps. With ``--baseline-noise FILE`` (a module
+   defining ``noise_preset``, such as an earlier ``sim/noise.py``) the whole path
+   with that chain joins the alternating passes: before and after in one run.
 
 Every run records the load average (1 min) at its start and end.
 
@@ -221,8 +223,7 @@ STAGE_GROUPS: tuple[tuple[str, Any], ...] = (
 
 def _stage_order(names: list[str]) -> list[str]:
     """Detailed stage names in pipeline order (noise steps where they ran)."""
-    fixed = ["perform (IK)", "setup (camera, background)", "kinematics", "render",
-             "noise: input check"]
+    fixed = ["perform (IK)", "setup (camera, background)", "kinematics", "render"]
     tail = ["noise: to_depth_mm", "user mask + joint sites", "skeleton: transform + visibility",
             "skeleton: noise", "assemble recording", "save (npz, zlib 1)"]
     steps = [n for n in names if n not in fixed and n not in tail]
@@ -277,7 +278,6 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         depth_mm, clean_m, user, joints_world = frame_buffers(n, sensor)
         T["setup (camera, background)"] += pc() - t
 
-        steps = spec.noise.steps
         for k in range(n):
             t0 = pc()
             data.qpos[:] = qpos[k]
@@ -287,19 +287,12 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
             clean = renderer.render_m(data)
             clean_m[k] = clean
             t2 = pc()
-            # DepthNoise.apply: validation, then every step on the previous output.
-            d = np.asarray(clean, dtype=np.float32)
-            if not np.all(d > 0):
-                raise ValueError("depth_m must be positive metres or inf")
-            t3 = pc()
-            T["noise: input check"] += t3 - t2
-            out = d
-            for step in steps:
-                ts = pc()
-                out = step.apply(out, sensor=sensor, rng=rng_depth)
+            # DepthNoise.apply step by step (the input check falls in the first step).
+            out, ts = None, t2
+            for step, out in spec.noise.stages(clean, sensor=sensor, rng=rng_depth):
                 T[f"noise: {type(step).__name__}"] += pc() - ts
-            if out is d:
-                out = out.copy()
+                ts = pc()
+            out = np.array(clean, dtype=np.float32) if out is None else out
             t4 = pc()
             depth_mm[k] = to_depth_mm(out)
             t5 = pc()
@@ -375,7 +368,29 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     # CPU (this process and its threads, llvmpipe's included) and wall, best pass each.
     data = mujoco.MjData(sm.model)
     side: dict[str, float] = {}
+    baseline_spec = None
+    if p.get("baseline_noise"):
+        # Another implementation of the same noise chain (a module file defining
+        # noise_preset), timed in the same passes: before/after on the same machine.
+        import dataclasses
+        import importlib.util
+
+        spec_mod = importlib.util.spec_from_file_location("_baseline_noise", p["baseline_noise"])
+        mod = importlib.util.module_from_spec(spec_mod)
+        spec_mod.loader.exec_module(mod)
+        chain = mod.noise_preset(config.noise)
+        if config.noise_scale != 1.0:
+            chain = chain.scaled(config.noise_scale)
+        baseline_spec = dataclasses.replace(spec, noise=chain)
     for _ in range(max(1, p.get("stage_repeats", 3))):
+        if baseline_spec is not None:
+            c, w = time.process_time(), time.perf_counter()
+            out = simulate(baseline_spec, cache=_OneModelCache(sm, renderer))
+            save_recording(Path(p["save_dir"]) / "side.npz", out.recording,
+                           skeleton_px=out.skeleton_px, skeleton_clean_px=out.skeleton_clean_px)
+            c, w = time.process_time() - c, time.perf_counter() - w
+            side["baseline_cpu_s"] = min(c, side.get("baseline_cpu_s", math.inf))
+            side["baseline_wall_s"] = min(w, side.get("baseline_wall_s", math.inf))
         c, w = time.process_time(), time.perf_counter()
         for q in res["qpos"]:
             data.qpos[:] = q
@@ -563,11 +578,14 @@ def render_markdown(res: dict[str, Any]) -> str:
                   "|---|---:|---:|---:|---:|---:|---:|"]
         for s in st:
             v = s["render_vs_whole_ms_per_frame"]
-            lines.append(f"| {s['resolution']} | {_f(v['render_cpu_s'], 2)} "
-                         f"| {_f(v['whole_cpu_s'], 2)} "
-                         f"| {_f(v['render_cpu_s'] / v['whole_cpu_s'], 2)} "
-                         f"| {_f(v['render_wall_s'], 2)} | {_f(v['whole_wall_s'], 2)} "
-                         f"| {_f(v['render_wall_s'] / v['whole_wall_s'], 2)} |")
+            rows = [("", "whole")] + ([(" (baseline noise)", "baseline")]
+                                       if "baseline_cpu_s" in v else [])
+            for label, key in rows:
+                lines.append(f"| {s['resolution']}{label} | {_f(v['render_cpu_s'], 2)} "
+                             f"| {_f(v[key + '_cpu_s'], 2)} "
+                             f"| {_f(v['render_cpu_s'] / v[key + '_cpu_s'], 2)} "
+                             f"| {_f(v['render_wall_s'], 2)} | {_f(v[key + '_wall_s'], 2)} "
+                             f"| {_f(v['render_wall_s'] / v[key + '_wall_s'], 2)} |")
         lines.append("")
         lines.append("Ratio = whole-path frames/s over render-only frames/s (target >= "
                      f"{TARGET_RENDER_RATIO:g}). Whole path: simulate() (IK, renders, depth "
@@ -600,6 +618,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--stage-repeats", type=int, default=3,
                     help="timed passes over the stage sequence; each stage's minimum is "
                          "reported (default 3)")
+    ap.add_argument("--baseline-noise", metavar="FILE", default=None,
+                    help="a Python file defining noise_preset() (e.g. an earlier version of "
+                         "jsl/sim/noise.py): its chain is timed beside the current one in the "
+                         "render-only vs whole-path passes")
     ap.add_argument("--tmpdir", default=None, help="where the temporary datasets go")
     ap.add_argument("--lp-threads", default=None,
                     help="set LP_NUM_THREADS (llvmpipe rasteriser threads) for the runs")
@@ -679,7 +701,9 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"[stages] {res} ...", file=sys.stderr, flush=True)
                 st = quiet(lambda: _run_child("stages", {
                     **base, "signs": [args.stage_sign], "resolution": res, "save_dir": d,
-                    "stage_repeats": args.stage_repeats}, env))
+                    "stage_repeats": args.stage_repeats,
+                    "baseline_noise": args.baseline_noise and str(Path(args.baseline_noise)
+                                                                   .resolve())}, env))
             result["stages"].append(st)
             result["environment"]["gl_renderer"] = st["gl"]["renderer"]
 
