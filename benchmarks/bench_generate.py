@@ -230,6 +230,18 @@ def _stage_order(names: list[str]) -> list[str]:
     return [n for n in fixed + steps + tail if n in names]
 
 
+def _noise_stages(chain: Any, clean: Any, sensor: Any, rng: Any):
+    """(step, output) after each step of ``chain`` (``DepthNoise.stages``; for a chain
+    without it, its steps applied one after the other)."""
+    if hasattr(chain, "stages"):
+        yield from chain.stages(clean, sensor=sensor, rng=rng)
+        return
+    out = clean
+    for step in chain.steps:
+        out = step.apply(out, sensor=sensor, rng=rng)
+        yield step, out
+
+
 def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     """Per-frame stage costs of one sequence, replicating jsl.sim.sequence.simulate with timers."""
     import jsl.sim  # noqa: F401  (first: it picks MUJOCO_GL, which mujoco reads at import)
@@ -259,8 +271,10 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     one_time["renderer_init_s"] = pc() - t
     gl = _gl_info()
 
-    def staged(T: dict[str, float]) -> dict[str, Any]:
-        """jsl.sim.sequence.simulate, step for step, with a timer around each step."""
+    def staged(T: dict[str, float], noise: Any = None) -> dict[str, Any]:
+        """jsl.sim.sequence.simulate, step for step, with a timer around each step
+        (with ``noise``, another implementation of the chain, in place of the spec's)."""
+        chain = spec.noise if noise is None else noise
         m = sm.model
         sensor = spec.sensor
         intr = sensor.intrinsics
@@ -289,7 +303,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
             t2 = pc()
             # DepthNoise.apply step by step (the input check falls in the first step).
             out, ts = None, t2
-            for step, out in spec.noise.stages(clean, sensor=sensor, rng=rng_depth):
+            for step, out in _noise_stages(chain, clean, sensor, rng_depth):
                 T[f"noise: {type(step).__name__}"] += pc() - ts
                 ts = pc()
             out = np.array(clean, dtype=np.float32) if out is None else out
@@ -340,13 +354,30 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         T["save (npz, zlib 1)"] += pc() - t
         return {"rec": rec, "skeleton_px": skeleton_px, "qpos": qpos, "n": n}
 
+    baseline_spec = None
+    if p.get("baseline_noise"):
+        # Another implementation of the same noise chain (a module file defining
+        # noise_preset), timed in the same passes: before/after on the same machine.
+        import dataclasses
+        import importlib.util
+
+        spec_mod = importlib.util.spec_from_file_location("_baseline_noise", p["baseline_noise"])
+        mod = importlib.util.module_from_spec(spec_mod)
+        sys.modules[spec_mod.name] = mod          # dataclasses look their module up
+        spec_mod.loader.exec_module(mod)
+        baseline_chain = mod.noise_preset(config.noise)
+        if config.noise_scale != 1.0:
+            baseline_chain = baseline_chain.scaled(config.noise_scale)
+        baseline_spec = dataclasses.replace(spec, noise=baseline_chain)
     warm: dict[str, float] = defaultdict(float)
     t = pc()
     staged(warm)
+    if baseline_spec is not None:
+        staged(defaultdict(float), baseline_spec.noise)
     one_time["warmup_sequence_s"] = pc() - t
     # Timed passes: each stage's minimum over the passes (robust to interference from
     # other processes; every pass does identical work).
-    passes = []
+    passes, base_passes = [], []
     cpu0, busy0, t_all = time.process_time(), machine_busy_s(), time.perf_counter()
     load0 = os.getloadavg()[0]
     for _ in range(max(1, p.get("stage_repeats", 3))):
@@ -354,10 +385,16 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         t = time.perf_counter()
         res = staged(T_pass)
         passes.append((time.perf_counter() - t, T_pass))
+        if baseline_spec is not None:
+            T_base = defaultdict(float)
+            staged(T_base, baseline_spec.noise)
+            base_passes.append(T_base)
     wall_all = time.perf_counter() - t_all
     own_cpu = time.process_time() - cpu0
     other_cores = max(0.0, machine_busy_s() - busy0 - own_cpu) / wall_all
     T = {k: min(tp[k] for _, tp in passes) for k in passes[0][1]}
+    T_baseline = ({k: min(tp[k] for tp in base_passes) for k in base_passes[0] if
+                   k.startswith("noise: ")} if base_passes else {})
     timed_total = min(w for w, _ in passes)
     n = res["n"]
     file_bytes = (Path(p["save_dir"]) / "stage.npz").stat().st_size
@@ -368,20 +405,6 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     # CPU (this process and its threads, llvmpipe's included) and wall, best pass each.
     data = mujoco.MjData(sm.model)
     side: dict[str, float] = {}
-    baseline_spec = None
-    if p.get("baseline_noise"):
-        # Another implementation of the same noise chain (a module file defining
-        # noise_preset), timed in the same passes: before/after on the same machine.
-        import dataclasses
-        import importlib.util
-
-        spec_mod = importlib.util.spec_from_file_location("_baseline_noise", p["baseline_noise"])
-        mod = importlib.util.module_from_spec(spec_mod)
-        spec_mod.loader.exec_module(mod)
-        chain = mod.noise_preset(config.noise)
-        if config.noise_scale != 1.0:
-            chain = chain.scaled(config.noise_scale)
-        baseline_spec = dataclasses.replace(spec, noise=chain)
     for _ in range(max(1, p.get("stage_repeats", 3))):
         if baseline_spec is not None:
             c, w = time.process_time(), time.perf_counter()
@@ -425,6 +448,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     return {"sign": spec.sign, "subject": spec.subject.name, "distance_mm": spec.distance_mm,
             "resolution": p["resolution"], "n_frames": n,
             "stages_ms_per_frame": {k: 1000 * T[k] / n for k in _stage_order(list(T))},
+            "baseline_noise_ms_per_frame": {k: 1000 * v / n for k, v in T_baseline.items()},
             "render_vs_whole_ms_per_frame": side, "timed_total_s": timed_total,
             "cpu_cores": own_cpu / wall_all, "other_cores": other_cores,
             "load_avg": [load0, os.getloadavg()[0]],
@@ -571,6 +595,20 @@ def render_markdown(res: dict[str, Any]) -> str:
                 f"passes: ours "
                 f"{_f(s['cpu_cores'], 2)}, other processes {_f(s['other_cores'], 2)}; load "
                 f"average {', '.join(_f(x, 1) for x in s['load_avg'])} (start, end)")
+        for s in st:
+            base = s.get("baseline_noise_ms_per_frame") or {}
+            if base:
+                cur = s["stages_ms_per_frame"]
+                lines += ["", f"Noise steps at {s['resolution']}, the current chain against the "
+                          "baseline (--baseline-noise), the same frames and timed passes "
+                          "alternating (CPU ms per frame):", "",
+                          "| step | baseline | current | x |", "|---|---:|---:|---:|"]
+                for k in [k for k in cur if k in base]:
+                    lines.append(f"| {k[len('noise: '):]} | {_f(base[k], 2)} | {_f(cur[k], 2)} "
+                                 f"| {_f(base[k] / cur[k], 2)} |")
+                b = sum(base[k] for k in cur if k in base)
+                c = sum(cur[k] for k in cur if k in base)
+                lines.append(f"| **all** | **{_f(b, 2)}** | **{_f(c, 2)}** | **{_f(b / c, 2)}** |")
         lines += ["", "Render only vs the whole path (one process, the same sequence, passes "
                   "alternating; best pass; ms per frame):", "",
                   "| resolution | render only CPU | whole path CPU | ratio (CPU) "

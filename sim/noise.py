@@ -1066,25 +1066,21 @@ class RandomHoles:
         return out
 
     def _punch(self, out: NDArray[np.float32], n: int, rng: np.random.Generator) -> None:
-        """Set ``n`` random ellipses of ``out`` to inf, in place (all at once: each is
-        tested on the square of side 2·ceil(``max_radius_px``) + 1 around the pixel
-        holding its centre)."""
+        """Set ``n`` random ellipses of ``out`` to inf, in place."""
         h, w = out.shape
-        draws = rng.uniform(size=(5, n))
-        centre_v, centre_u = draws[0] * h, draws[1] * w
-        ra, rb = self.min_radius_px + draws[2:4] * (self.max_radius_px - self.min_radius_px)
-        angle = draws[4] * np.pi
+        centre_v = rng.uniform(0, h, n)
+        centre_u = rng.uniform(0, w, n)
+        semi = rng.uniform(self.min_radius_px, self.max_radius_px, (n, 2))
+        angle = rng.uniform(0, np.pi, n)
         r_max = int(np.ceil(self.max_radius_px))
-        k = np.arange(-r_max, r_max + 1)
-        v = centre_v.astype(np.intp)[:, None, None] + k[None, :, None]      # (n, K, 1)
-        u = centre_u.astype(np.intp)[:, None, None] + k[None, None, :]      # (n, 1, K)
-        dv, du = v - centre_v[:, None, None], u - centre_u[:, None, None]
-        c, s = np.cos(angle)[:, None, None], np.sin(angle)[:, None, None]
-        inside = (((du * c + dv * s) / ra[:, None, None]) ** 2
-                  + ((dv * c - du * s) / rb[:, None, None]) ** 2 <= 1.0)
-        inside &= (v >= 0) & (v < h) & (u >= 0) & (u < w)
-        v, u = np.broadcast_arrays(v, u)
-        out[v[inside], u[inside]] = _INF
+        for cv, cu, (ra, rb), th in zip(centre_v, centre_u, semi, angle):  # n is ~2
+            v0, v1 = max(0, int(cv) - r_max), min(h, int(cv) + r_max + 1)
+            u0, u1 = max(0, int(cu) - r_max), min(w, int(cu) + r_max + 1)
+            dv = np.arange(v0, v1)[:, None] - cv
+            du = np.arange(u0, u1)[None, :] - cu
+            c, s = np.cos(th), np.sin(th)
+            inside = ((du * c + dv * s) / ra) ** 2 + ((dv * c - du * s) / rb) ** 2 <= 1.0
+            out[v0:v1, u0:u1][inside] = _INF
 
     def scaled(self, factor: float) -> RandomHoles:
         """Rate and pixel_rate (capped at 1) times ``factor`` (hole sizes unchanged)."""

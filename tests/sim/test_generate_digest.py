@@ -61,7 +61,7 @@ def generate_tiny(root: Path, workers: int = 1) -> Path:
 RECORDED_WITH = {'numpy': '2.4.6', 'mujoco': '4.1.0', 'opencv': '5.1.0'}
 REFERENCE: dict[str, str] = {
     'manifest': '00887f94349a7271ba877ee8',
-    'meet_aiko_2500mm_r0:depth_mm': '3e384a6ea05695a24a7dd9f7',
+    'meet_aiko_2500mm_r0:depth_mm': '967f37995a167d8218d415ed',
     'meet_aiko_2500mm_r0:fps': 'a6eb657cf3aab7d4083b6f0e',
     'meet_aiko_2500mm_r0:intrinsics': '7696663dfd60f7a07dd76957',
     'meet_aiko_2500mm_r0:meta': '71096f86a41ec671913de480',
@@ -70,8 +70,8 @@ REFERENCE: dict[str, str] = {
     'meet_aiko_2500mm_r0:skeleton_m': '6a432e29fb1e5acd05a95069',
     'meet_aiko_2500mm_r0:skeleton_px': 'e1e11bd49198d2b628620bdf',
     'meet_aiko_2500mm_r0:tracking_state': 'ca2283540fc011c7982163b0',
-    'meet_aiko_2500mm_r0:user_mask': '08fa142044ab2e653c8f429a',
-    'size_aiko_2500mm_r0:depth_mm': '7924c6d6f478c512282e32f3',
+    'meet_aiko_2500mm_r0:user_mask': 'ef778d8be4de76f71f6cadfd',
+    'size_aiko_2500mm_r0:depth_mm': '4eb815edbdb5d511f550735b',
     'size_aiko_2500mm_r0:fps': 'a6eb657cf3aab7d4083b6f0e',
     'size_aiko_2500mm_r0:intrinsics': '7696663dfd60f7a07dd76957',
     'size_aiko_2500mm_r0:meta': '820abfae2202bbd769c62b44',
@@ -80,7 +80,7 @@ REFERENCE: dict[str, str] = {
     'size_aiko_2500mm_r0:skeleton_m': 'd48da4019b9e8409a29c2ef4',
     'size_aiko_2500mm_r0:skeleton_px': '3b0bfe1ccfc2bd368ade6893',
     'size_aiko_2500mm_r0:tracking_state': '2155a3fbdd0012cb3b804d28',
-    'size_aiko_2500mm_r0:user_mask': '6e042c9b0b7146b39d9fcc70',
+    'size_aiko_2500mm_r0:user_mask': '72ba7a34df27e0bb7e583320',
 }
 
 

@@ -81,10 +81,10 @@ REFERENCE = {
     'EdgeDropout': '633b762499bb7953ff9770a6',
     'GrazingDropout': 'dbc966e22f7257c19b8adf54',
     'DisparityNoise': '2522b90845a60430d1330825',
-    'RandomHoles': '5cfd663e11ac9b9ee32a8ca8',
+    'RandomHoles': '385319fec491a1bcf21a55e6',
     'RangeLimit': '26f6ed29fe5fd3e3b2904a2f',
-    'chain seed 2': 'c07f55347697b18db2519ff5',
-    'chain seed 3': '84d62b328ed71631a1ffa19f',
+    'chain seed 2': '26d05d84824b111572063731',
+    'chain seed 3': '7282960915c2477ccf15cbd2',
 }
 
 
