@@ -38,11 +38,20 @@ sigma against incidence angle (flat to 60 deg, Nguyen et al. 2012); see
 before that calibration is ``noise_preset("kinect_v1_legacy")`` (every step at
 its defaults): independent edge drops, lateral jitter everywhere, white noise.
 
-Speed: Gaussian samples come from a 16-bit inverse-CDF table (see
-:func:`_standard_normal`), several times cheaper than
-``Generator.standard_normal``; edge and angle work is done at edge and grazing
-pixels only, and the incidence angle at half resolution. The calibrated chain
-costs about 2.3x the legacy one (see ``benchmarks/fidelity_depth.py``).
+Speed (generator 1.3.0). The steps of one frame share what they derive from the
+depth (:class:`_Frame`): the planarity map is computed once and, after
+LateralNoise, recomputed only around the pixels it moved; the half-resolution
+incidence map is computed once and, after GrazingDropout, set to normal incidence
+around the pixels it dropped. Both carry-overs are exact (running the steps one by
+one gives the same bits). Random fields are drawn only over the bounding box of
+the pixels a step acts on (edge pixels, grazing pixels), with a margin so that
+their statistics do not depend on the box; their white noise is one uniform byte
+per sample through a 256-entry normal quantile table (``cv2.LUT``), blurred.
+Unblurred Gaussian samples come from a 16-bit inverse-CDF table
+(:func:`_standard_normal`), several times cheaper than
+``Generator.standard_normal``. Per-block quantities of the incidence angle (drop
+quantile, Nguyen's extra sigma) are computed once per 2x2 block. See
+``docs/speed.md`` for the costs.
 """
 
 from __future__ import annotations
@@ -312,9 +321,6 @@ def _kink_after_change(kink: NDArray[np.float32], depth_m: NDArray[np.float32],
     c0, c1, d0, d1 = max(v0 - 1, 0), min(v1 + 1, h), max(u0 - 1, 0), min(u1 + 1, w)
     local = _disparity_kink(np.ascontiguousarray(depth_m[c0:c1, d0:d1]))
     kink[v0:v1, u0:u1] = local[v0 - c0:v1 - c0, u0 - d0:u1 - d0]
-
-
-_RING8 = np.array([[1, 1, 1], [1, 0, 1], [1, 1, 1]], np.float32)
 
 
 def _ring8_offsets(width: int) -> tuple[int, ...]:
@@ -672,7 +678,9 @@ class DisparityNoise:
     - Incidence angle (Nguyen et al. 2012, §2.2): axial σ is flat up to 60 deg and
       then grows by 0.0001/√z·θ²/(π/2 − θ)² m. ``incidence_scale`` times that term
       is added (in quadrature, as raw units at the pixel's depth); θ comes from the
-      local gradient of inverse depth (:func:`_incidence_cos`).
+      local gradient of inverse depth (:func:`_incidence_cos`), one per 2x2 block,
+      and so does the term (at the depth of the block's pixel the angle is read
+      at); the extra noise is drawn per pixel.
 
     Parameters
     ----------
@@ -791,9 +799,10 @@ class ProjectorShadow:
     the projector's way is missed; rare for a person in front of a wall).
 
     Implementation: the running maximum only needs the last
-    K = ceil(max(f·b/Z) − min(f·b/Z)) pixels (a farther pixel u' < u − K has
-    u_p(u') < u_p(u)), so a 1xK grey dilation replaces ``np.maximum.accumulate``
-    (3x faster); it falls back to the full scan when K is as wide as the image.
+    K = ceil(max(f·b/Z) − min(f·b/Z)) + 1 pixels (a farther pixel u' < u − K has
+    u_p(u') < u_p(u)), so a grey dilation over the K pixels before each one
+    replaces ``np.maximum.accumulate`` (3x faster); it falls back to the full scan
+    when K is as wide as the image.
     """
 
     def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
@@ -933,7 +942,11 @@ class GrazingDropout:
     ``strength``·((θ − start)/(``full_deg`` − start))², capped at 1, decided by a
     smooth random field (correlation length ``coherence_px``) so that holes come
     in patches, not as isolated pixels (a lone dropped pixel is given back, as in
-    :class:`EdgeDropout`). Below ``start_deg`` nothing is dropped.
+    :class:`EdgeDropout`). Below ``start_deg`` nothing is dropped. A pixel is
+    dropped where the field is under the probability's normal quantile, read by
+    interpolation from a table over the incidence cosine (the probability it gives
+    is within 2e-4 of the formula); the angle, and so the quantile, is one per 2x2
+    block (:func:`_incidence_cos`), the field one per pixel.
 
     Parameters
     ----------
