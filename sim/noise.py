@@ -742,11 +742,10 @@ class DisparityNoise:
             if idx.size:
                 _pixels(raw)[idx] += sigma * _standard_normal(rng, (idx.size,))
         np.rint(raw, out=raw)
-        # r' <= 0 (beyond ~500 m, or no reading) has no depth.
-        raw[~np.isfinite(d)] = 0
-        np.maximum(raw, 0, out=raw)
+        # r' <= 0 (beyond ~500 m, or no reading) has no depth: r' = +0, so k / r' = inf.
+        raw[~np.isfinite(d) | (raw <= 0)] = 0
         with np.errstate(divide="ignore"):
-            return np.divide(k, raw, out=raw)          # k / 0 = inf
+            return np.divide(k, raw, out=raw)
 
     def _incidence_sigma_raw(self, d: NDArray[np.float32], cos_half: NDArray[np.float32],
                              sensor: DepthSensor

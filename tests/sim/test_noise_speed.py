@@ -244,6 +244,17 @@ def test_grazing_quantile_table_gives_the_model_probability():
     assert np.max(np.abs(ndtr(q) - step.drop_probability(cos))) < 2e-4
 
 
+def test_disparity_noise_marks_lost_readings_with_positive_inf():
+    """Disparity rounded to zero or below (and a pixel without a reading) is +inf,
+    never -inf or NaN."""
+    d = np.full((SENSOR.height, SENSOR.width), 4.0, np.float32)
+    d[:5] = np.inf
+    out = N.DisparityNoise(sigma_raw=60.0).apply(d, sensor=SENSOR, rng=np.random.default_rng(0))
+    lost = ~np.isfinite(out)
+    assert lost[:5].all() and lost[5:].mean() > 0.05
+    assert (out[lost] == np.inf).all() and (out[~lost] > 0).all()
+
+
 if __name__ == "__main__":
     for key, value in outputs().items():
         print(f"    {key!r}: {digest(value)!r},")
