@@ -361,7 +361,9 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         import dataclasses
         import importlib.util
 
-        spec_mod = importlib.util.spec_from_file_location("_baseline_noise", p["baseline_noise"])
+        # Named inside jsl.sim, so that a copy of sim/noise.py finds its relative imports.
+        spec_mod = importlib.util.spec_from_file_location("jsl.sim._baseline_noise",
+                                                          p["baseline_noise"])
         mod = importlib.util.module_from_spec(spec_mod)
         sys.modules[spec_mod.name] = mod          # dataclasses look their module up
         spec_mod.loader.exec_module(mod)
