@@ -51,7 +51,9 @@ What is measured
    sequence, passes alternating: the poses' kinematics and depth renders alone (the
    raw render rate) against ``simulate()`` + ``save_recording()``; CPU and wall, best
    pass each. The ratio (whole-path frames/s over render-only frames/s) is the share
-   of the raw render rate generation keeps.
+   of the raw render rate generation keeps. With ``--baseline-noise FILE`` (a module
+   defining ``noise_preset``, such as an earlier ``sim/noise.py``) the whole path
+   with that chain joins the alternating passes: before and after in one run.
 
 Every run records the load average (1 min) at its start and end.
 
@@ -221,12 +223,23 @@ STAGE_GROUPS: tuple[tuple[str, Any], ...] = (
 
 def _stage_order(names: list[str]) -> list[str]:
     """Detailed stage names in pipeline order (noise steps where they ran)."""
-    fixed = ["perform (IK)", "setup (camera, background)", "kinematics", "render",
-             "noise: input check"]
+    fixed = ["perform (IK)", "setup (camera, background)", "kinematics", "render"]
     tail = ["noise: to_depth_mm", "user mask + joint sites", "skeleton: transform + visibility",
             "skeleton: noise", "assemble recording", "save (npz, zlib 1)"]
     steps = [n for n in names if n not in fixed and n not in tail]
     return [n for n in fixed + steps + tail if n in names]
+
+
+def _noise_stages(chain: Any, clean: Any, sensor: Any, rng: Any):
+    """(step, output) after each step of ``chain`` (``DepthNoise.stages``; for a chain
+    without it, its steps applied one after the other)."""
+    if hasattr(chain, "stages"):
+        yield from chain.stages(clean, sensor=sensor, rng=rng)
+        return
+    out = clean
+    for step in chain.steps:
+        out = step.apply(out, sensor=sensor, rng=rng)
+        yield step, out
 
 
 def child_stages(p: dict[str, Any]) -> dict[str, Any]:
@@ -258,8 +271,10 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     one_time["renderer_init_s"] = pc() - t
     gl = _gl_info()
 
-    def staged(T: dict[str, float]) -> dict[str, Any]:
-        """jsl.sim.sequence.simulate, step for step, with a timer around each step."""
+    def staged(T: dict[str, float], noise: Any = None) -> dict[str, Any]:
+        """jsl.sim.sequence.simulate, step for step, with a timer around each step
+        (with ``noise``, another implementation of the chain, in place of the spec's)."""
+        chain = spec.noise if noise is None else noise
         m = sm.model
         sensor = spec.sensor
         intr = sensor.intrinsics
@@ -277,7 +292,6 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         depth_mm, clean_m, user, joints_world = frame_buffers(n, sensor)
         T["setup (camera, background)"] += pc() - t
 
-        steps = spec.noise.steps
         for k in range(n):
             t0 = pc()
             data.qpos[:] = qpos[k]
@@ -287,19 +301,12 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
             clean = renderer.render_m(data)
             clean_m[k] = clean
             t2 = pc()
-            # DepthNoise.apply: validation, then every step on the previous output.
-            d = np.asarray(clean, dtype=np.float32)
-            if not np.all(d > 0):
-                raise ValueError("depth_m must be positive metres or inf")
-            t3 = pc()
-            T["noise: input check"] += t3 - t2
-            out = d
-            for step in steps:
-                ts = pc()
-                out = step.apply(out, sensor=sensor, rng=rng_depth)
+            # DepthNoise.apply step by step (the input check falls in the first step).
+            out, ts = None, t2
+            for step, out in _noise_stages(chain, clean, sensor, rng_depth):
                 T[f"noise: {type(step).__name__}"] += pc() - ts
-            if out is d:
-                out = out.copy()
+                ts = pc()
+            out = np.array(clean, dtype=np.float32) if out is None else out
             t4 = pc()
             depth_mm[k] = to_depth_mm(out)
             t5 = pc()
@@ -347,13 +354,32 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         T["save (npz, zlib 1)"] += pc() - t
         return {"rec": rec, "skeleton_px": skeleton_px, "qpos": qpos, "n": n}
 
+    baseline_spec = None
+    if p.get("baseline_noise"):
+        # Another implementation of the same noise chain (a module file defining
+        # noise_preset), timed in the same passes: before/after on the same machine.
+        import dataclasses
+        import importlib.util
+
+        # Named inside jsl.sim, so that a copy of sim/noise.py finds its relative imports.
+        spec_mod = importlib.util.spec_from_file_location("jsl.sim._baseline_noise",
+                                                          p["baseline_noise"])
+        mod = importlib.util.module_from_spec(spec_mod)
+        sys.modules[spec_mod.name] = mod          # dataclasses look their module up
+        spec_mod.loader.exec_module(mod)
+        baseline_chain = mod.noise_preset(config.noise)
+        if config.noise_scale != 1.0:
+            baseline_chain = baseline_chain.scaled(config.noise_scale)
+        baseline_spec = dataclasses.replace(spec, noise=baseline_chain)
     warm: dict[str, float] = defaultdict(float)
     t = pc()
     staged(warm)
+    if baseline_spec is not None:
+        staged(defaultdict(float), baseline_spec.noise)
     one_time["warmup_sequence_s"] = pc() - t
     # Timed passes: each stage's minimum over the passes (robust to interference from
     # other processes; every pass does identical work).
-    passes = []
+    passes, base_passes = [], []
     cpu0, busy0, t_all = time.process_time(), machine_busy_s(), time.perf_counter()
     load0 = os.getloadavg()[0]
     for _ in range(max(1, p.get("stage_repeats", 3))):
@@ -361,10 +387,16 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         t = time.perf_counter()
         res = staged(T_pass)
         passes.append((time.perf_counter() - t, T_pass))
+        if baseline_spec is not None:
+            T_base = defaultdict(float)
+            staged(T_base, baseline_spec.noise)
+            base_passes.append(T_base)
     wall_all = time.perf_counter() - t_all
     own_cpu = time.process_time() - cpu0
     other_cores = max(0.0, machine_busy_s() - busy0 - own_cpu) / wall_all
     T = {k: min(tp[k] for _, tp in passes) for k in passes[0][1]}
+    T_baseline = ({k: min(tp[k] for tp in base_passes) for k in base_passes[0] if
+                   k.startswith("noise: ")} if base_passes else {})
     timed_total = min(w for w, _ in passes)
     n = res["n"]
     file_bytes = (Path(p["save_dir"]) / "stage.npz").stat().st_size
@@ -376,6 +408,14 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     data = mujoco.MjData(sm.model)
     side: dict[str, float] = {}
     for _ in range(max(1, p.get("stage_repeats", 3))):
+        if baseline_spec is not None:
+            c, w = time.process_time(), time.perf_counter()
+            out = simulate(baseline_spec, cache=_OneModelCache(sm, renderer))
+            save_recording(Path(p["save_dir"]) / "side.npz", out.recording,
+                           skeleton_px=out.skeleton_px, skeleton_clean_px=out.skeleton_clean_px)
+            c, w = time.process_time() - c, time.perf_counter() - w
+            side["baseline_cpu_s"] = min(c, side.get("baseline_cpu_s", math.inf))
+            side["baseline_wall_s"] = min(w, side.get("baseline_wall_s", math.inf))
         c, w = time.process_time(), time.perf_counter()
         for q in res["qpos"]:
             data.qpos[:] = q
@@ -410,6 +450,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     return {"sign": spec.sign, "subject": spec.subject.name, "distance_mm": spec.distance_mm,
             "resolution": p["resolution"], "n_frames": n,
             "stages_ms_per_frame": {k: 1000 * T[k] / n for k in _stage_order(list(T))},
+            "baseline_noise_ms_per_frame": {k: 1000 * v / n for k, v in T_baseline.items()},
             "render_vs_whole_ms_per_frame": side, "timed_total_s": timed_total,
             "cpu_cores": own_cpu / wall_all, "other_cores": other_cores,
             "load_avg": [load0, os.getloadavg()[0]],
@@ -556,6 +597,20 @@ def render_markdown(res: dict[str, Any]) -> str:
                 f"passes: ours "
                 f"{_f(s['cpu_cores'], 2)}, other processes {_f(s['other_cores'], 2)}; load "
                 f"average {', '.join(_f(x, 1) for x in s['load_avg'])} (start, end)")
+        for s in st:
+            base = s.get("baseline_noise_ms_per_frame") or {}
+            if base:
+                cur = s["stages_ms_per_frame"]
+                lines += ["", f"Noise steps at {s['resolution']}, the current chain against the "
+                          "baseline (--baseline-noise), the same frames and timed passes "
+                          "alternating (CPU ms per frame):", "",
+                          "| step | baseline | current | x |", "|---|---:|---:|---:|"]
+                for k in [k for k in cur if k in base]:
+                    lines.append(f"| {k[len('noise: '):]} | {_f(base[k], 2)} | {_f(cur[k], 2)} "
+                                 f"| {_f(base[k] / cur[k], 2)} |")
+                b = sum(base[k] for k in cur if k in base)
+                c = sum(cur[k] for k in cur if k in base)
+                lines.append(f"| **all** | **{_f(b, 2)}** | **{_f(c, 2)}** | **{_f(b / c, 2)}** |")
         lines += ["", "Render only vs the whole path (one process, the same sequence, passes "
                   "alternating; best pass; ms per frame):", "",
                   "| resolution | render only CPU | whole path CPU | ratio (CPU) "
@@ -563,11 +618,14 @@ def render_markdown(res: dict[str, Any]) -> str:
                   "|---|---:|---:|---:|---:|---:|---:|"]
         for s in st:
             v = s["render_vs_whole_ms_per_frame"]
-            lines.append(f"| {s['resolution']} | {_f(v['render_cpu_s'], 2)} "
-                         f"| {_f(v['whole_cpu_s'], 2)} "
-                         f"| {_f(v['render_cpu_s'] / v['whole_cpu_s'], 2)} "
-                         f"| {_f(v['render_wall_s'], 2)} | {_f(v['whole_wall_s'], 2)} "
-                         f"| {_f(v['render_wall_s'] / v['whole_wall_s'], 2)} |")
+            rows = [("", "whole")] + ([(" (baseline noise)", "baseline")]
+                                       if "baseline_cpu_s" in v else [])
+            for label, key in rows:
+                lines.append(f"| {s['resolution']}{label} | {_f(v['render_cpu_s'], 2)} "
+                             f"| {_f(v[key + '_cpu_s'], 2)} "
+                             f"| {_f(v['render_cpu_s'] / v[key + '_cpu_s'], 2)} "
+                             f"| {_f(v['render_wall_s'], 2)} | {_f(v[key + '_wall_s'], 2)} "
+                             f"| {_f(v['render_wall_s'] / v[key + '_wall_s'], 2)} |")
         lines.append("")
         lines.append("Ratio = whole-path frames/s over render-only frames/s (target >= "
                      f"{TARGET_RENDER_RATIO:g}). Whole path: simulate() (IK, renders, depth "
@@ -600,6 +658,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--stage-repeats", type=int, default=3,
                     help="timed passes over the stage sequence; each stage's minimum is "
                          "reported (default 3)")
+    ap.add_argument("--baseline-noise", metavar="FILE", default=None,
+                    help="a Python file defining noise_preset() (e.g. an earlier version of "
+                         "jsl/sim/noise.py): its chain is timed beside the current one in the "
+                         "render-only vs whole-path passes")
     ap.add_argument("--tmpdir", default=None, help="where the temporary datasets go")
     ap.add_argument("--lp-threads", default=None,
                     help="set LP_NUM_THREADS (llvmpipe rasteriser threads) for the runs")
@@ -679,7 +741,9 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"[stages] {res} ...", file=sys.stderr, flush=True)
                 st = quiet(lambda: _run_child("stages", {
                     **base, "signs": [args.stage_sign], "resolution": res, "save_dir": d,
-                    "stage_repeats": args.stage_repeats}, env))
+                    "stage_repeats": args.stage_repeats,
+                    "baseline_noise": args.baseline_noise and str(Path(args.baseline_noise)
+                                                                   .resolve())}, env))
             result["stages"].append(st)
             result["environment"]["gl_renderer"] = st["gl"]["renderer"]
 
