@@ -3,9 +3,9 @@
 Usage::
 
     python benchmarks/bench_handshape.py FOLDER --json OUT [--focal-px F] [--preset P]
-        [--descriptor {blocks,hog}] [--reduction {pca,lda,pca-lda}] [--n-pca K]
+        [--descriptor {blocks,hog,hog-box}] [--reduction {pca,lda,pca-lda}] [--n-pca K]
         [--out-size N] [--cells C] [--bins B] [--unsigned] [--sigma-px S]
-        [--gradient-on {hand,all}]
+        [--gradient-on {hand,all}] [--min-gap-mm G]
     python benchmarks/bench_handshape.py FOLDER --simulate --json OUT [--seed N]
 
 FOLDER holds one subfolder per handshape class with 16-bit depth PNG crops in
@@ -153,7 +153,7 @@ def crop_descriptor(crop_mm: NDArray[np.uint16], cfg: FeatureConfig, focal_px: f
                            gradient_on=cfg.gradient_on, normalize=cfg.normalize,
                            edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px,
                            descriptor=cfg.descriptor, n_bins=cfg.n_bins,
-                           signed=cfg.signed_bins)
+                           signed=cfg.signed_bins, window_mm=cfg.hand_size_mm)
 
 
 def crop_hog(crop_mm: NDArray[np.uint16], cfg: FeatureConfig) -> NDArray[np.float32]:
@@ -186,10 +186,14 @@ def svm_accuracy(train: NDArray, train_y: NDArray, test: NDArray, test_y: NDArra
 
 def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
              descriptor: str | None = None, reduction: str | None = None,
-             n_pca: int | None = None, **features: object) -> dict[str, object]:
+             n_pca: int | None = None, min_gap_mm: float | None = None,
+             **features: object) -> dict[str, object]:
     """The benchmark's accuracies on one split (see the module docstring); ``descriptor``,
     ``reduction``, ``n_pca`` and ``features`` (:class:`FeatureConfig` fields: ``out_size``,
-    ``n_blocks``, ``n_bins``, ``signed_bins``, ...) override the preset's hand settings."""
+    ``n_blocks``, ``n_bins``, ``signed_bins``, ...) override the preset's hand settings;
+    ``min_gap_mm`` sets the segmentation's single-object rule
+    (:func:`~jsl.recognizer.segment.segment_hand`) for every descriptor, the HOG
+    baseline's included."""
     out: dict[str, object] = {"n_train": len(split.train), "n_test": len(split.test),
                               "n_classes": len(split.classes), "classes": list(split.classes),
                               "preset": preset, "focal_px": focal_px}
@@ -199,8 +203,10 @@ def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
     chosen["features"] = replace(chosen["features"], **features)
     chosen.update({k: v for k, v in (("reduction", reduction), ("n_pca", n_pca))
                    if v is not None})
+    gap = {"min_gap_mm": min_gap_mm} if min_gap_mm is not None else {}
+    out["min_gap_mm"] = min_gap_mm
     for p, key in ((chosen, "accuracy"), (PRESETS["paper"], "paper_accuracy")):
-        cfg = p["features"]
+        cfg = replace(p["features"], **gap)
         t0 = time.perf_counter()
         tr = np.array([crop_descriptor(c, cfg, focal_px) for c in split.train], np.float64)
         te = np.array([crop_descriptor(c, cfg, focal_px) for c in split.test], np.float64)
@@ -218,7 +224,7 @@ def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
             out.update(out_size=cfg.out_size, n_blocks=cfg.n_blocks, n_bins=cfg.n_bins,
                        signed_bins=cfg.signed_bins, patch_sigma_px=cfg.patch_sigma_px,
                        gradient_on=cfg.gradient_on)
-    cfg = chosen["features"]
+    cfg = replace(chosen["features"], **gap)
     tr = np.array([crop_hog(c, cfg) for c in split.train])
     te = np.array([crop_hog(c, cfg) for c in split.test])
     out["hog_accuracy"] = svm_accuracy(tr, split.train_y, te, split.test_y)
@@ -299,6 +305,10 @@ def main(argv: list[str] | None = None) -> int:
                         help="override which patch pixels vote (hand pixels or all)")
     parser.add_argument("--unsigned", action="store_true",
                         help="hog's bins over half the circle (default: the preset's)")
+    parser.add_argument("--min-gap-mm", type=float,
+                        help="segmentation of every descriptor: keep the whole crop when "
+                             "Otsu's two classes are closer than this (crops holding the "
+                             "hand alone)")
     parser.add_argument("--simulate", action="store_true",
                         help="render FOLDER from the vocabulary's handshapes first")
     parser.add_argument("--seed", type=int, default=0, help="--simulate's dataset seed")
@@ -320,7 +330,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.unsigned:
             features["signed_bins"] = False
         out = evaluate(load_split(args.folder), focal, args.preset, descriptor=args.descriptor,
-                       reduction=args.reduction, n_pca=args.n_pca, **features)
+                       reduction=args.reduction, n_pca=args.n_pca, min_gap_mm=args.min_gap_mm,
+                       **features)
     except ValueError as exc:            # HandshapeDataError, bad --simulate settings
         print(f"bench_handshape: error: {exc}", file=sys.stderr)
         return 2

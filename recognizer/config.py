@@ -73,15 +73,18 @@ class FeatureConfig(_Settings):
         Restrict segmentation to the recording's user mask when it has one.
     out_size, n_blocks, gradient_on, normalize
         Stage 4 options (:func:`jsl.recognizer.descriptor.hand_descriptor`).
-    descriptor : {"blocks", "hog"}
+    descriptor : {"blocks", "hog", "hog-box"}
         Stage 4: the paper's 8 x 8 block sums Σdx, Σdy, Σ|dx|, Σ|dy| (eqs. 8-11) or,
         departure, histograms of oriented depth gradients in ``n_blocks`` x
         ``n_blocks`` cells normalised over 2 x 2 blocks of cells
         (:func:`~jsl.recognizer.descriptor.gradient_histograms`), which keep edge
-        directions apart that the block sums add up.
+        directions apart that the block sums add up; ``"hog-box"``, departure, takes
+        them of the segmented hand's box in the rotated window stretched to fill the
+        patch, and appends the box's size, the hand's area and its depth extent
+        (:func:`~jsl.recognizer.descriptor.hand_descriptor`).
     n_bins, signed_bins : int, bool
-        ``descriptor="hog"``: orientation bins, over the full circle (signed, a depth
-        gradient's sign says which side is nearer) or half of it.
+        ``descriptor="hog"`` or ``"hog-box"``: orientation bins, over the full circle
+        (signed, a depth gradient's sign says which side is nearer) or half of it.
     min_hand_px : int
         Fewer segmented pixels than this marks the hand invalid in that frame.
     min_forearm_px : float
@@ -169,7 +172,7 @@ class FeatureConfig(_Settings):
     n_blocks: int = 8
     gradient_on: Literal["hand", "all"] = "hand"
     normalize: Literal["l2"] | None = None
-    descriptor: Literal["blocks", "hog"] = "blocks"
+    descriptor: Literal["blocks", "hog", "hog-box"] = "blocks"
     n_bins: int = 8
     signed_bins: bool = True
     min_hand_px: int = 10
@@ -219,11 +222,12 @@ class FeatureConfig(_Settings):
                     raise ValueError(f"{name}={getattr(self, name)!r} is an option of the "
                                      "proposed method; the conventional baseline does not "
                                      "read it")
-        if self.descriptor not in ("blocks", "hog"):
-            raise ValueError(f"descriptor must be 'blocks' or 'hog', got {self.descriptor!r}")
-        if self.descriptor == "hog" and (self.n_bins < 2 or self.n_blocks < 2):
-            raise ValueError(f"descriptor='hog' needs n_bins >= 2 and n_blocks >= 2, got "
-                             f"{self.n_bins} and {self.n_blocks}")
+        if self.descriptor not in ("blocks", "hog", "hog-box"):
+            raise ValueError(f"descriptor must be 'blocks', 'hog' or 'hog-box', got "
+                             f"{self.descriptor!r}")
+        if self.descriptor != "blocks" and (self.n_bins < 2 or self.n_blocks < 2):
+            raise ValueError(f"descriptor={self.descriptor!r} needs n_bins >= 2 and "
+                             f"n_blocks >= 2, got {self.n_bins} and {self.n_blocks}")
         if self.out_size % self.n_blocks:
             raise ValueError(f"out_size ({self.out_size}) must be a multiple of n_blocks "
                              f"({self.n_blocks})")

@@ -21,12 +21,24 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["hand_orientation_rad", "normalize_hand", "gradient_blocks", "gradient_histograms",
-           "cell_histograms", "hand_descriptor", "n_descriptor_features", "DESCRIPTORS", "UP_RAD"]
+from .crop import HAND_SIZE_MM
 
-#: Descriptor kinds: the paper's block sums (eqs. 8-11), or histograms of oriented
-#: depth gradients in cells normalised over blocks of cells (departure, HOG-like).
-DESCRIPTORS: tuple[str, ...] = ("blocks", "hog")
+__all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "gradient_blocks",
+           "gradient_histograms", "cell_histograms", "hand_descriptor", "n_descriptor_features",
+           "DESCRIPTORS", "BOX_VALUES", "UP_RAD"]
+
+#: Descriptor kinds: the paper's block sums (eqs. 8-11), histograms of oriented depth
+#: gradients in cells normalised over blocks of cells (departure, HOG-like), or those
+#: histograms of the hand's box stretched to fill the patch, followed by the box's size
+#: (departure, ``"hog-box"``).
+DESCRIPTORS: tuple[str, ...] = ("blocks", "hog", "hog-box")
+
+#: ``"hog-box"``: values appended after the histograms (:func:`hand_descriptor`).
+BOX_VALUES = 4
+
+#: ``"hog-box"``: Gaussian anti-aliasing before the box is resampled, its standard
+#: deviation per crop pixel that one patch pixel spans (about a box filter's, 0.29).
+BOX_PREFILTER = 0.35
 
 #: Default direction of the forearm in the normalised patch: pointing up (−v), fingers on top.
 UP_RAD = -np.pi / 2
@@ -68,12 +80,53 @@ def _affine_inverse(angle_rad: float, center_px: tuple[float, float], side_px: f
                      [s, c, center_px[1] - (s + c) * co]])
 
 
+def hand_box_px(mask: NDArray[np.bool_], angle_rad: float, *, out_size: int = 32,
+                center_px: tuple[float, float] | None = None, side_px: float | None = None,
+                target_rad: float = UP_RAD) -> tuple[float, float, float, float] | None:
+    """The box around the hand pixels in the rotated window (departure, ``"hog-box"``).
+
+    Parameters
+    ----------
+    mask : ndarray of shape (H, W), bool
+        Hand pixels of the crop (stage 2).
+    angle_rad, out_size, center_px, side_px, target_rad
+        The window as :func:`normalize_hand` resamples it.
+
+    Returns
+    -------
+    (x0_px, y0_px, width_px, height_px) or None
+        The smallest box, aligned with the rotated window, that holds every hand pixel
+        (each a square of the crop's pixel size), in pixels of the ``out_size`` window
+        patch: its top-left corner (the patch's first pixel spans −0.5 to 0.5) and its
+        sides. One window patch pixel is ``hand_size_mm / out_size`` in the world, so
+        the sides measure the hand. None for an empty mask.
+    """
+    h, w = mask.shape
+    if center_px is None:
+        center_px = ((w - 1) / 2.0, (h - 1) / 2.0)
+    if side_px is None:
+        side_px = float(w)
+    points = cv2.findNonZero(mask.view(np.uint8))
+    if points is None:
+        return None
+    inverse = cv2.invertAffineTransform(
+        _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad))
+    uv = points.reshape(-1, 2).astype(np.float64)
+    half = 0.5 * out_size / float(side_px)     # half a crop pixel in patch pixels
+    x = uv @ inverse[0, :2]
+    y = uv @ inverse[1, :2]
+    x0, x1 = float(x.min()) + inverse[0, 2] - half, float(x.max()) + inverse[0, 2] + half
+    y0, y1 = float(y.min()) + inverse[1, 2] - half, float(y.max()) + inverse[1, 2] + half
+    return x0, y0, x1 - x0, y1 - y0
+
+
 def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
                    mask: NDArray[np.bool_] | None = None, out_size: int = 32,
                    center_px: tuple[float, float] | None = None,
                    side_px: float | None = None, target_rad: float = UP_RAD,
                    background_mm: float | None = None, edge_step_mm: float = 0.0,
                    sigma_px: float = 0.0, interpolation: int = cv2.INTER_LINEAR,
+                   box_px: tuple[float, float, float, float] | None = None,
                    ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
     """Stage 4 normalisation (§III-C-2, Fig. 7a): rotate and resample the hand region.
 
@@ -112,6 +165,12 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
         13 mm); unsmoothed, the pixels dithering between steps put into Σ|dx|, Σ|dy| a
         relief the hand does not have, the more the farther it is.
     interpolation : int, default cv2.INTER_LINEAR
+    box_px : (float, float, float, float), optional
+        Departure (``"hog-box"``): resample this box of the window
+        (:func:`hand_box_px`) to fill the patch instead of the whole window, stretched
+        along each side as the HOG baseline stretches a tight crop; the depth image and
+        the mask are first smoothed with a Gaussian of :data:`BOX_PREFILTER` times the
+        crop pixels one patch pixel spans (anti-aliasing, where that is over 0.3 px).
 
     Returns
     -------
@@ -154,10 +213,13 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
            else float(background_mm))
     img = np.where(mask, crop_f - np.float32(ref), np.float32(0.0))
     m = _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad)
+    weight = mask.astype(np.float32)
+    if box_px is not None:
+        m, img, weight = _box_map(m, box_px, out_size, img, weight)
     flags = interpolation | cv2.WARP_INVERSE_MAP
     patch = cv2.warpAffine(img, m, (out_size, out_size), flags=flags,
                            borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
-    pmask = cv2.warpAffine(mask.astype(np.float32), m, (out_size, out_size),
+    pmask = cv2.warpAffine(weight, m, (out_size, out_size),
                            flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
                            borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
     keep = pmask >= 0.5
@@ -167,6 +229,31 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
         den = cv2.GaussianBlur(inside, (0, 0), sigma_px)
         patch = np.where(keep, num / np.maximum(den, np.float32(1e-6)), np.float32(0.0))
     return patch, keep
+
+
+def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], out_size: int,
+             img: NDArray[np.float32], weight: NDArray[np.float32]
+             ) -> tuple[NDArray[np.float64], NDArray[np.float32], NDArray[np.float32]]:
+    """The window map ``m`` narrowed to ``box_px``, and the image and mask weight
+    anti-aliased for it (see :func:`normalize_hand`)."""
+    x0, y0, wx, wy = box_px
+    sx, sy = max(wx, 1e-6) / out_size, max(wy, 1e-6) / out_size
+    a = m[:, :2]
+    centre = np.array([x0 + 0.5 * sx, y0 + 0.5 * sy])      # output pixel 0's centre
+    narrowed = np.hstack([a * np.array([sx, sy]), (a @ centre + m[:, 2])[:, None]])
+    span_px = 0.5 * float(np.hypot(*narrowed[:, 0]) + np.hypot(*narrowed[:, 1]))
+    sigma = BOX_PREFILTER * span_px
+    # only the hand's bounding rectangle (and the filter's reach) is resampled
+    c0, r0, cw, rh = cv2.boundingRect(weight.view(np.int32) != 0)
+    pad = int(math.ceil(3 * sigma)) + 2
+    r0, c0 = max(r0 - pad, 0), max(c0 - pad, 0)
+    r1, c1 = min(r0 + rh + 2 * pad, img.shape[0]), min(c0 + cw + 2 * pad, img.shape[1])
+    narrowed[:, 2] -= (c0, r0)
+    both = cv2.merge([img[r0:r1, c0:c1], weight[r0:r1, c0:c1]])
+    if sigma > 0.3:
+        both = cv2.GaussianBlur(both, (0, 0), sigma)
+    img, weight = cv2.split(both)
+    return narrowed, img, weight
 
 
 def gradient_blocks(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None = None,
@@ -314,9 +401,12 @@ def _cell_offsets(n: int, n_cells: int, stride: int) -> NDArray[np.intp]:
 def n_descriptor_features(n_blocks: int = 8, descriptor: str = "blocks", n_bins: int = 8
                           ) -> int:
     """Length of :func:`hand_descriptor`: ``4 n_blocks²`` for ``"blocks"`` (256 for the
-    paper's 8x8), ``4 n_bins (n_blocks − 1)²`` for ``"hog"`` (``n_blocks`` cells per side)."""
+    paper's 8x8), ``4 n_bins (n_blocks − 1)²`` for ``"hog"`` (``n_blocks`` cells per side)
+    and :data:`BOX_VALUES` more for ``"hog-box"``."""
     if descriptor == "hog":
         return 4 * n_bins * (n_blocks - 1) ** 2
+    if descriptor == "hog-box":
+        return 4 * n_bins * (n_blocks - 1) ** 2 + BOX_VALUES
     return 4 * n_blocks * n_blocks
 
 
@@ -327,8 +417,8 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
                     background_mm: float | None = None, edge_step_mm: float = 0.0,
                     sigma_px: float = 0.0, gradient_on: Literal["hand", "all"] = "hand",
                     normalize: Literal["l2"] | None = None,
-                    descriptor: Literal["blocks", "hog"] = "blocks", n_bins: int = 8,
-                    signed: bool = True) -> NDArray[np.float32]:
+                    descriptor: Literal["blocks", "hog", "hog-box"] = "blocks", n_bins: int = 8,
+                    signed: bool = True, window_mm: float = HAND_SIZE_MM) -> NDArray[np.float32]:
     """Stage 4 (§III-C-2, eqs. 8-11): the 256-value depth-gradient descriptor of one hand.
 
     Parameters
@@ -352,12 +442,22 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
         ``"l2"`` divides the vector by its Euclidean norm, as SURF does for contrast
         invariance (departure; the paper only normalises by block size). A zero vector
         stays zero.
-    descriptor : {"blocks", "hog"}, default "blocks"
+    descriptor : {"blocks", "hog", "hog-box"}, default "blocks"
         ``"blocks"``: the paper's block sums (:func:`gradient_blocks`). ``"hog"``
         (departure): orientation histograms in ``n_blocks`` x ``n_blocks`` cells,
         normalised over 2 x 2 blocks of cells (:func:`gradient_histograms`).
+        ``"hog-box"`` (departure): the same histograms of the hand's box in the rotated
+        window (:func:`hand_box_px`) stretched to fill the patch, then
+        :data:`BOX_VALUES` values that keep the size the stretching removes: the box's
+        width and height, the square root of the hand's area and its depth extent
+        (far-most minus nearest hand pixel), each in tenths of ``window_mm`` (25 mm
+        for the 250 mm window). Every patch pixel votes (``gradient_on`` is not read):
+        the stretched silhouette's outer edge is part of the shape.
     n_bins, signed
-        Orientation bins and signed orientations of ``"hog"``.
+        Orientation bins and signed orientations of ``"hog"`` and ``"hog-box"``.
+    window_mm : float, default 250
+        ``"hog-box"``: the world side of the window ``side_px`` covers
+        (``hand_size_mm``), the unit of the size values.
 
     Returns
     -------
@@ -378,6 +478,12 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
     wavelets), the optional L2 normalisation, and the fixed target direction (see
     :func:`normalize_hand` and :func:`gradient_blocks`).
     """
+    if descriptor == "hog-box":
+        return _box_descriptor(crop_mm, angle_rad, mask=mask, out_size=out_size,
+                               n_cells=n_blocks, center_px=center_px, side_px=side_px,
+                               target_rad=target_rad, background_mm=background_mm,
+                               edge_step_mm=edge_step_mm, sigma_px=sigma_px, n_bins=n_bins,
+                               signed=signed, window_mm=window_mm, normalize=normalize)
     patch, pmask = normalize_hand(crop_mm, angle_rad, mask=mask, out_size=out_size,
                                   center_px=center_px, side_px=side_px,
                                   target_rad=target_rad, background_mm=background_mm,
@@ -395,6 +501,11 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
     else:
         raise ValueError(f"descriptor must be one of {', '.join(DESCRIPTORS)}, got "
                          f"{descriptor!r}")
+    return _normalized(v, normalize)
+
+
+def _normalized(v: NDArray[np.floating], normalize: str | None) -> NDArray[np.float32]:
+    """``hand_descriptor``'s optional L2 normalisation of the whole vector."""
     if normalize == "l2":
         norm = float(np.linalg.norm(v))
         if norm > 0:
@@ -402,3 +513,41 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
     elif normalize is not None:
         raise ValueError(f"normalize must be None or 'l2', got {normalize!r}")
     return v.astype(np.float32, copy=False)
+
+
+def _box_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
+                    mask: NDArray[np.bool_] | None, out_size: int, n_cells: int,
+                    center_px: tuple[float, float] | None, side_px: float | None,
+                    target_rad: float, background_mm: float | None, edge_step_mm: float,
+                    sigma_px: float, n_bins: int, signed: bool, window_mm: float,
+                    normalize: str | None) -> NDArray[np.float32]:
+    """``hand_descriptor(descriptor="hog-box")``: the box's histograms and its size."""
+    crop = np.asarray(crop_mm)
+    if crop.ndim != 2:
+        raise ValueError(f"crop_mm must be 2-D (H, W), got shape {crop.shape}")
+    if mask is None:
+        mask = crop > 0
+    elif mask.shape != crop.shape:
+        raise ValueError(f"mask must have shape {crop.shape}, got {mask.shape}")
+    out = np.zeros(n_descriptor_features(n_cells, "hog-box", n_bins), np.float32)
+    if not np.isfinite(angle_rad):
+        raise ValueError(f"angle_rad must be finite, got {angle_rad}")
+    side = float(crop.shape[1]) if side_px is None else float(side_px)
+    box = hand_box_px(mask, angle_rad, out_size=out_size, center_px=center_px, side_px=side,
+                      target_rad=target_rad)
+    if box is None:
+        return out
+    patch, pmask = normalize_hand(crop, angle_rad, mask=mask, out_size=out_size,
+                                  center_px=center_px, side_px=side, target_rad=target_rad,
+                                  background_mm=background_mm, edge_step_mm=edge_step_mm,
+                                  sigma_px=sigma_px, box_px=box)
+    if not pmask.any():
+        return out
+    out[:-BOX_VALUES] = gradient_histograms(patch, None, n_cells=n_cells, n_bins=n_bins,
+                                            signed=signed).reshape(-1)
+    depths = crop[mask]
+    tenth = 10.0 / out_size                    # window patch pixels -> tenths of the window
+    out[-BOX_VALUES:] = (box[2] * tenth, box[3] * tenth,
+                         math.sqrt(float(np.count_nonzero(mask))) * 10.0 / side,
+                         (float(depths.max()) - float(depths.min())) * 10.0 / window_mm)
+    return _normalized(out, normalize)

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from .config import FeatureConfig
 from .crop import HandCrop, crop_hand
-from .descriptor import hand_descriptor, hand_orientation_rad, normalize_hand
+from .descriptor import hand_box_px, hand_descriptor, hand_orientation_rad, normalize_hand
 from .frames import ELBOW_JOINTS, HAND_JOINTS, HANDS
 from .segment import nearest_component, segment_hand
 from jsl.core.recording import Intrinsics
@@ -216,7 +216,7 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
                                  gradient_on=cfg.gradient_on, normalize=cfg.normalize,
                                  edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px,
                                  descriptor=cfg.descriptor, n_bins=cfg.n_bins,
-                                 signed=cfg.signed_bins)
+                                 signed=cfg.signed_bins, window_mm=cfg.hand_size_mm)
         measured[h] = True
     return measured
 
@@ -250,8 +250,14 @@ def hand_patch(crop: HandCrop, mask: NDArray[np.bool_], angle_rad: float, cfg: F
                ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
     """The rotated, normalised depth patch and its hand mask that stage 4's gradients are
     taken on (:func:`~jsl.recognizer.descriptor.normalize_hand` with ``cfg``'s settings,
-    exactly as :func:`hand_frame` passes them to the descriptor)."""
+    exactly as :func:`hand_frame` passes them to the descriptor; for
+    ``descriptor="hog-box"`` the hand's box stretched to the patch)."""
     g = crop.geometry
+    box = None
+    if cfg.descriptor == "hog-box":
+        box = hand_box_px(mask, angle_rad, out_size=cfg.out_size, center_px=g.center_in_crop_px,
+                          side_px=g.side_exact_px)
     return normalize_hand(crop.depth_mm, angle_rad, mask=mask, out_size=cfg.out_size,
                           center_px=g.center_in_crop_px, side_px=g.side_exact_px,
-                          edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px)
+                          edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px,
+                          box_px=box)

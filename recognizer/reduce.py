@@ -36,7 +36,7 @@ REDUCTIONS: tuple[str, ...] = ("pca", "lda", "pca-lda")
 #: ``method="pca-lda"``: principal directions kept before the discriminant analysis
 #: (fewer where the training frames or the descriptor have fewer). Chosen on validation
 #: frames of real Kinect v1 handshape crops (``docs/handshape.md``).
-LDA_PRIOR_COMPONENTS = 128
+LDA_PRIOR_COMPONENTS = 384
 
 
 class HandPCA(TransformerMixin, BaseEstimator):

@@ -86,3 +86,28 @@ def test_main_writes_json_and_rejects_bad_folders(folder: Path, tmp_path: Path, 
     err = capsys.readouterr().err
     assert err.startswith("bench_handshape: error: ") and "empty" in err
     assert not bad.exists()
+
+
+def test_evaluate_hand_box_descriptor(folder: Path):
+    """``"hog-box"``: the hand's box histograms and its 4 size values; the single-object
+    rule of the segmentation is recorded (here the body is 300 mm behind: it keeps Otsu's
+    split)."""
+    out = bench.evaluate(bench.load_split(folder), FOCAL_PX, descriptor="hog-box",
+                         reduction="pca-lda", n_pca=23, patch_sigma_px=0.0, min_gap_mm=80.0)
+    assert out["accuracy"] == out["hog_accuracy"] == 1.0
+    assert out["n_descriptor"] == 49 * 32 + 4 and out["descriptor"] == "hog-box"
+    assert out["min_gap_mm"] == 80.0
+
+
+def test_min_gap_keeps_a_hand_alone_whole():
+    """A crop holding only the hand (the background past the depth gate): Otsu alone
+    splits the hand's own relief; with the single-object rule the whole hand is kept."""
+    from dataclasses import replace
+    from jsl.recognizer.config import PRESETS
+    v, u = np.mgrid[0:48, 0:48]
+    hand = (abs(u - 24) <= 12) & (abs(v - 24) <= 16)
+    crop = np.full((48, 48), 3000, np.uint16)
+    crop[hand] = (780 + 2 * (v[hand] - 8)).astype(np.uint16)       # 780..844 mm, tilted
+    cfg = PRESETS["proposed"]["features"]
+    assert bench.crop_mask(crop, cfg).sum() < 0.8 * hand.sum()
+    np.testing.assert_array_equal(bench.crop_mask(crop, replace(cfg, min_gap_mm=80.0)), hand)

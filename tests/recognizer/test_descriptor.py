@@ -8,8 +8,9 @@ import pytest
 
 from jsl_synth import blob_crop, shaped_hand_crop
 from jsl.recognizer import hand_descriptor, hand_orientation_rad
-from jsl.recognizer.descriptor import (UP_RAD, cell_histograms, gradient_blocks, gradient_histograms,
-                                       n_descriptor_features, normalize_hand)
+from jsl.recognizer.descriptor import (BOX_VALUES, UP_RAD, cell_histograms, gradient_blocks,
+                                       gradient_histograms, hand_box_px, n_descriptor_features,
+                                       normalize_hand)
 
 
 def render_hand(side: int, beta: float, base_mm: float = 1800.0) -> np.ndarray:
@@ -286,3 +287,58 @@ def test_cell_histograms_conserve_each_cells_gradient(signed):
     k = cell_histograms(q, None, n_cells=4, n_bins=8, signed=True)[1, 1]
     centre = int(ang / (2 * np.pi) * 8)             # 3π/2 sits between bins 5 and 6
     assert set(np.nonzero(k > 1e-6)[0]) == {centre - 1, centre}
+
+
+# ------------------------------------------------------------------- the hand's box ("hog-box")
+def test_hand_box_px_of_a_rectangle():
+    """A 20 x 30 pixel rectangle in a 100-pixel window sampled to 32: its box in window
+    patch pixels is 20 and 30 crop pixels at 0.32 patch pixels each, where the crop
+    pixels' edges fall; turned by 90° with the angle, width and height swap."""
+    mask = np.zeros((100, 100), bool)
+    mask[10:40, 40:60] = True                       # rows 10..39, columns 40..59
+    x0, y0, w, h = hand_box_px(mask, UP_RAD, out_size=32, side_px=100.0)
+    to_patch = lambda c: (c - 49.5) * 0.32 + 15.5   # crop pixel -> window patch pixel
+    np.testing.assert_allclose((x0, y0, w, h), (to_patch(39.5), to_patch(9.5), 6.4, 9.6),
+                               atol=1e-9)
+    turned = hand_box_px(mask, 0.0, out_size=32, side_px=100.0)
+    np.testing.assert_allclose(turned[2:], (9.6, 6.4), atol=1e-9)
+    assert hand_box_px(np.zeros((10, 10), bool), UP_RAD) is None
+
+
+def test_hog_box_keeps_the_shape_of_a_smaller_hand_and_measures_its_size():
+    """The same hand 0.6 times as large: stretched to the patch, its histograms are
+    nearly the large hand's (the window descriptor's are not), and the size values, in
+    tenths of the 250 mm window, are 0.6 times as large (the depth extent unchanged)."""
+    big = render_hand(100, UP_RAD)
+    small = np.zeros_like(big)
+    s = cv2.resize(big, (60, 60), interpolation=cv2.INTER_NEAREST)
+    small[20:80, 20:80] = s
+    kw = dict(descriptor="hog-box", n_bins=9, edge_step_mm=30.0)
+    d_big, d_small = hand_descriptor(big, UP_RAD, **kw), hand_descriptor(small, UP_RAD, **kw)
+    assert d_big.shape == (n_descriptor_features(8, "hog-box", 9),) == (49 * 36 + BOX_VALUES,)
+    assert rel(d_small[:-BOX_VALUES], d_big[:-BOX_VALUES]) < 0.35   # resampling: 0.25 alone
+    window = [hand_descriptor(c, UP_RAD, descriptor="hog", n_bins=9, edge_step_mm=30.0)
+              for c in (big, small)]
+    assert rel(window[1], window[0]) > 2 * rel(d_small[:-BOX_VALUES], d_big[:-BOX_VALUES])
+    # palm 100 mm across, palm + finger 180 mm along the forearm (up), one pixel 2.5 mm
+    np.testing.assert_allclose(d_big[-BOX_VALUES:-2], (4.0, 7.2), atol=0.15)
+    hand = big > 0
+    extent = (float(big[hand].max()) - float(big[hand].min())) / 25.0
+    np.testing.assert_allclose(d_big[-2:], (np.sqrt(hand.sum()) / 10.0, extent), rtol=1e-5)
+    np.testing.assert_allclose(d_small[-BOX_VALUES:-1], 0.6 * d_big[-BOX_VALUES:-1], rtol=0.05)
+    assert d_small[-1] == pytest.approx(d_big[-1])
+
+
+def test_hog_box_turns_with_the_hand_and_handles_empty_masks():
+    """A hand turned in the image, with its orientation, gives nearly the upright hand's
+    descriptor (size values included); an empty mask gives zeros; window_mm is the unit."""
+    up = hand_descriptor(render_hand(100, UP_RAD), UP_RAD, descriptor="hog-box")
+    beta = UP_RAD + 0.7
+    turned = hand_descriptor(render_hand(100, beta), beta, descriptor="hog-box")
+    assert rel(turned[:-BOX_VALUES], up[:-BOX_VALUES]) < 0.25
+    np.testing.assert_allclose(turned[-BOX_VALUES:-1], up[-BOX_VALUES:-1], rtol=0.05)
+    np.testing.assert_array_equal(
+        hand_descriptor(np.zeros((30, 30), np.uint16), 0.3, descriptor="hog-box"), 0.0)
+    half = hand_descriptor(render_hand(100, UP_RAD), UP_RAD, descriptor="hog-box",
+                           window_mm=125.0)
+    np.testing.assert_allclose(half[-1], 2 * up[-1], rtol=1e-6)

@@ -54,12 +54,13 @@ def test_round_trip_identical_decisions(tmp_path, recordings, method, arm_weight
     assert h["params"]["features"]["method"] == method and h["classes"] == list(rec.classes_)
 
 
-@pytest.mark.parametrize("reduction", ["lda", "pca-lda"])
-def test_round_trip_with_hog_and_lda(tmp_path, recordings, reduction):
-    """The oriented-gradient descriptor and the discriminant reductions save and load like
+@pytest.mark.parametrize("reduction, descriptor", [("lda", "hog"), ("pca-lda", "hog"),
+                                                   ("pca-lda", "hog-box")])
+def test_round_trip_with_hog_and_lda(tmp_path, recordings, reduction, descriptor):
+    """The oriented-gradient descriptors and the discriminant reductions save and load like
     the paper's: the same decisions, the reduction's method kept."""
     train, test = recordings
-    feats = replace(SignRecognizer.preset("paper").features, descriptor="hog")
+    feats = replace(SignRecognizer.preset("paper").features, descriptor=descriptor)
     rec = paper(features=feats, reduction=reduction, n_pca=3).fit(train)
     assert rec.pca_.method == reduction and rec.pca_.pcas_[0].n_components_ == 1  # 2 signs
     loaded = load_model(save_model(tmp_path / "model.npz", rec))
