@@ -7,6 +7,12 @@ forearm direction is fixed, resampled to a fixed size, and divided into 8x8 bloc
 each block gives Σdx, Σdy, Σ|dx|, Σ|dy| of the depth gradient divided by the block
 size sh·sw, 8·8·4 = 256 values per hand.
 
+Departures, each a ``descriptor`` option: ``"hog"``, histograms of oriented depth
+gradients in the same patch (:func:`gradient_histograms`); ``"hog-box"``, those
+histograms of the segmented hand's box in the rotated window (:func:`hand_box_px`)
+stretched to fill the patch, followed by the box's size, the hand's area and its depth
+extent (:func:`hand_descriptor`).
+
 This module works on a depth crop plus an angle alone (no skeleton needed), so hand
 datasets that ship crops can use it directly.
 """

@@ -75,7 +75,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         (departure) a linear discriminant analysis with each training frame labelled
         with its recording's sign, which keeps what separates the signs' hand shapes
         (at most ``n_signs − 1`` components; the rest are 0), on the descriptor
-        (``"lda"``) or on its first 128 principal components (``"pca-lda"``).
+        (``"lda"``) or on its first 384 principal components (``"pca-lda"``,
+        :data:`~jsl.recognizer.reduce.LDA_PRIOR_COMPONENTS`).
     arm_weight : float or None, default 0.35
         None: one HMM per sign on the concatenated per-frame vector (the paper). A
         number ``w`` (departure; ignored unless ``subset="both"``): two HMM streams per
