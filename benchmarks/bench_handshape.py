@@ -252,8 +252,8 @@ def simulate_crops(folder: Path, *, seed: int, subjects: str = "4",
         for h in shapes:
             key = "{p: [0.50, -0.15, -0.20], n: [1, 0, 0], f: [0, 0, 1], hs: %s}" % h
             (scripts / f"hs_{h.lower()}.yaml").write_text(
-                f"name: hs_{h.lower()}\ndescription: the {h} handshape held still\n"
-                f"hands: 1\nduration_s: 1.2\nkeys:\n"
+                f"name: hs_{h.lower()}\nja: {h}\ndescription: the {h} handshape held still\n"
+                f"hands: 1\nduration_s: 1.2\nconfidence: synthetic (benchmark)\nkeys:\n"
                 f"  - {{t: 0.00, L: REST, R: REST}}\n  - {{t: 0.30, R: {key}}}\n"
                 f"  - {{t: 0.70, R: {key}}}\n  - {{t: 1.00, L: REST, R: REST}}\n")
         root = Path(tmp) / "data"

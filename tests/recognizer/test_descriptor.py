@@ -316,7 +316,8 @@ def test_hog_box_keeps_the_shape_of_a_smaller_hand_and_measures_its_size():
     kw = dict(descriptor="hog-box", n_bins=9, edge_step_mm=30.0)
     d_big, d_small = hand_descriptor(big, UP_RAD, **kw), hand_descriptor(small, UP_RAD, **kw)
     assert d_big.shape == (n_descriptor_features(8, "hog-box", 9),) == (49 * 36 + BOX_VALUES,)
-    assert rel(d_small[:-BOX_VALUES], d_big[:-BOX_VALUES]) < 0.35   # resampling: 0.25 alone
+    # (the same window sampled at 60 instead of 100 pixels alone differs by 0.25)
+    assert rel(d_small[:-BOX_VALUES], d_big[:-BOX_VALUES]) < 0.35
     window = [hand_descriptor(c, UP_RAD, descriptor="hog", n_bins=9, edge_step_mm=30.0)
               for c in (big, small)]
     assert rel(window[1], window[0]) > 2 * rel(d_small[:-BOX_VALUES], d_big[:-BOX_VALUES])
