@@ -250,10 +250,11 @@ def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], 
     span_px = 0.5 * float(np.hypot(*narrowed[:, 0]) + np.hypot(*narrowed[:, 1]))
     sigma = BOX_PREFILTER * span_px
     # only the hand's bounding rectangle (and the filter's reach) is resampled
-    c0, r0, cw, rh = cv2.boundingRect(weight.view(np.int32) != 0)
+    col, row, n_cols, n_rows = cv2.boundingRect((weight > 0).view(np.uint8))
     pad = int(math.ceil(3 * sigma)) + 2
-    r0, c0 = max(r0 - pad, 0), max(c0 - pad, 0)
-    r1, c1 = min(r0 + rh + 2 * pad, img.shape[0]), min(c0 + cw + 2 * pad, img.shape[1])
+    r0, c0 = max(row - pad, 0), max(col - pad, 0)
+    r1 = min(row + n_rows + pad, img.shape[0])
+    c1 = min(col + n_cols + pad, img.shape[1])
     narrowed[:, 2] -= (c0, r0)
     both = cv2.merge([img[r0:r1, c0:c1], weight[r0:r1, c0:c1]])
     if sigma > 0.3:
