@@ -73,15 +73,18 @@ class FeatureConfig(_Settings):
         Restrict segmentation to the recording's user mask when it has one.
     out_size, n_blocks, gradient_on, normalize
         Stage 4 options (:func:`jsl.recognizer.descriptor.hand_descriptor`).
-    descriptor : {"blocks", "hog"}
+    descriptor : {"blocks", "hog", "hog-box"}
         Stage 4: the paper's 8 x 8 block sums Σdx, Σdy, Σ|dx|, Σ|dy| (eqs. 8-11) or,
         departure, histograms of oriented depth gradients in ``n_blocks`` x
         ``n_blocks`` cells normalised over 2 x 2 blocks of cells
         (:func:`~jsl.recognizer.descriptor.gradient_histograms`), which keep edge
-        directions apart that the block sums add up.
+        directions apart that the block sums add up; ``"hog-box"``, departure, takes
+        them of the segmented hand's box in the rotated window stretched to fill the
+        patch, and appends the box's size, the hand's area and its depth extent
+        (:func:`~jsl.recognizer.descriptor.hand_descriptor`).
     n_bins, signed_bins : int, bool
-        ``descriptor="hog"``: orientation bins, over the full circle (signed, a depth
-        gradient's sign says which side is nearer) or half of it.
+        ``descriptor="hog"`` or ``"hog-box"``: orientation bins, over the full circle
+        (signed, a depth gradient's sign says which side is nearer) or half of it.
     min_hand_px : int
         Fewer segmented pixels than this marks the hand invalid in that frame.
     min_forearm_px : float
@@ -169,7 +172,7 @@ class FeatureConfig(_Settings):
     n_blocks: int = 8
     gradient_on: Literal["hand", "all"] = "hand"
     normalize: Literal["l2"] | None = None
-    descriptor: Literal["blocks", "hog"] = "blocks"
+    descriptor: Literal["blocks", "hog", "hog-box"] = "blocks"
     n_bins: int = 8
     signed_bins: bool = True
     min_hand_px: int = 10
@@ -219,11 +222,12 @@ class FeatureConfig(_Settings):
                     raise ValueError(f"{name}={getattr(self, name)!r} is an option of the "
                                      "proposed method; the conventional baseline does not "
                                      "read it")
-        if self.descriptor not in ("blocks", "hog"):
-            raise ValueError(f"descriptor must be 'blocks' or 'hog', got {self.descriptor!r}")
-        if self.descriptor == "hog" and (self.n_bins < 2 or self.n_blocks < 2):
-            raise ValueError(f"descriptor='hog' needs n_bins >= 2 and n_blocks >= 2, got "
-                             f"{self.n_bins} and {self.n_blocks}")
+        if self.descriptor not in ("blocks", "hog", "hog-box"):
+            raise ValueError(f"descriptor must be 'blocks', 'hog' or 'hog-box', got "
+                             f"{self.descriptor!r}")
+        if self.descriptor != "blocks" and (self.n_bins < 2 or self.n_blocks < 2):
+            raise ValueError(f"descriptor={self.descriptor!r} needs n_bins >= 2 and "
+                             f"n_blocks >= 2, got {self.n_bins} and {self.n_blocks}")
         if self.out_size % self.n_blocks:
             raise ValueError(f"out_size ({self.out_size}) must be a multiple of n_blocks "
                              f"({self.n_blocks})")
@@ -286,25 +290,30 @@ class HmmConfig(_Settings):
 #: taken from the noisy skeleton (searched in a 400 mm window, and also the arm
 #: features' hand point), Otsu restricted to 400 mm around the hand joint's depth and to
 #: 150 mm behind the hand, only the connected part of the hand mask at the keypoint, a
-#: 30 mm silhouette step and a 1.5 px smoothing of the hand's depth in the descriptor.
+#: 30 mm silhouette step, and as the hand descriptor the oriented-gradient histograms
+#: (9 signed bins) of the hand's box stretched to the patch plus the box's size
+#: (``descriptor="hog-box"``, chosen on real Kinect v1 handshape crops and checked in
+#: Table IV's protocol, ``docs/handshape.md``).
 PROPOSED_FEATURES = FeatureConfig(
     arm_variant="atan2", hand_position=True, smooth_frames=5, keypoint="tip",
     orientation="blob", gate_behind_joint_mm=400.0, max_behind_joint_mm=150.0,
     component="nearest", edge_step_mm=30.0, hand_point="measured", tip_search_mm=400.0,
-    patch_sigma_px=1.5)
+    descriptor="hog-box", n_bins=9)
 
 #: Named recognizer settings: every constructor parameter of
 #: :class:`~jsl.recognizer.pipeline.SignRecognizer` but ``subset`` and ``random_state``.
-#: ``"proposed"`` adds to :data:`PROPOSED_FEATURES` 16 PCA components per hand instead of
-#: 8 and separate arm and hand HMM streams whose log-likelihoods are summed with the arm
-#: weighted 0.35, its Gaussians widened 3x for scoring (chosen on the paper's dataset
-#: preset, seeds 0 and 1, checked on seeds 2 and 3). HMM topology, states and mixtures
-#: stay the paper's in every preset. The hand descriptor and reduction measured best on
-#: real Kinect v1 handshape crops (``descriptor="hog"``, ``reduction="lda"``,
-#: ``n_pca=12``; ``docs/handshape.md``) are options, not yet in this preset.
+#: ``"proposed"`` adds to :data:`PROPOSED_FEATURES` a discriminant reduction of each
+#: hand's descriptor to 13 values (a PCA to 384 directions, then an LDA on the training
+#: frames' signs, ``reduction="pca-lda"``; with 14 signs it has at most 13 directions)
+#: instead of the paper's PCA to 8, and separate arm and hand HMM streams whose
+#: log-likelihoods are summed with the arm weighted 0.35, its Gaussians widened 3x for
+#: scoring (chosen on the paper's dataset preset, seeds 0 and 1, checked on seeds 2 and
+#: 3). HMM topology, states and mixtures stay the paper's in every preset. The hand
+#: descriptor and reduction were chosen on real Kinect v1 handshape crops and checked on
+#: the paper's dataset preset, seed 2, then seed 3 (``docs/handshape.md``).
 PRESETS: dict[str, dict[str, Any]] = {
-    "proposed": {"features": PROPOSED_FEATURES, "hmm": HmmConfig(), "n_pca": 16,
-                 "pca_shared": False, "reduction": "pca", "arm_weight": 0.35,
+    "proposed": {"features": PROPOSED_FEATURES, "hmm": HmmConfig(), "n_pca": 13,
+                 "pca_shared": False, "reduction": "pca-lda", "arm_weight": 0.35,
                  "arm_covar_scale": 3.0, "hand_covar_scale": 1.0},
     "paper": {"features": FeatureConfig(), "hmm": HmmConfig(), "n_pca": 8,
               "pca_shared": False, "reduction": "pca", "arm_weight": None,
