@@ -89,13 +89,15 @@ def test_main_writes_json_and_rejects_bad_folders(folder: Path, tmp_path: Path, 
 
 
 def test_evaluate_hand_box_descriptor(folder: Path):
-    """``"hog-box"`` (the proposed preset's): the hand's box histograms (9 signed bins) and
+    """``"hog-box"`` (``HAND_BOX_SETTINGS``): the hand's box histograms (9 signed bins) and
     its 4 size values; the single-object
     rule of the segmentation is recorded (here the body is 300 mm behind: it keeps Otsu's
     split)."""
-    out = bench.evaluate(bench.load_split(folder), FOCAL_PX, n_pca=23, min_gap_mm=80.0)
+    out = bench.evaluate(bench.load_split(folder), FOCAL_PX, descriptor="hog-box",
+                         reduction="pca-lda", n_pca=23, n_bins=9, patch_sigma_px=0.0,
+                         min_gap_mm=80.0)
     assert out["accuracy"] == out["hog_accuracy"] == 1.0
-    assert out["descriptor"] == "hog-box" and out["reduction"] == "pca-lda"   # the preset's
+    assert out["descriptor"] == "hog-box" and out["reduction"] == "pca-lda"
     assert out["n_descriptor"] == 49 * 36 + 4 and out["patch_sigma_px"] == 0.0
     assert out["min_gap_mm"] == 80.0
 
