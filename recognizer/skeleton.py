@@ -37,6 +37,14 @@ velocity joints and ``A = 4`` angles: 103 values):
 8. *Velocity*: central differences of the velocity joints' body-frame positions (hip-
    relative), in torso lengths per second.
 
+*Handedness* (:func:`canonical_skeleton`, at recognition time only): an instance whose
+left hand moves more than ``e^mirror_log_ratio`` times as fast as its right hand (mean
+hip-relative speed; default ``e^1.5`` ≈ 4.5) is mirrored first (left and right joints
+swapped, the sensor's x negated), so that a one-handed gesture done with the left hand
+is read in the right-handed form the training people mostly use. The training instances
+are left as they are. The decision reads one instance's own skeleton, no label and no
+other instance.
+
 *Within-person smoothing* (forest, transductive; :func:`smooth_within_person`): when
 several instances are known to come from one person (leave-one-subject-out: the held-out
 person's recordings; at use: a user's recordings), :meth:`SkeletonRecognizer.predict`
@@ -54,7 +62,8 @@ depth image and describe arms only). The default classifier is a forest, not HMM
 MSRC-12 it was both more accurate on the validation subjects (p01, p02) and about 20x
 faster to train on this project's 2-core machine; the bone directions and angles were
 added after a comparison on the development subjects p01-p05 (``docs/msrc12.md``), and so
-was the within-person smoothing (a transductive step with no counterpart in the paper). The
+was the within-person smoothing (a transductive step with no counterpart in the paper),
+and the mirroring of left-handed instances at recognition time. The
 HMM option uses ``n_states`` = 6 (whole-body gestures last longer than the paper's
 signs), a single EM start and per-feature standardisation as
 :class:`~jsl.recognizer.hmm.HmmSignClassifier` does.
@@ -77,7 +86,8 @@ from jsl.core.recording import JOINT_INDEX, Recording
 from .hmm import HmmSignClassifier, log_posterior
 
 __all__ = ["SkeletonFeatureConfig", "skeleton_features", "temporal_pool", "SkeletonRecognizer",
-           "smooth_within_person",
+           "smooth_within_person", "mirror_skeleton", "hand_speed_log_ratio",
+           "canonical_skeleton",
            "POSTURE_JOINTS", "VELOCITY_JOINTS"]
 
 #: Joints whose hip-relative positions form the posture part of the vector.
@@ -110,6 +120,11 @@ ANGLE_JOINTS: tuple[tuple[str, str, str], ...] = (
     ("HIP_LEFT", "KNEE_LEFT", "ANKLE_LEFT"), ("HIP_RIGHT", "KNEE_RIGHT", "ANKLE_RIGHT"),
 )
 _MIN_TORSO_M = 0.05
+#: Joint index of each joint's mirror image (a ``_LEFT`` joint and its ``_RIGHT`` twin swap).
+MIRROR_JOINTS: NDArray[np.intp] = np.array([
+    JOINT_INDEX[n.replace("_LEFT", "_RIGHT") if n.endswith("_LEFT")
+                else n.replace("_RIGHT", "_LEFT") if n.endswith("_RIGHT") else n]
+    for n in JOINT_INDEX])
 
 
 @dataclass(frozen=True)
@@ -247,6 +262,42 @@ def skeleton_features(skeleton_m: NDArray[np.floating], fps: float,
     return np.concatenate(parts, axis=1)[::config.frame_step]
 
 
+def mirror_skeleton(skeleton_m: NDArray[np.floating]) -> NDArray[np.float64]:
+    """The skeleton of the person's mirror image: every left joint swapped with its right
+    twin and the sensor's x negated, shape (T, 20, 3) as given.
+
+    In the body frame of :func:`skeleton_features` this swaps the left and right parts of
+    the vector and negates their ``right`` components, whatever way the person faces."""
+    m = np.asarray(skeleton_m, dtype=np.float64)[:, MIRROR_JOINTS].copy()
+    m[..., 0] *= -1.0
+    return m
+
+
+def hand_speed_log_ratio(skeleton_m: NDArray[np.floating], smooth_frames: int = 5) -> float:
+    """``log`` of the left hand's mean speed over the right hand's (hip-relative positions,
+    gaps filled and smoothed as for :func:`skeleton_features`); 0 for a still or one-frame
+    skeleton. Positive: the left hand moves more."""
+    p = np.asarray(skeleton_m, dtype=np.float64)
+    if p.ndim != 3 or p.shape[1:] != (len(JOINT_INDEX), 3) or len(p) < 2:
+        return 0.0
+    p = _smooth(_fill_missing(p), smooth_frames)
+    hands = [JOINT_INDEX["HAND_LEFT"], JOINT_INDEX["HAND_RIGHT"]]
+    rel = p[:, hands] - p[:, None, JOINT_INDEX["HIP_CENTER"]]
+    speed = np.linalg.norm(np.gradient(rel, axis=0), axis=2).mean(axis=0) + 1e-6   # m / frame
+    return float(np.log(speed[0] / speed[1]))
+
+
+def canonical_skeleton(skeleton_m: NDArray[np.floating], mirror_log_ratio: float | None,
+                       smooth_frames: int = 5) -> tuple[NDArray[np.float64], bool]:
+    """The skeleton in right-handed form (module docstring, *Handedness*) and whether it
+    was mirrored: mirrored when :func:`hand_speed_log_ratio` exceeds ``mirror_log_ratio``
+    (None: never)."""
+    p = np.asarray(skeleton_m, dtype=np.float64)
+    if mirror_log_ratio is not None and hand_speed_log_ratio(p, smooth_frames) > mirror_log_ratio:
+        return mirror_skeleton(p), True
+    return p, False
+
+
 def temporal_pool(features: NDArray[np.floating], n_segments: int) -> NDArray[np.float64]:
     """One vector per sequence: the mean of each of ``n_segments`` equal stretches of time,
     then the standard deviation over the sequence; shape ``((n_segments + 1) * D,)``.
@@ -312,6 +363,10 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         HMM: passed to :class:`~jsl.recognizer.hmm.HmmSignClassifier`.
     person_neighbours, person_self_weight : int, float, default 3, 0.2
         Forest: :func:`smooth_within_person` settings for ``predict(..., same_person=True)``.
+    mirror_log_ratio : float or None, default 1.5
+        Recordings given to :meth:`predict` whose :func:`hand_speed_log_ratio` exceeds it
+        are mirrored first (:func:`canonical_skeleton`); None: never. Not applied in
+        :meth:`fit`, nor to feature arrays (computed by the caller).
     smooth_frames : int, default 5
     frame_step : int, default 2
         Keep every second frame (15 Hz for Kinect data): half the HMM cost.
@@ -331,8 +386,8 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
                  n_states: int = 6, n_mix: int = 2, n_iter: int = 30, tol: float = 1e-2,
                  n_restarts: int = 1, min_covar: float = 1e-2, covar_scale: float = 1.0,
                  person_neighbours: int = 3, person_self_weight: float = 0.2,
-                 smooth_frames: int = 5, frame_step: int = 2, velocity: bool = True,
-                 random_state: int | None = 0):
+                 mirror_log_ratio: float | None = 1.5, smooth_frames: int = 5,
+                 frame_step: int = 2, velocity: bool = True, random_state: int | None = 0):
         self.classifier = classifier
         self.n_segments = n_segments
         self.n_trees = n_trees
@@ -345,6 +400,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         self.covar_scale = covar_scale
         self.person_neighbours = person_neighbours
         self.person_self_weight = person_self_weight
+        self.mirror_log_ratio = mirror_log_ratio
         self.smooth_frames = smooth_frames
         self.frame_step = frame_step
         self.velocity = velocity
@@ -354,15 +410,22 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         return SkeletonFeatureConfig(smooth_frames=self.smooth_frames, frame_step=self.frame_step,
                                      velocity_joints=VELOCITY_JOINTS if self.velocity else ())
 
-    def transform(self, X: Sequence[Recording | NDArray[np.floating]]) -> list[NDArray[np.float64]]:
-        """Per-frame vectors of recordings (arrays given are taken as already computed)."""
+    def transform(self, X: Sequence[Recording | NDArray[np.floating]], *,
+                  canonical: bool = False) -> list[NDArray[np.float64]]:
+        """Per-frame vectors of recordings (arrays given are taken as already computed);
+        ``canonical``: recordings in right-handed form first (:func:`canonical_skeleton`
+        with ``mirror_log_ratio``), as :meth:`predict` reads them."""
         if isinstance(X, Recording):
             raise ValueError("expected a list of recordings, got a single one")
         config = self.feature_config()
         out = []
         for x in X:
             if isinstance(x, Recording):
-                out.append(skeleton_features(x.skeleton_m, x.fps, config, source=str(x.source)))
+                skel = x.skeleton_m
+                if canonical:
+                    skel, _ = canonical_skeleton(skel, self.mirror_log_ratio,
+                                                 self.smooth_frames)
+                out.append(skeleton_features(skel, x.fps, config, source=str(x.source)))
             else:
                 a = np.asarray(x, dtype=np.float64)
                 if a.ndim != 2 or a.shape[1] != config.n_features:
@@ -414,9 +477,10 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         """Per-gesture scores, shape (n, n_classes): HMM log-likelihoods, or the log of the
         forest's vote shares (floored at 1e-6). ``same_person``: the instances are one
         person's, and the forest's vote shares are smoothed among them first
-        (:func:`smooth_within_person`; no effect on HMMs)."""
+        (:func:`smooth_within_person`; no effect on HMMs). Recordings are read in
+        right-handed form (:meth:`transform` with ``canonical=True``)."""
         check_is_fitted(self, "classifier_")
-        seqs = self.transform(X)
+        seqs = self.transform(X, canonical=True)
         if self.classifier == "forest":
             proba = self.classifier_.predict_proba(self._pooled(seqs))
             if same_person:

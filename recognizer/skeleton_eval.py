@@ -11,7 +11,10 @@ at the top level, plus ``per_fold`` (LOSO) and ``settings``.
   subjects. The held-out person's instances are recognized together
   (``SkeletonRecognizer.predict(..., same_person=True)``: transductive, no labels of that
   person are read); ``settings["accuracy_instances_alone"]`` is the accuracy when each
-  instance is recognized on its own.
+  instance is recognized on its own. Test instances are read as
+  ``SkeletonRecognizer.predict`` reads recordings: left-handed ones mirrored
+  (``settings["mirrored_instances"]`` counts them per subject); training instances as
+  they are.
 - :func:`evaluate_transfer`: train on every sequence of one dataset, test on every
   sequence of another. A ``label_map`` renames training classes first (e.g. script names
   of a simulated vocabulary → the labels of an imported dataset). Every test class must
@@ -32,19 +35,28 @@ import yaml
 
 from jsl.core.dataset import Dataset
 from .experiment import ExperimentError, _pool_map, _summary, open_dataset, plot_confusion
-from .skeleton import SkeletonRecognizer, skeleton_features
+from .skeleton import SkeletonRecognizer, canonical_skeleton, skeleton_features
 
 __all__ = ["evaluate_loso", "evaluate_transfer", "train_skeleton", "read_label_map",
            "format_summary"]
 
 
-def _features(ds: Dataset, est: SkeletonRecognizer) -> list[np.ndarray]:
+def _features(ds: Dataset, est: SkeletonRecognizer, *, canonical: bool = False
+              ) -> tuple[list[np.ndarray], list[np.ndarray], list[bool]]:
+    """Per-frame vectors of every sequence as given (for training) and as the recognizer
+    reads them at test time (``canonical``: left-handed instances mirrored,
+    :func:`~jsl.recognizer.skeleton.canonical_skeleton`), and which ones were mirrored."""
     config = est.feature_config()
-    out = []
+    plain, test, mirrored = [], [], []
     for row in ds.rows:
         rec = ds.load(row, with_depth=False)
-        out.append(skeleton_features(rec.skeleton_m, rec.fps, config, source=str(rec.source)))
-    return out
+        plain.append(skeleton_features(rec.skeleton_m, rec.fps, config, source=str(rec.source)))
+        skel, flip = (canonical_skeleton(rec.skeleton_m, est.mirror_log_ratio, est.smooth_frames)
+                      if canonical else (rec.skeleton_m, False))
+        test.append(skeleton_features(skel, rec.fps, config, source=str(rec.source))
+                    if flip else plain[-1])
+        mirrored.append(flip)
+    return plain, test, mirrored
 
 
 def read_label_map(path: str | os.PathLike[str]) -> dict[str, str]:
@@ -105,7 +117,7 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
                               f"{', '.join(people)})")
     labels = [str(r["sign"]) for r in ds.rows]
     t0 = time.perf_counter()
-    feats = _features(ds, est)
+    feats, test_feats, mirrored = _features(ds, est, canonical=True)
     t_features = time.perf_counter() - t0
     tasks, tests = [], []
     for person in tested:
@@ -116,7 +128,7 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
             raise ExperimentError(f"{ds.root}: class {missing[0]!r} of subject {person} has no "
                                   "training sequence from the other subjects")
         tasks.append((params, [feats[i] for i in fit], [labels[i] for i in fit],
-                      [feats[i] for i in test]))
+                      [test_feats[i] for i in test]))
         tests.append(test)
     t1 = time.perf_counter()
     preds = _pool_map(_fit_predict, tasks, workers, desc="folds", progress=progress)
@@ -135,6 +147,8 @@ def evaluate_loso(dataset_dir: str | os.PathLike[str], *, held_out: Sequence[str
                 "features": "skeleton", "feature_config": est.feature_config().to_dict(),
                 "params": est.get_params(), "seconds_features": round(t_features, 1),
                 "seconds_folds": round(t_folds, 1), "workers": workers,
+                "mirrored_instances": {p: int(sum(mirrored[i] for i in test))
+                                       for p, test in zip(tested, tests)},
                 "accuracy_instances_alone": float(np.mean(np.asarray(truth) == np.asarray(alone))),
                 "per_subject_instances_alone": {
                     p: float(np.mean([a == b for a, b, w in zip(truth, alone, who) if w == p]))
@@ -194,15 +208,16 @@ def evaluate_transfer(train_dir: str | os.PathLike[str], test_dir: str | os.Path
     train = Dataset(train.root, tuple(train.rows[i] for i in keep), train.generator, train.config)
     train_labels = [train_labels[i] for i in keep]
     t0 = time.perf_counter()
-    est.fit(_features(train, est), train_labels)
+    est.fit(_features(train, est)[0], train_labels)
     t_fit = time.perf_counter() - t0
-    pred = est.predict(_features(test, est)).tolist()
+    _, test_feats, mirrored = _features(test, est, canonical=True)
+    pred = est.predict(test_feats).tolist()
     settings = {"protocol": "transfer", "train": str(train.root), "test": str(test.root),
                 "train_manifest_sha256": train.manifest_hash(),
                 "test_manifest_sha256": test.manifest_hash(), "n_train": len(train),
                 "label_map": label_map, "left_out_classes": left_out, "features": "skeleton",
                 "feature_config": est.feature_config().to_dict(), "params": est.get_params(),
-                "seconds_fit": round(t_fit, 1)}
+                "seconds_fit": round(t_fit, 1), "n_test_mirrored": int(sum(mirrored))}
     classes = sorted(known)
     return _result(test_labels, pred, classes, [r.get("subject") for r in test.rows], settings)
 
@@ -225,7 +240,7 @@ def train_skeleton(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[s
     if len(set(labels)) < 2:
         raise ExperimentError(f"{ds.root}: training needs at least two classes, got "
                               f"{len(set(labels))}")
-    est.fit(_features(ds, est), labels)
+    est.fit(_features(ds, est)[0], labels)
     return Path(save_model(out, est, manifest_hash=ds.manifest_hash(),
                            extra={"dataset": str(ds.root), "distance_mm": distance_mm,
                                   "n_sequences": len(ds)}))

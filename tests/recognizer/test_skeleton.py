@@ -13,7 +13,8 @@ from jsl.core.dataset import write_manifest
 from jsl.core.recording import JOINT_INDEX, Recording, save_recording
 from jsl.recognizer.experiment import ExperimentError
 from jsl.recognizer.model_io import ModelFileError, load_model, read_model_header, save_model
-from jsl.recognizer.skeleton import (SkeletonFeatureConfig, SkeletonRecognizer, skeleton_features,
+from jsl.recognizer.skeleton import (SkeletonFeatureConfig, SkeletonRecognizer, canonical_skeleton,
+                                    hand_speed_log_ratio, mirror_skeleton, skeleton_features,
                                     smooth_within_person)
 from jsl.recognizer.skeleton_eval import evaluate_loso, evaluate_transfer
 
@@ -34,12 +35,14 @@ BASE = np.array([STAND[n] for n in JOINT_INDEX], dtype=np.float64)
 
 
 def _gesture(kind: str, n: int = 40) -> np.ndarray:
-    """(n, 20, 3) person-centred motion: 'raise' (right hand up), 'duck', 'bow'."""
+    """(n, 20, 3) person-centred motion: 'raise' (right hand up), 'raise_left' (the same
+    with the left hand), 'duck', 'bow'."""
     s = np.sin(np.linspace(0, np.pi, n))[:, None]
     p = np.repeat(BASE[None], n, axis=0)
-    if kind == "raise":
-        for name in ("ELBOW_RIGHT", "WRIST_RIGHT", "HAND_RIGHT"):
-            p[:, J[name], 1] += s[:, 0] * (0.4 if name == "ELBOW_RIGHT" else 0.8)
+    if kind in ("raise", "raise_left"):
+        side = "RIGHT" if kind == "raise" else "LEFT"
+        for name in ("ELBOW", "WRIST", "HAND"):
+            p[:, J[f"{name}_{side}"], 1] += s[:, 0] * (0.4 if name == "ELBOW" else 0.8)
     elif kind == "duck":
         upper = [J[k] for k in STAND if not k.startswith(("ANKLE", "FOOT", "KNEE"))]
         p[:, upper, 1] -= 0.35 * s
@@ -122,14 +125,17 @@ def test_missing_joints_are_interpolated_and_bad_input_named():
 
 
 def _write_dataset(root: Path, kinds, subjects, reps=3, seed=0, prefix="",
-                   relabel: dict[str, dict[str, str]] | None = None) -> Path:
-    """A small dataset; ``relabel[subject]`` renames that subject's labels (same motions)."""
+                   relabel: dict[str, dict[str, str]] | None = None,
+                   left_handed: tuple[str, ...] = ()) -> Path:
+    """A small dataset; ``relabel[subject]`` renames that subject's labels (same motions);
+    ``left_handed`` subjects raise the left hand for "raise"."""
     rng = np.random.default_rng(seed)
     rows = []
     for si, subject in enumerate(subjects):
         for kind in kinds:
             for r in range(reps):
-                p = _place(_gesture(kind, n=int(rng.integers(30, 45))), scale=rng.uniform(0.9, 1.1),
+                motion = "raise_left" if kind == "raise" and subject in left_handed else kind
+                p = _place(_gesture(motion, n=int(rng.integers(30, 45))), scale=rng.uniform(0.9, 1.1),
                            yaw_rad=rng.uniform(-0.3, 0.3), at=(rng.uniform(-0.3, 0.3), -0.9,
                                                               rng.uniform(2.2, 3.0)))
                 p += rng.normal(0, 0.01, p.shape)
@@ -298,3 +304,57 @@ def test_loso_predictions_do_not_read_the_held_out_labels(tmp_path):
     assert a["accuracy"] == 1.0 and b["accuracy"] == pytest.approx(1 / 3)
     assert a["settings"]["accuracy_instances_alone"] == 1.0
     assert a["settings"]["per_subject_instances_alone"] == {"p01": 1.0}
+
+
+def test_a_left_handed_instance_is_read_in_its_mirror_image():
+    right, left = _gesture("raise"), _gesture("raise_left")
+    np.testing.assert_allclose(mirror_skeleton(left), right, atol=1e-12)   # STAND is symmetric
+    np.testing.assert_allclose(mirror_skeleton(mirror_skeleton(left)), left)
+    # facing away from the sensor's axis, elsewhere: the same features as the right-handed one
+    placed = _place(left, scale=1.1, yaw_rad=0.6, at=(0.3, -1.0, 2.8))
+    np.testing.assert_allclose(skeleton_features(mirror_skeleton(placed), 30.0),
+                               skeleton_features(_place(right), 30.0), atol=1e-9)
+    assert hand_speed_log_ratio(placed) > 3.0 > -3.0 > hand_speed_log_ratio(_place(right))
+    for p, flips in ((placed, True), (_place(right), False), (_place(_gesture("bow")), False)):
+        q, flipped = canonical_skeleton(p, 1.5)
+        assert flipped is flips and (q is p) is not flips
+    assert canonical_skeleton(placed, None)[1] is False
+    kinds = ("raise", "duck", "bow")
+    train = [_rec(_place(_gesture(k, n=35 + i), yaw_rad=0.1 * i), k) for k in kinds
+             for i in range(3)]
+    est = SkeletonRecognizer(n_trees=20).fit(train)
+    assert est.predict([_rec(placed)]).tolist() == ["raise"]
+    np.testing.assert_allclose(est.transform([_rec(placed)], canonical=True)[0],
+                               est.transform([_rec(_place(right))])[0], atol=1e-5)
+    # fit reads the instances as given: a left-handed training instance stays left-handed
+    np.testing.assert_allclose(est.transform([_rec(placed)])[0],
+                               skeleton_features(placed, 30.0, est.feature_config()), atol=1e-5)
+
+
+def test_loso_mirrors_the_left_handed_held_out_person_only(tmp_path):
+    data = _write_dataset(tmp_path / "d", ("raise", "duck", "bow"), ("p01", "p02", "p03"),
+                          left_handed=("p01",))
+    out = evaluate_loso(data, params={"n_trees": 20}, progress=False)
+    assert out["settings"]["mirrored_instances"] == {"p01": 3, "p02": 0, "p03": 0}
+    assert out["per_subject"]["p01"] == 1.0
+    off = evaluate_loso(data, params={"n_trees": 20, "mirror_log_ratio": None},
+                        held_out=["p01"], progress=False)
+    assert off["settings"]["mirrored_instances"] == {"p01": 0}
+
+
+def test_a_skeleton_model_file_from_before_the_handedness_step_loads_with_it_off(tmp_path):
+    train = [_rec(_place(_gesture(k, n=35 + i)), k) for k in ("raise", "duck") for i in range(2)]
+    path = save_model(tmp_path / "m.npz", SkeletonRecognizer(n_trees=5).fit(train))
+    assert load_model(path).mirror_log_ratio == 1.5
+    with np.load(path, allow_pickle=False) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    header = json.loads(str(arrays["header"]))
+    for value, name in ((None, "old"), ("high", "bad")):
+        if value is None:
+            del header["params"]["mirror_log_ratio"]
+        else:
+            header["params"]["mirror_log_ratio"] = value
+        np.savez(tmp_path / f"{name}.npz", **{**arrays, "header": np.array(json.dumps(header))})
+    assert load_model(tmp_path / "old.npz").mirror_log_ratio is None
+    with pytest.raises(ModelFileError, match="bad.npz.*mirror_log_ratio"):
+        load_model(tmp_path / "bad.npz")
