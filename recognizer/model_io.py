@@ -39,8 +39,8 @@ node arrays ``forest.offsets``, ``forest.children_left``, ``forest.children_righ
 ``forest.feature``, ``forest.threshold``, ``forest.value``
 (:class:`~jsl.recognizer.forest.ArrayForest`: every tree's nodes, no pickled estimator)
 or, for ``classifier="hmm"``, the ``scaler.*`` and ``hmm.<c>.*`` arrays above. A file
-without ``params.mirror_log_ratio`` (written before left-handed instances were mirrored
-at recognition time) loads with that step off, recognizing as it did. The arrays
+without ``params.mirror_log_ratio`` (written before that setting existed) loads with
+it off, the default, and recognizes as it did. The arrays
 are checked on load (shapes, finite values, child and feature indices in range).
 
 A model file is untrusted input. Before anything is built from it, the reader checks
@@ -794,11 +794,10 @@ def _load_skeleton(src: str, npz: Any, header: dict[str, Any], classes: NDArray[
 
     params = dict(_check_dict(src, "params", header.get("params"),
                               tuple(SkeletonRecognizer().get_params())))
-    # Files written before the handedness step recognized every instance as given.
-    params.setdefault("mirror_log_ratio", None)
-    params["mirror_log_ratio"] = check_number(src, "params.mirror_log_ratio",
-                                              params["mirror_log_ratio"], 0.0, 20.0,
-                                              optional=True)
+    if "mirror_log_ratio" in params:        # absent from files written before it existed
+        params["mirror_log_ratio"] = check_number(src, "params.mirror_log_ratio",
+                                                  params["mirror_log_ratio"], 0.0, 20.0,
+                                                  optional=True)
     rec = SkeletonRecognizer(**params)
     d = check_whole(src, "n_features", header.get("n_features"), 1, MAX_FEATURES)
     if d != rec.feature_config().n_features:

@@ -37,13 +37,15 @@ velocity joints and ``A = 4`` angles: 103 values):
 8. *Velocity*: central differences of the velocity joints' body-frame positions (hip-
    relative), in torso lengths per second.
 
-*Handedness* (:func:`canonical_skeleton`, at recognition time only): an instance whose
-left hand moves more than ``e^mirror_log_ratio`` times as fast as its right hand (mean
-hip-relative speed; default ``e^1.5`` ≈ 4.5) is mirrored first (left and right joints
-swapped, the sensor's x negated), so that a one-handed gesture done with the left hand
-is read in the right-handed form the training people mostly use. The training instances
-are left as they are. The decision reads one instance's own skeleton, no label and no
-other instance.
+*Handedness* (:func:`canonical_skeleton`, optional, at recognition time only): with
+``mirror_log_ratio`` set (e.g. 1.5), an instance whose left hand moves more than
+``e^mirror_log_ratio`` times as fast as its right hand (mean hip-relative speed) is
+mirrored first (left and right joints swapped, the sensor's x negated), so that a
+one-handed gesture done with the left hand is read in the right-handed form of a
+training set that holds right-handed performances only (a simulated one). Training
+instances are left as they are. The decision reads one instance's own skeleton, no label
+and no other instance. Off by default: on real MSRC-12 people, whose training set holds
+left-handed performances of its own, it mended nothing (``docs/msrc12.md``).
 
 *Within-person smoothing* (forest, transductive; :func:`smooth_within_person`): when
 several instances are known to come from one person (leave-one-subject-out: the held-out
@@ -63,7 +65,7 @@ MSRC-12 it was both more accurate on the validation subjects (p01, p02) and abou
 faster to train on this project's 2-core machine; the bone directions and angles were
 added after a comparison on the development subjects p01-p05 (``docs/msrc12.md``), and so
 was the within-person smoothing (a transductive step with no counterpart in the paper),
-and the mirroring of left-handed instances at recognition time. The
+as was the optional mirroring of left-handed instances. The
 HMM option uses ``n_states`` = 6 (whole-body gestures last longer than the paper's
 signs), a single EM start and per-feature standardisation as
 :class:`~jsl.recognizer.hmm.HmmSignClassifier` does.
@@ -363,7 +365,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         HMM: passed to :class:`~jsl.recognizer.hmm.HmmSignClassifier`.
     person_neighbours, person_self_weight : int, float, default 3, 0.2
         Forest: :func:`smooth_within_person` settings for ``predict(..., same_person=True)``.
-    mirror_log_ratio : float or None, default 1.5
+    mirror_log_ratio : float or None, default None
         Recordings given to :meth:`predict` whose :func:`hand_speed_log_ratio` exceeds it
         are mirrored first (:func:`canonical_skeleton`); None: never. Not applied in
         :meth:`fit`, nor to feature arrays (computed by the caller).
@@ -386,7 +388,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
                  n_states: int = 6, n_mix: int = 2, n_iter: int = 30, tol: float = 1e-2,
                  n_restarts: int = 1, min_covar: float = 1e-2, covar_scale: float = 1.0,
                  person_neighbours: int = 3, person_self_weight: float = 0.2,
-                 mirror_log_ratio: float | None = 1.5, smooth_frames: int = 5,
+                 mirror_log_ratio: float | None = None, smooth_frames: int = 5,
                  frame_step: int = 2, velocity: bool = True, random_state: int | None = 0):
         self.classifier = classifier
         self.n_segments = n_segments

@@ -322,7 +322,7 @@ def test_a_left_handed_instance_is_read_in_its_mirror_image():
     kinds = ("raise", "duck", "bow")
     train = [_rec(_place(_gesture(k, n=35 + i), yaw_rad=0.1 * i), k) for k in kinds
              for i in range(3)]
-    est = SkeletonRecognizer(n_trees=20).fit(train)
+    est = SkeletonRecognizer(n_trees=20, mirror_log_ratio=1.5).fit(train)
     assert est.predict([_rec(placed)]).tolist() == ["raise"]
     np.testing.assert_allclose(est.transform([_rec(placed)], canonical=True)[0],
                                est.transform([_rec(_place(right))])[0], atol=1e-5)
@@ -334,17 +334,17 @@ def test_a_left_handed_instance_is_read_in_its_mirror_image():
 def test_loso_mirrors_the_left_handed_held_out_person_only(tmp_path):
     data = _write_dataset(tmp_path / "d", ("raise", "duck", "bow"), ("p01", "p02", "p03"),
                           left_handed=("p01",))
-    out = evaluate_loso(data, params={"n_trees": 20}, progress=False)
+    out = evaluate_loso(data, params={"n_trees": 20, "mirror_log_ratio": 1.5}, progress=False)
     assert out["settings"]["mirrored_instances"] == {"p01": 3, "p02": 0, "p03": 0}
     assert out["per_subject"]["p01"] == 1.0
-    off = evaluate_loso(data, params={"n_trees": 20, "mirror_log_ratio": None},
-                        held_out=["p01"], progress=False)
+    off = evaluate_loso(data, params={"n_trees": 20}, held_out=["p01"], progress=False)
     assert off["settings"]["mirrored_instances"] == {"p01": 0}
 
 
-def test_a_skeleton_model_file_from_before_the_handedness_step_loads_with_it_off(tmp_path):
+def test_a_skeleton_model_file_without_the_handedness_setting_loads_with_it_off(tmp_path):
     train = [_rec(_place(_gesture(k, n=35 + i)), k) for k in ("raise", "duck") for i in range(2)]
-    path = save_model(tmp_path / "m.npz", SkeletonRecognizer(n_trees=5).fit(train))
+    path = save_model(tmp_path / "m.npz",
+                      SkeletonRecognizer(n_trees=5, mirror_log_ratio=1.5).fit(train))
     assert load_model(path).mirror_log_ratio == 1.5
     with np.load(path, allow_pickle=False) as npz:
         arrays = {k: npz[k] for k in npz.files}
