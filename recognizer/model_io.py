@@ -794,6 +794,12 @@ def _load_skeleton(src: str, npz: Any, header: dict[str, Any], classes: NDArray[
 
     params = dict(_check_dict(src, "params", header.get("params"),
                               tuple(SkeletonRecognizer().get_params())))
+    # Forests fitted before max_features was a setting drew sqrt(D) values per split.
+    params.setdefault("max_features", "sqrt")
+    if not (params["max_features"] in ("sqrt", "log2") or (
+            isinstance(params["max_features"], float) and 0.0 < params["max_features"] <= 1.0)):
+        raise ModelFileError(f"{src}: params.max_features must be 'sqrt', 'log2' or a share "
+                             f"in (0, 1], got {_show(params['max_features'])}")
     if "mirror_log_ratio" in params:        # absent from files written before it existed
         params["mirror_log_ratio"] = check_number(src, "params.mirror_log_ratio",
                                                   params["mirror_log_ratio"], 0.0, 20.0,

@@ -9,7 +9,8 @@ with such a per-frame vector. Two classifiers read it (:class:`SkeletonRecognize
 - ``"forest"`` (default): the sequence is summarised by :func:`temporal_pool` (the mean
   vector in each of ``n_segments`` equal stretches of time, and the standard deviation
   over the whole sequence) and classified by extremely randomised trees
-  (``sklearn.ensemble.ExtraTreesClassifier``), after Deboeverie et al. (2016), whose
+  (``sklearn.ensemble.ExtraTreesClassifier``, each split drawing from 10 % of the pooled
+  values), after Deboeverie et al. (2016), whose
   random forest is the MSRC-12 anchor. A fitted forest is saved as plain arrays
   (:class:`~jsl.recognizer.forest.ArrayForest`, :mod:`jsl.recognizer.model_io`).
 - ``"hmm"``: the paper's §III-D, one left-right GMM-HMM per class
@@ -65,7 +66,9 @@ MSRC-12 it was both more accurate on the validation subjects (p01, p02) and abou
 faster to train on this project's 2-core machine; the bone directions and angles were
 added after a comparison on the development subjects p01-p05 (``docs/msrc12.md``), and so
 was the within-person smoothing (a transductive step with no counterpart in the paper),
-as was the optional mirroring of left-handed instances. The
+as was the optional mirroring of left-handed instances and the forest's 10 % of values
+per split (instead of scikit-learn's square root, about 3 %; compared over three forest
+seeds). The
 HMM option uses ``n_states`` = 6 (whole-body gestures last longer than the paper's
 signs), a single EM start and per-feature standardisation as
 :class:`~jsl.recognizer.hmm.HmmSignClassifier` does.
@@ -359,6 +362,9 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
     classifier : {"forest", "hmm"}, default "forest"
     n_segments, n_trees : int, default 8, 200
         Forest: stretches of :func:`temporal_pool` and trees.
+    max_features : float or {"sqrt", "log2"}, default 0.1
+        Forest: the share of the pooled values each split draws from (scikit-learn's
+        ``max_features``; 0.1: 93 of 927).
     n_states, n_mix : int, default 6, 2
         HMM: states per gesture and Gaussians per state.
     n_iter, tol, n_restarts, min_covar, covar_scale
@@ -385,6 +391,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
     """
 
     def __init__(self, classifier: str = "forest", n_segments: int = 8, n_trees: int = 200,
+                 max_features: float | str = 0.1,
                  n_states: int = 6, n_mix: int = 2, n_iter: int = 30, tol: float = 1e-2,
                  n_restarts: int = 1, min_covar: float = 1e-2, covar_scale: float = 1.0,
                  person_neighbours: int = 3, person_self_weight: float = 0.2,
@@ -393,6 +400,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         self.classifier = classifier
         self.n_segments = n_segments
         self.n_trees = n_trees
+        self.max_features = max_features
         self.n_states = n_states
         self.n_mix = n_mix
         self.n_iter = n_iter
@@ -453,7 +461,8 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
                              f"{len(labels)}")
         if self.classifier == "forest":
             self.classifier_ = ExtraTreesClassifier(
-                n_estimators=self.n_trees, random_state=self.random_state, n_jobs=1
+                n_estimators=self.n_trees, max_features=self.max_features,
+                random_state=self.random_state, n_jobs=1
             ).fit(self._pooled(seqs), np.asarray(labels))
         elif self.classifier == "hmm":
             self.classifier_ = HmmSignClassifier(
