@@ -364,7 +364,7 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         Forest: stretches of :func:`temporal_pool` and trees.
     max_features : float or {"sqrt", "log2"}, default 0.1
         Forest: the share of the pooled values each split draws from (scikit-learn's
-        ``max_features``; 0.1: 93 of 927).
+        ``max_features``; 0.1: 92 of 927).
     n_states, n_mix : int, default 6, 2
         HMM: states per gesture and Gaussians per state.
     n_iter, tol, n_restarts, min_covar, covar_scale

@@ -349,12 +349,26 @@ def test_a_skeleton_model_file_without_the_handedness_setting_loads_with_it_off(
     with np.load(path, allow_pickle=False) as npz:
         arrays = {k: npz[k] for k in npz.files}
     header = json.loads(str(arrays["header"]))
-    for value, name in ((None, "old"), ("high", "bad")):
-        if value is None:
-            del header["params"]["mirror_log_ratio"]
-        else:
-            header["params"]["mirror_log_ratio"] = value
-        np.savez(tmp_path / f"{name}.npz", **{**arrays, "header": np.array(json.dumps(header))})
-    assert load_model(tmp_path / "old.npz").mirror_log_ratio is None
-    with pytest.raises(ModelFileError, match="bad.npz.*mirror_log_ratio"):
-        load_model(tmp_path / "bad.npz")
+
+    def write(name, **params):
+        doc = json.loads(json.dumps(header))
+        for key, value in params.items():
+            if value is None:
+                del doc["params"][key]
+            else:
+                doc["params"][key] = value
+        np.savez(tmp_path / f"{name}.npz", **{**arrays, "header": np.array(json.dumps(doc))})
+        return tmp_path / f"{name}.npz"
+
+    old = load_model(write("old", mirror_log_ratio=None, max_features=None))
+    assert old.mirror_log_ratio is None and old.max_features == "sqrt"   # as it was fitted
+    for name, bad in (("ratio", {"mirror_log_ratio": "high"}), ("share", {"max_features": 2.0})):
+        with pytest.raises(ModelFileError, match=f"{name}.npz.*{next(iter(bad))}"):
+            load_model(write(name, **bad))
+
+
+def test_the_forest_draws_a_tenth_of_the_pooled_values_per_split():
+    train = [_rec(_place(_gesture(k, n=35 + i)), k) for k in ("raise", "duck") for i in range(2)]
+    est = SkeletonRecognizer(n_trees=5).fit(train)
+    assert est.classifier_.max_features == 0.1
+    assert est.classifier_.estimators_[0].max_features_ == int(0.1 * 9 * 103)
