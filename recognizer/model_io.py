@@ -39,8 +39,9 @@ node arrays ``forest.offsets``, ``forest.children_left``, ``forest.children_righ
 ``forest.feature``, ``forest.threshold``, ``forest.value``
 (:class:`~jsl.recognizer.forest.ArrayForest`: every tree's nodes, no pickled estimator)
 or, for ``classifier="hmm"``, the ``scaler.*`` and ``hmm.<c>.*`` arrays above. A file
-without ``params.mirror_log_ratio`` (written before that setting existed) loads with
-it off, the default, and recognizes as it did. The arrays
+without ``params.mirror_log_ratio`` or ``params.max_features`` (written before those
+settings existed) loads with the mirroring off and ``"sqrt"``, as it was fitted, and
+recognizes as it did. The arrays
 are checked on load (shapes, finite values, child and feature indices in range).
 
 A model file is untrusted input. Before anything is built from it, the reader checks
@@ -796,10 +797,11 @@ def _load_skeleton(src: str, npz: Any, header: dict[str, Any], classes: NDArray[
                               tuple(SkeletonRecognizer().get_params())))
     # Forests fitted before max_features was a setting drew sqrt(D) values per split.
     params.setdefault("max_features", "sqrt")
-    if not (params["max_features"] in ("sqrt", "log2") or (
-            isinstance(params["max_features"], float) and 0.0 < params["max_features"] <= 1.0)):
-        raise ModelFileError(f"{src}: params.max_features must be 'sqrt', 'log2' or a share "
-                             f"in (0, 1], got {_show(params['max_features'])}")
+    mf = params["max_features"]
+    if not (mf in ("sqrt", "log2") or (isinstance(mf, float) and 0.0 < mf <= 1.0)
+            or (isinstance(mf, int) and not isinstance(mf, bool) and mf >= 1)):
+        raise ModelFileError(f"{src}: params.max_features must be 'sqrt', 'log2', a share "
+                             f"in (0, 1] or a count, got {_show(mf)}")
     if "mirror_log_ratio" in params:        # absent from files written before it existed
         params["mirror_log_ratio"] = check_number(src, "params.mirror_log_ratio",
                                                   params["mirror_log_ratio"], 0.0, 20.0,

@@ -488,8 +488,9 @@ class SkeletonRecognizer(ClassifierMixin, BaseEstimator):
         """Per-gesture scores, shape (n, n_classes): HMM log-likelihoods, or the log of the
         forest's vote shares (floored at 1e-6). ``same_person``: the instances are one
         person's, and the forest's vote shares are smoothed among them first
-        (:func:`smooth_within_person`; no effect on HMMs). Recordings are read in
-        right-handed form (:meth:`transform` with ``canonical=True``)."""
+        (:func:`smooth_within_person`; no effect on HMMs). Recordings are read as
+        :meth:`transform` with ``canonical=True`` reads them (left-handed ones mirrored
+        when ``mirror_log_ratio`` is set)."""
         check_is_fitted(self, "classifier_")
         seqs = self.transform(X, canonical=True)
         if self.classifier == "forest":

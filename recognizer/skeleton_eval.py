@@ -12,9 +12,9 @@ at the top level, plus ``per_fold`` (LOSO) and ``settings``.
   (``SkeletonRecognizer.predict(..., same_person=True)``: transductive, no labels of that
   person are read); ``settings["accuracy_instances_alone"]`` is the accuracy when each
   instance is recognized on its own. Test instances are read as
-  ``SkeletonRecognizer.predict`` reads recordings: left-handed ones mirrored
-  (``settings["mirrored_instances"]`` counts them per subject); training instances as
-  they are.
+  ``SkeletonRecognizer.predict`` reads recordings: left-handed ones mirrored when
+  ``mirror_log_ratio`` is set (``settings["mirrored_instances"]`` counts them per
+  subject); training instances as they are.
 - :func:`evaluate_transfer`: train on every sequence of one dataset, test on every
   sequence of another. A ``label_map`` renames training classes first (e.g. script names
   of a simulated vocabulary → the labels of an imported dataset). Every test class must
