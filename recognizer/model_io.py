@@ -38,7 +38,10 @@ settings, per-frame and pooled feature counts in the header, and either the fore
 node arrays ``forest.offsets``, ``forest.children_left``, ``forest.children_right``,
 ``forest.feature``, ``forest.threshold``, ``forest.value``
 (:class:`~jsl.recognizer.forest.ArrayForest`: every tree's nodes, no pickled estimator)
-or, for ``classifier="hmm"``, the ``scaler.*`` and ``hmm.<c>.*`` arrays above. The arrays
+or, for ``classifier="hmm"``, the ``scaler.*`` and ``hmm.<c>.*`` arrays above. A file
+without ``params.mirror_log_ratio`` or ``params.max_features`` (written before those
+settings existed) loads with the mirroring off and ``"sqrt"``, as it was fitted, and
+recognizes as it did. The arrays
 are checked on load (shapes, finite values, child and feature indices in range).
 
 A model file is untrusted input. Before anything is built from it, the reader checks
@@ -790,8 +793,19 @@ def _load_skeleton(src: str, npz: Any, header: dict[str, Any], classes: NDArray[
     a :class:`ModelFileError` naming the file) when its arrays do not fit its header."""
     from .forest import FOREST_ARRAYS, ArrayForest
 
-    params = _check_dict(src, "params", header.get("params"),
-                         tuple(SkeletonRecognizer().get_params()))
+    params = dict(_check_dict(src, "params", header.get("params"),
+                              tuple(SkeletonRecognizer().get_params())))
+    # Forests fitted before max_features was a setting drew sqrt(D) values per split.
+    params.setdefault("max_features", "sqrt")
+    mf = params["max_features"]
+    if not (mf in ("sqrt", "log2") or (isinstance(mf, float) and 0.0 < mf <= 1.0)
+            or (isinstance(mf, int) and not isinstance(mf, bool) and mf >= 1)):
+        raise ModelFileError(f"{src}: params.max_features must be 'sqrt', 'log2', a share "
+                             f"in (0, 1] or a count, got {_show(mf)}")
+    if "mirror_log_ratio" in params:        # absent from files written before it existed
+        params["mirror_log_ratio"] = check_number(src, "params.mirror_log_ratio",
+                                                  params["mirror_log_ratio"], 0.0, 20.0,
+                                                  optional=True)
     rec = SkeletonRecognizer(**params)
     d = check_whole(src, "n_features", header.get("n_features"), 1, MAX_FEATURES)
     if d != rec.feature_config().n_features:
