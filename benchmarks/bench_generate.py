@@ -407,15 +407,20 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     # CPU (this process and its threads, llvmpipe's included) and wall, best pass each.
     data = mujoco.MjData(sm.model)
     side: dict[str, float] = {}
+
+    def whole_path(key: str, spec_: Any) -> None:
+        """One timed simulate() + save_recording() pass; keeps the best under ``key``."""
+        c, w = time.process_time(), time.perf_counter()
+        out = simulate(spec_, cache=_OneModelCache(sm, renderer))
+        save_recording(Path(p["save_dir"]) / "side.npz", out.recording,
+                       skeleton_px=out.skeleton_px, skeleton_clean_px=out.skeleton_clean_px)
+        c, w = time.process_time() - c, time.perf_counter() - w
+        side[f"{key}_cpu_s"] = min(c, side.get(f"{key}_cpu_s", math.inf))
+        side[f"{key}_wall_s"] = min(w, side.get(f"{key}_wall_s", math.inf))
+
     for _ in range(max(1, p.get("stage_repeats", 3))):
         if baseline_spec is not None:
-            c, w = time.process_time(), time.perf_counter()
-            out = simulate(baseline_spec, cache=_OneModelCache(sm, renderer))
-            save_recording(Path(p["save_dir"]) / "side.npz", out.recording,
-                           skeleton_px=out.skeleton_px, skeleton_clean_px=out.skeleton_clean_px)
-            c, w = time.process_time() - c, time.perf_counter() - w
-            side["baseline_cpu_s"] = min(c, side.get("baseline_cpu_s", math.inf))
-            side["baseline_wall_s"] = min(w, side.get("baseline_wall_s", math.inf))
+            whole_path("baseline", baseline_spec)
         c, w = time.process_time(), time.perf_counter()
         for q in res["qpos"]:
             data.qpos[:] = q
@@ -425,13 +430,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         c, w = time.process_time() - c, time.perf_counter() - w
         side["render_cpu_s"] = min(c, side.get("render_cpu_s", math.inf))
         side["render_wall_s"] = min(w, side.get("render_wall_s", math.inf))
-        c, w = time.process_time(), time.perf_counter()
-        out = simulate(spec, cache=_OneModelCache(sm, renderer))
-        save_recording(Path(p["save_dir"]) / "side.npz", out.recording,
-                       skeleton_px=out.skeleton_px, skeleton_clean_px=out.skeleton_clean_px)
-        c, w = time.process_time() - c, time.perf_counter() - w
-        side["whole_cpu_s"] = min(c, side.get("whole_cpu_s", math.inf))
-        side["whole_wall_s"] = min(w, side.get("whole_wall_s", math.inf))
+        whole_path("whole", spec)
     side = {k: 1000 * v / n for k, v in side.items()}          # ms per frame
 
     # The replicated run must be the real one: same arrays as simulate().
