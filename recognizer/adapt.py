@@ -31,7 +31,7 @@ measured and not kept.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any, Protocol
 
@@ -40,8 +40,8 @@ from numpy.typing import NDArray
 
 from .skeleton import smooth_within_person
 
-__all__ = ["AdaptSettings", "balanced_weights", "standardise_per_person",
-           "most_confident_per_class", "adapt_transfer"]
+__all__ = ["AdaptSettings", "AdaptRound", "balanced_weights", "standardise_per_person",
+           "most_confident_per_class", "adapt_rounds", "adapt_transfer"]
 
 
 class _ProbabilisticClassifier(Protocol):
@@ -159,6 +159,67 @@ def most_confident_per_class(proba: NDArray[np.floating], fraction: float) -> ND
     return keep
 
 
+@dataclass(frozen=True)
+class AdaptRound:
+    """One round of :func:`adapt_rounds`.
+
+    Attributes
+    ----------
+    round : int
+        0: the forest fitted on the training set alone (after step 1); r: after r refits.
+    classes : ndarray of shape (n_classes,)
+    forest_proba : ndarray of shape (n_test, n_classes)
+        The forest's own vote shares for the test instances.
+    proba : ndarray of shape (n_test, n_classes)
+        The same after step 2 (``forest_proba`` itself when ``settings.smooth`` is off).
+    """
+
+    round: int
+    classes: NDArray[Any]
+    forest_proba: NDArray[np.float64]
+    proba: NDArray[np.float64]
+
+
+def adapt_rounds(make_classifier: Callable[[], _ProbabilisticClassifier],
+                 train_pooled: NDArray[np.floating], train_labels: Sequence[Any],
+                 train_people: Sequence[Any], test_pooled: NDArray[np.floating],
+                 test_people: Sequence[Any], settings: AdaptSettings = AdaptSettings()
+                 ) -> Iterator[AdaptRound]:
+    """Every round of :func:`adapt_transfer`, from the plain fit (round 0) to the last refit
+    (round ``settings.self_train_rounds``); same parameters. Rounds are computed as they
+    are asked for."""
+    y = np.asarray([str(lb) for lb in train_labels])
+    xs = np.asarray(train_pooled, dtype=np.float64)
+    xt = np.asarray(test_pooled, dtype=np.float64)
+    who = np.asarray([str(p) for p in test_people])
+    if len(y) != len(xs) or len(who) != len(xt):
+        raise ValueError("one label and one person per training row, one person per test row")
+    if settings.standardise:
+        xs = standardise_per_person(xs, train_people, balanced_weights(y, train_people))
+        xt = standardise_per_person(xt, who)
+
+    def fit_predict(r: int, x: NDArray[np.float64], labels: NDArray[Any]) -> AdaptRound:
+        clf = make_classifier()
+        clf.fit(x, labels)
+        forest = np.asarray(clf.predict_proba(xt), dtype=np.float64)
+        proba = forest.copy()
+        if settings.smooth:
+            for person in np.unique(who):
+                rows = who == person
+                proba[rows] = smooth_within_person(forest[rows], settings.person_neighbours,
+                                                   settings.person_self_weight)
+        return AdaptRound(r, np.asarray(clf.classes_), forest, proba)
+
+    step = fit_predict(0, xs, y)
+    yield step
+    for r in range(1, settings.self_train_rounds + 1):
+        keep = most_confident_per_class(step.proba, settings.self_train_fraction)
+        pseudo = step.classes[step.proba[keep].argmax(axis=1)]
+        # every class keeps its training rows, so the class order stays the same
+        step = fit_predict(r, np.vstack([xs, xt[keep]]), np.concatenate([y, pseudo]))
+        yield step
+
+
 def adapt_transfer(make_classifier: Callable[[], _ProbabilisticClassifier],
                    train_pooled: NDArray[np.floating], train_labels: Sequence[Any],
                    train_people: Sequence[Any], test_pooled: NDArray[np.floating],
@@ -182,34 +243,9 @@ def adapt_transfer(make_classifier: Callable[[], _ProbabilisticClassifier],
     -------
     classes : ndarray of shape (n_classes,)
     proba : ndarray of shape (n_test, n_classes)
-        The adapted class probabilities of the test instances.
+        The adapted class probabilities of the test instances (the last of
+        :func:`adapt_rounds`).
     """
-    y = np.asarray([str(lb) for lb in train_labels])
-    xs = np.asarray(train_pooled, dtype=np.float64)
-    xt = np.asarray(test_pooled, dtype=np.float64)
-    who = np.asarray([str(p) for p in test_people])
-    if len(y) != len(xs) or len(who) != len(xt):
-        raise ValueError("one label and one person per training row, one person per test row")
-    if settings.standardise:
-        xs = standardise_per_person(xs, train_people, balanced_weights(y, train_people))
-        xt = standardise_per_person(xt, who)
-
-    def fit_predict(x: NDArray[np.float64], labels: NDArray[Any]
-                    ) -> tuple[NDArray[Any], NDArray[np.float64]]:
-        clf = make_classifier()
-        clf.fit(x, labels)
-        proba = np.asarray(clf.predict_proba(xt), dtype=np.float64)
-        if settings.smooth:
-            for person in np.unique(who):
-                rows = who == person
-                proba[rows] = smooth_within_person(proba[rows], settings.person_neighbours,
-                                                   settings.person_self_weight)
-        return np.asarray(clf.classes_), proba
-
-    classes, proba = fit_predict(xs, y)
-    for _ in range(settings.self_train_rounds):
-        keep = most_confident_per_class(proba, settings.self_train_fraction)
-        pseudo = classes[proba[keep].argmax(axis=1)]
-        # every class keeps its training rows, so the class order stays the same
-        classes, proba = fit_predict(np.vstack([xs, xt[keep]]), np.concatenate([y, pseudo]))
-    return classes, proba
+    *_, last = adapt_rounds(make_classifier, train_pooled, train_labels, train_people,
+                            test_pooled, test_people, settings)
+    return last.classes, last.proba
