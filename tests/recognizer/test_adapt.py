@@ -11,8 +11,9 @@ from sklearn.ensemble import ExtraTreesClassifier
 
 from jsl.cli import main
 from jsl.core.dataset import Dataset, write_manifest
-from jsl.recognizer.adapt import (AdaptSettings, adapt_transfer, balanced_weights,
-                                  most_confident_per_class, standardise_per_person)
+from jsl.recognizer.adapt import (AdaptSettings, adapt_rounds, adapt_transfer,
+                                  balanced_weights, most_confident_per_class,
+                                  standardise_per_person)
 from jsl.recognizer.experiment import ExperimentError
 from jsl.recognizer.skeleton_eval import evaluate_transfer
 
@@ -112,6 +113,24 @@ def test_self_training_refits_on_the_surest_test_instances():
     assert all(len(xs) + 30 <= n <= len(xs) + 33 for n in sizes[1:])
     with pytest.raises(ValueError, match="self_train_fraction"):
         AdaptSettings(self_train_fraction=0.0)
+
+
+def test_every_round_is_yielded_from_the_plain_forest_to_the_last_refit():
+    rng = np.random.default_rng(3)
+    xs, ys, ws = _population(rng, ["s1", "s2"], 6)
+    xt, _, wt = _population(rng, ["p1"], 8, offset=0.5)
+    settings = AdaptSettings(standardise=False, self_train_fraction=0.5, self_train_rounds=2)
+    rounds = list(adapt_rounds(_forest, xs, ys, ws, xt, wt, settings))
+    assert [r.round for r in rounds] == [0, 1, 2]
+    classes, proba = adapt_transfer(_forest, xs, ys, ws, xt, wt, settings)
+    np.testing.assert_array_equal(classes, rounds[-1].classes)
+    np.testing.assert_array_equal(proba, rounds[-1].proba)
+    # round 0 is the forest on the training rows alone; its smoothing changes the shares
+    np.testing.assert_array_equal(rounds[0].forest_proba, _forest().fit(xs, ys).predict_proba(xt))
+    assert not np.array_equal(rounds[0].proba, rounds[0].forest_proba)
+    unsmoothed = AdaptSettings(standardise=False, smooth=False, self_train_rounds=0)
+    only, = adapt_rounds(_forest, xs, ys, ws, xt, wt, unsmoothed)
+    np.testing.assert_array_equal(only.proba, only.forest_proba)
 
 
 # --- end to end: jsl evaluate SYNTH --test-on REAL --adapt ---------------------------------
