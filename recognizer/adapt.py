@@ -23,8 +23,9 @@ within-person smoothing of :mod:`jsl.recognizer.skeleton`:
    the real people's ways of performing from its own surest guesses.
 
 Departures: the paper trains and tests on one person's real recordings and has no such
-step. Per-person standardisation alone hurt real → real leave-one-subject-out on MSRC-12
-(``docs/msrc12.md`` section 3) but helps simulated → real (section 4). CORAL (matching
+step. Per-person standardisation alone hurt real → real leave-one-subject-out on MSRC-12,
+and self-training on each held-out person, with or without it, gained nothing there
+(``docs/msrc12.md`` section 3); both help simulated → real (section 4). CORAL (matching
 the covariance of the simulated pooled vectors to the real ones) and class weights were
 measured and not kept.
 """
