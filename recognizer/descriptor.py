@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Literal
+from typing import Any, Literal
 
 import cv2
 import numpy as np
@@ -126,6 +126,22 @@ def hand_box_px(mask: NDArray[np.bool_], angle_rad: float, *, out_size: int = 32
     return x0, y0, x1 - x0, y1 - y0
 
 
+def _checked_crop(crop_mm: NDArray[np.integer | np.floating], mask: NDArray[np.bool_] | None,
+                  angle_rad: float) -> tuple[NDArray[Any], NDArray[np.bool_]]:
+    """The crop as a 2-D array and its hand mask (the valid pixels when none is given),
+    checked with the angle: one-line ``ValueError`` naming what is wrong."""
+    crop = np.asarray(crop_mm)
+    if crop.ndim != 2:
+        raise ValueError(f"crop_mm must be 2-D (H, W), got shape {crop.shape}")
+    if mask is None:
+        mask = crop > 0
+    elif mask.shape != crop.shape:
+        raise ValueError(f"mask must have shape {crop.shape}, got {mask.shape}")
+    if not np.isfinite(angle_rad):
+        raise ValueError(f"angle_rad must be finite, got {angle_rad}")
+    return crop, mask
+
+
 def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
                    mask: NDArray[np.bool_] | None = None, out_size: int = 32,
                    center_px: tuple[float, float] | None = None,
@@ -195,18 +211,10 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
     gradients in mm per patch pixel do not depend on the distance. The background
     rule (``background_mm``) is a choice the paper leaves open.
     """
-    crop = np.asarray(crop_mm)
-    if crop.ndim != 2:
-        raise ValueError(f"crop_mm must be 2-D (H, W), got shape {crop.shape}")
+    crop, mask = _checked_crop(crop_mm, mask, angle_rad)
     h, w = crop.shape
-    if mask is None:
-        mask = crop > 0
-    elif mask.shape != crop.shape:
-        raise ValueError(f"mask must have shape {crop.shape}, got {mask.shape}")
     if out_size < 2:
         raise ValueError(f"out_size must be at least 2, got {out_size}")
-    if not np.isfinite(angle_rad):
-        raise ValueError(f"angle_rad must be finite, got {angle_rad}")
     if center_px is None:
         center_px = ((w - 1) / 2.0, (h - 1) / 2.0)
     if side_px is None:
@@ -529,16 +537,8 @@ def _box_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
                     sigma_px: float, n_bins: int, signed: bool, window_mm: float,
                     normalize: str | None) -> NDArray[np.float32]:
     """``hand_descriptor(descriptor="hog-box")``: the box's histograms and its size."""
-    crop = np.asarray(crop_mm)
-    if crop.ndim != 2:
-        raise ValueError(f"crop_mm must be 2-D (H, W), got shape {crop.shape}")
-    if mask is None:
-        mask = crop > 0
-    elif mask.shape != crop.shape:
-        raise ValueError(f"mask must have shape {crop.shape}, got {mask.shape}")
+    crop, mask = _checked_crop(crop_mm, mask, angle_rad)
     out = np.zeros(n_descriptor_features(n_cells, "hog-box", n_bins), np.float32)
-    if not np.isfinite(angle_rad):
-        raise ValueError(f"angle_rad must be finite, got {angle_rad}")
     side = float(crop.shape[1]) if side_px is None else float(side_px)
     box = hand_box_px(mask, angle_rad, out_size=out_size, center_px=center_px, side_px=side,
                       target_rad=target_rad)
