@@ -23,7 +23,7 @@ from .arm import ARM_VARIANTS, ArmVariant
 from .crop import HAND_SIZE_MM
 from jsl.core.recording import INFERRED
 
-__all__ = ["FeatureConfig", "HmmConfig", "PRESETS", "PROPOSED_FEATURES", "HAND_BOX_SETTINGS", "SYSTEMS",
+__all__ = ["FeatureConfig", "HmmConfig", "PRESETS", "PROPOSED_FEATURES", "HAND_BLOCKS_SETTINGS", "SYSTEMS",
            "PROTOCOLS", "METHODS", "SUBSETS", "ARM_VARIANTS", "FILLS", "Subset"]
 
 Fill = Literal["hold", "interpolate", "zero"]
@@ -284,43 +284,43 @@ class HmmConfig(_Settings):
 
 #: The project's proposed method: the paper's pipeline with its documented departures,
 #: each described where it is implemented (:class:`FeatureConfig`,
-#: :mod:`jsl.recognizer.segment`, :class:`~jsl.recognizer.pipeline.SignRecognizer`):
-#: atan2 arm angles, hand positions relative to the shoulders, a 5-frame skeleton
-#: smoothing, a hand keypoint and orientation measured on the depth image instead of
-#: taken from the noisy skeleton (searched in a 400 mm window, and also the arm
-#: features' hand point), Otsu restricted to 400 mm around the hand joint's depth and to
-#: 150 mm behind the hand, only the connected part of the hand mask at the keypoint, a
-#: 30 mm silhouette step and a 1.5 px smoothing of the hand's depth in the descriptor.
+#: :mod:`jsl.recognizer.segment`, :mod:`jsl.recognizer.descriptor`,
+#: :class:`~jsl.recognizer.pipeline.SignRecognizer`): atan2 arm angles, hand positions
+#: relative to the shoulders, a 5-frame skeleton smoothing, a hand keypoint and
+#: orientation measured on the depth image instead of taken from the noisy skeleton
+#: (searched in a 400 mm window, and also the arm features' hand point), Otsu restricted
+#: to 400 mm around the hand joint's depth and to 150 mm behind the hand, only the
+#: connected part of the hand mask at the keypoint, a 30 mm silhouette step, and as the
+#: hand's descriptor the oriented-gradient histograms of the segmented hand's box
+#: stretched to the patch plus the box's size (``descriptor="hog-box"``, 9 signed bins),
+#: the best of the descriptors measured on real Kinect v1 handshape crops
+#: (``docs/handshape.md``).
 PROPOSED_FEATURES = FeatureConfig(
     arm_variant="atan2", hand_position=True, smooth_frames=5, keypoint="tip",
     orientation="blob", gate_behind_joint_mm=400.0, max_behind_joint_mm=150.0,
     component="nearest", edge_step_mm=30.0, hand_point="measured", tip_search_mm=400.0,
-    patch_sigma_px=1.5)
+    descriptor="hog-box", n_bins=9)
 
-#: The hand setting measured best on real Kinect v1 handshape crops (``docs/handshape.md``),
-#: as :class:`~jsl.recognizer.pipeline.SignRecognizer` parameters to lay over the
-#: ``"proposed"`` preset: ``SignRecognizer.preset("proposed", **HAND_BOX_SETTINGS)``. The
-#: oriented-gradient histograms of the segmented hand's box stretched to the patch plus
-#: the box's size (``descriptor="hog-box"``, 9 signed bins, no depth smoothing), reduced
-#: by a PCA to 384 directions and a discriminant analysis to 13 values per hand.
-HAND_BOX_SETTINGS: dict[str, Any] = {
-    "features": replace(PROPOSED_FEATURES, descriptor="hog-box", n_bins=9, patch_sigma_px=0.0),
-    "reduction": "pca-lda", "n_pca": 13}
+#: The ``"proposed"`` preset's earlier hand setting, as
+#: :class:`~jsl.recognizer.pipeline.SignRecognizer` parameters to lay over it:
+#: ``SignRecognizer.preset("proposed", **HAND_BLOCKS_SETTINGS)``. The paper's block sums
+#: (eqs. 8-11) of the 250 mm window with the hand's depth smoothed (1.5 px), reduced by a
+#: PCA to 16 values per hand.
+HAND_BLOCKS_SETTINGS: dict[str, Any] = {
+    "features": replace(PROPOSED_FEATURES, descriptor="blocks", n_bins=8, patch_sigma_px=1.5),
+    "reduction": "pca", "n_pca": 16}
 
 #: Named recognizer settings: every constructor parameter of
 #: :class:`~jsl.recognizer.pipeline.SignRecognizer` but ``subset`` and ``random_state``.
-#: ``"proposed"`` adds to :data:`PROPOSED_FEATURES` 16 PCA components per hand instead of
-#: 8 and separate arm and hand HMM streams whose log-likelihoods are summed with the arm
-#: weighted 0.35, its Gaussians widened 3x for scoring (chosen on the paper's dataset
-#: preset, seeds 0 and 1, checked on seeds 2 and 3). HMM topology, states and mixtures
-#: stay the paper's in every preset. The hand setting measured best on real Kinect v1
-#: handshape crops (``descriptor="hog-box"``, ``n_bins=9``, ``patch_sigma_px=0``,
-#: ``reduction="pca-lda"``, ``n_pca=13``: :data:`HAND_BOX_SETTINGS`) is an option, not
-#: yet in this preset: better on isolated signs in Table IV's protocol, not yet measured
-#: on continuous signing (``docs/handshape.md``).
+#: ``"proposed"`` adds to :data:`PROPOSED_FEATURES` a PCA of each hand's descriptor to
+#: 384 directions followed by a discriminant analysis of the training frames' signs to
+#: 13 values per hand (``reduction="pca-lda"``), and separate arm and hand HMM streams
+#: whose log-likelihoods are summed with the arm weighted 0.35, its Gaussians widened
+#: 3x for scoring (chosen on the paper's dataset preset, seeds 0 and 1, checked on seeds
+#: 2 and 3). HMM topology, states and mixtures stay the paper's in every preset.
 PRESETS: dict[str, dict[str, Any]] = {
-    "proposed": {"features": PROPOSED_FEATURES, "hmm": HmmConfig(), "n_pca": 16,
-                 "pca_shared": False, "reduction": "pca", "arm_weight": 0.35,
+    "proposed": {"features": PROPOSED_FEATURES, "hmm": HmmConfig(), "n_pca": 13,
+                 "pca_shared": False, "reduction": "pca-lda", "arm_weight": 0.35,
                  "arm_covar_scale": 3.0, "hand_covar_scale": 1.0},
     "paper": {"features": FeatureConfig(), "hmm": HmmConfig(), "n_pca": 8,
               "pca_shared": False, "reduction": "pca", "arm_weight": None,
