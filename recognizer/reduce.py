@@ -171,8 +171,10 @@ def _lda_projection(rows: NDArray[np.float64], labels: NDArray[Any], n_component
     """
     if n_prior is not None and min(n_prior, rows.shape[0] - 1) < rows.shape[1]:
         k = max(1, min(n_prior, rows.shape[0] - 1))
-        pca = PCA(n_components=k, svd_solver="randomized" if k < rows.shape[1] // 4 else "full",
-                  random_state=0).fit(rows)
+        # many more frames than values: the exact eigenvectors of the covariance are
+        # cheaper than a (randomised) SVD of the frames
+        solver = "covariance_eigh" if rows.shape[0] >= 2 * rows.shape[1] else "full"
+        pca = PCA(n_components=k, svd_solver=solver).fit(rows)
         proj = _lda_projection(pca.transform(rows), labels, n_components)
         proj.components_ = proj.components_ @ pca.components_
         proj.mean_ = pca.mean_

@@ -89,7 +89,7 @@ def test_main_writes_json_and_rejects_bad_folders(folder: Path, tmp_path: Path, 
 
 
 def test_evaluate_hand_box_descriptor(folder: Path):
-    """``"hog-box"`` (``HAND_BOX_SETTINGS``): the hand's box histograms (9 signed bins) and
+    """``"hog-box"`` (the ``proposed`` preset's): the hand's box histograms (9 signed bins) and
     its 4 size values; the single-object
     rule of the segmentation is recorded (here the body is 300 mm behind: it keeps Otsu's
     split)."""
