@@ -33,12 +33,21 @@ ACCEPT_ALL = SpotterConfig(margin_per_frame=-np.inf)
 
 
 @pytest.fixture(scope="module")
-def clean_model(tmp_path_factory):
-    """The proposed recognizer trained on clean single signs (aiko, 2000 mm, 6 repetitions)."""
+def aiko_model(tmp_path_factory):
+    """The proposed recognizer trained on single signs of one signer (aiko, 2000 mm, 6
+    repetitions) with the default Kinect v1 depth and skeleton noise.
+
+    Not noise-free clips: without sensor noise a hand held still is the same image in
+    every frame of a clip, so the hand reduction, which measures each direction against
+    its spread within a sign, finds the resting hand's exact pose a sharp cue of a sign;
+    a sentence that rests that hand a little differently then loses the sign (the last
+    *come* of the sentence below was read as *west*, its hand stream 12,000 below the
+    others in log-likelihood). A real sensor's noise gives that spread.
+    """
     from jsl.recognizer.experiment import train_model
     root = tmp_path_factory.mktemp("stream")
     config = preset_config("quick", signs=WORDS, subjects=("aiko",), distances_mm=(2000.0,),
-                           repetitions=6, seed=2, noise="ideal", skeleton_noise=0.0)
+                           repetitions=6, seed=2, noise="kinect_v1", skeleton_noise=1.0)
     data = generate(root / "signs", config, workers=1, progress=False)
     path = train_model(data, root / "model.npz")
     return path, data
@@ -61,8 +70,8 @@ def clean_sentence():
     return _sentence(("west", "meet", "heavy", "come"), seed=9)
 
 
-def test_known_sentence_is_recognised_in_order(clean_model, clean_sentence):
-    model = load_model(clean_model[0])
+def test_known_sentence_is_recognised_in_order(aiko_model, clean_sentence):
+    model = load_model(aiko_model[0])
     rec = clean_sentence
     events = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec)
     assert [e.sign for e in events] == ["west", "meet", "heavy", "come"]
@@ -76,8 +85,8 @@ def test_known_sentence_is_recognised_in_order(clean_model, clean_sentence):
     assert all(-10 <= lat <= 30 for lat in score["latency_frames"]), score["latency_frames"]
 
 
-def test_frames_one_at_a_time_equal_the_whole_recording(clean_model, clean_sentence):
-    model = load_model(clean_model[0])
+def test_frames_one_at_a_time_equal_the_whole_recording(aiko_model, clean_sentence):
+    model = load_model(aiko_model[0])
     rec = clean_sentence
     whole = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics).run(rec)
     live = StreamRecognizer(model, ACCEPT_ALL, intrinsics=rec.intrinsics)
@@ -105,9 +114,9 @@ def test_frames_one_at_a_time_equal_the_whole_recording(clean_model, clean_sente
     assert events == whole and len(events) >= 3
 
 
-def test_idle_stream_yields_no_signs(clean_model):
+def test_idle_stream_yields_no_signs(aiko_model):
     """Rest with fidgets, Kinect depth and skeleton noise: nothing is a sign."""
-    model = load_model(clean_model[0])
+    model = load_model(aiko_model[0])
     rec = _sentence((), seed=3, p_idle=1.0, lead_s=(2.0, 2.2), noise="kinect_v1",
                     skeleton_noise=1.0)
     assert rec.meta["words"] == [] and [s["kind"] for s in rec.meta["segments"]] == ["idle", "idle"]
@@ -119,9 +128,9 @@ def test_idle_stream_yields_no_signs(clean_model):
     assert StreamRecognizer(model, loose, intrinsics=rec.intrinsics).run(rec) != []
 
 
-def test_cli_stream_prints_each_sign_and_rejects_bad_input(clean_model, clean_sentence,
+def test_cli_stream_prints_each_sign_and_rejects_bad_input(aiko_model, clean_sentence,
                                                           tmp_path, capsys):
-    model_path, data = clean_model
+    model_path, data = aiko_model
     path = save_recording(tmp_path / "sentence.npz", clean_sentence)
     capsys.readouterr()
     assert main(["recognize", str(model_path), str(path), "--stream", "--margin=-1e9"]) == 0
@@ -147,7 +156,7 @@ def test_cli_stream_prints_each_sign_and_rejects_bad_input(clean_model, clean_se
     assert "no sentence recordings" in capsys.readouterr().err
 
 
-def test_cli_stream_reads_a_capture_folder_as_it_is_written(clean_model, clean_sentence,
+def test_cli_stream_reads_a_capture_folder_as_it_is_written(aiko_model, clean_sentence,
                                                             tmp_path, capsys):
     """A live source: the same signs from a capture folder that a writer fills frame by
     frame while ``jsl recognize --stream`` reads it, as from the whole recording."""
@@ -155,7 +164,7 @@ def test_cli_stream_reads_a_capture_folder_as_it_is_written(clean_model, clean_s
     import time
 
     from jsl.core.live import CaptureWriter
-    model_path, _ = clean_model
+    model_path, _ = aiko_model
     rec = clean_sentence
     path = save_recording(tmp_path / "sentence.npz", rec)
     capsys.readouterr()
@@ -180,8 +189,8 @@ def test_cli_stream_reads_a_capture_folder_as_it_is_written(clean_model, clean_s
     assert "a capture folder is read with --stream" in capsys.readouterr().err
 
 
-def test_evaluate_stream_on_a_generated_sentence(clean_model, tmp_path, capsys):
-    model_path, _ = clean_model
+def test_evaluate_stream_on_a_generated_sentence(aiko_model, tmp_path, capsys):
+    model_path, _ = aiko_model
     out = tmp_path / "sent"
     assert main(["generate", "--out", str(out), "--sentences", "1", "--sentence-length", "2-2",
                  "--signs", ",".join(WORDS), "--subjects", "aiko", "--distances", "2000",
@@ -200,8 +209,8 @@ def test_evaluate_stream_on_a_generated_sentence(clean_model, tmp_path, capsys):
     assert [d["sign"] for d in sent["detections"]] == sent["reference"]
 
 
-def test_direct_transitions_are_split_and_early_decisions_come_sooner(clean_model):
-    model = load_model(clean_model[0])
+def test_direct_transitions_are_split_and_early_decisions_come_sooner(aiko_model):
+    model = load_model(aiko_model[0])
     rec = _sentence(("meet", "heavy", "west"), seed=4, p_direct=1.0)
     segs = rec.meta["segments"]
     assert segs[0]["end_frame"] + 1 == segs[1]["start_frame"]      # no rest in between
@@ -229,13 +238,13 @@ def test_direct_transitions_are_split_and_early_decisions_come_sooner(clean_mode
 
 
 
-def test_training_in_context_adds_a_garbage_model_that_rejects_oov(clean_model, tmp_path,
+def test_training_in_context_adds_a_garbage_model_that_rejects_oov(aiko_model, tmp_path,
                                                                   capsys):
     """``jsl train --context``: the out-of-vocabulary movements of training sentences give
     the garbage class; a stream of only such movements then yields no sign, while a
     sentence of signs is still recognised in order."""
     from jsl.recognizer.context import GARBAGE
-    _, data = clean_model
+    _, data = aiko_model
     ctx = tmp_path / "ctx"
     assert main(["generate", "--out", str(ctx), "--sentences", "3", "--sentence-length", "1-1",
                  "--signs", ",".join(WORDS), "--subjects", "aiko", "--distances", "2000",
