@@ -25,10 +25,9 @@ from jsl.sim.skeleton_noise import SkeletonNoise
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
 WORDS = ("meet", "come", "heavy", "west")
-#: Rejection off: a model trained on 24 clips of one signer is too narrow for the threshold
-#: model (margins of correct signs measured from -19 to -0.3 per frame, where models trained
-#: on the paper preset give -6 to -1), so these tests check segmentation, splitting and
-#: classification; rejection is measured in the README's evaluation.
+#: Rejection off: these tests check segmentation, splitting and classification, each sign
+#: scored against the others only; rejection by the threshold model is measured in
+#: docs/continuous.md (and by the garbage model in the last test).
 ACCEPT_ALL = SpotterConfig(margin_per_frame=-np.inf)
 
 
