@@ -305,10 +305,10 @@ PROPOSED_FEATURES = FeatureConfig(
 #: :class:`~jsl.recognizer.pipeline.SignRecognizer` parameters to lay over it:
 #: ``SignRecognizer.preset("proposed", **HAND_BLOCKS_SETTINGS)``. The paper's block sums
 #: (eqs. 8-11) of the 250 mm window with the hand's depth smoothed (1.5 px), reduced by a
-#: PCA to 16 values per hand, the hand stream's Gaussians as fitted.
+#: PCA to 16 values per hand.
 HAND_BLOCKS_SETTINGS: dict[str, Any] = {
     "features": replace(PROPOSED_FEATURES, descriptor="blocks", n_bins=8, patch_sigma_px=1.5),
-    "reduction": "pca", "n_pca": 16, "hand_covar_scale": 1.0}
+    "reduction": "pca", "n_pca": 16}
 
 #: Named recognizer settings: every constructor parameter of
 #: :class:`~jsl.recognizer.pipeline.SignRecognizer` but ``subset`` and ``random_state``.
@@ -317,13 +317,11 @@ HAND_BLOCKS_SETTINGS: dict[str, Any] = {
 #: 13 values per hand (``reduction="pca-lda"``), and separate arm and hand HMM streams
 #: whose log-likelihoods are summed with the arm weighted 0.35, its Gaussians widened
 #: 3x for scoring (chosen on the paper's dataset preset, seeds 0 and 1, checked on seeds
-#: 2 and 3), the hand stream's 2x (chosen with the box descriptor on seeds 0 and 2,
-#: checked on seeds 3 and 4). HMM topology, states and mixtures stay the paper's in every
-#: preset.
+#: 2 and 3). HMM topology, states and mixtures stay the paper's in every preset.
 PRESETS: dict[str, dict[str, Any]] = {
     "proposed": {"features": PROPOSED_FEATURES, "hmm": HmmConfig(), "n_pca": 13,
                  "pca_shared": False, "reduction": "pca-lda", "arm_weight": 0.35,
-                 "arm_covar_scale": 3.0, "hand_covar_scale": 2.0},
+                 "arm_covar_scale": 3.0, "hand_covar_scale": 1.0},
     "paper": {"features": FeatureConfig(), "hmm": HmmConfig(), "n_pca": 8,
               "pca_shared": False, "reduction": "pca", "arm_weight": None,
               "arm_covar_scale": 1.0, "hand_covar_scale": 1.0},
