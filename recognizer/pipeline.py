@@ -64,12 +64,12 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     hmm : HmmConfig, default ``HmmConfig()``
         HMM training (:class:`~jsl.recognizer.hmm.HmmSignClassifier`): 3 states and 5
         mixtures per sign, the paper's.
-    n_pca : int, default 16
+    n_pca : int, default 13
         Components per hand of the hand reduction (proposed method; the paper's 8 in the
         ``"paper"`` preset).
     pca_shared : bool, default False
         One PCA for both hands instead of one per hand.
-    reduction : {"pca", "lda", "pca-lda"}, default "pca"
+    reduction : {"pca", "lda", "pca-lda"}, default "pca-lda"
         How the hand descriptors are reduced to ``n_pca`` values per hand
         (:class:`~jsl.recognizer.reduce.HandPCA` ``method``): the paper's PCA, or
         (departure) a linear discriminant analysis with each training frame labelled
