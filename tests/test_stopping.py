@@ -127,10 +127,17 @@ def test_evaluate_stopped_by_a_signal_leaves_no_workers_and_no_output(tiny_datas
                                                                        signum):
     data = tiny_dataset
     out = tmp_path / "results.json"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "jsl.cli", "evaluate", str(data), "--workers", "2",
-         "--method", "proposed", "--json", str(out)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # the command starts with Ctrl-C's default action, as from a terminal's foreground:
+    # a suite run as a background job has SIGINT ignored, a child inherits that, and
+    # Python then never raises KeyboardInterrupt
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "jsl.cli", "evaluate", str(data), "--workers", "2",
+             "--method", "proposed", "--json", str(out)],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     try:
         everyone = set(_workers_of(proc.pid, 60.0)) | set(_descendants(proc.pid))
         time.sleep(0.5)                           # the workers are importing or working
