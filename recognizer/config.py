@@ -9,9 +9,9 @@
 pipeline exactly, §III) and ``"conventional"`` (the Sato et al. baseline, §IV).
 
 Every list of names the recognizer accepts is defined here once (:data:`METHODS`,
-:data:`SUBSETS`, :data:`ARM_VARIANTS`, :data:`FILLS`, :data:`SYSTEMS`); the command line
-reads its choices from here (and the sensor names from :mod:`jsl.core.sensors`). This
-module imports no OpenCV, scikit-learn or hmmlearn.
+:data:`SUBSETS`, :data:`ARM_VARIANTS`, :data:`FILLS`, :data:`DESCRIPTORS`,
+:data:`SYSTEMS`); the command line reads its choices from here (and the sensor names from
+:mod:`jsl.core.sensors`). This module imports no OpenCV, scikit-learn or hmmlearn.
 """
 
 from __future__ import annotations
@@ -23,12 +23,14 @@ from .arm import ARM_VARIANTS, ArmVariant
 from .crop import HAND_SIZE_MM
 from jsl.core.recording import INFERRED
 
-__all__ = ["FeatureConfig", "HmmConfig", "PRESETS", "PROPOSED_FEATURES", "HAND_BLOCKS_SETTINGS", "SYSTEMS",
-           "PROTOCOLS", "METHODS", "SUBSETS", "ARM_VARIANTS", "FILLS", "Subset"]
+__all__ = ["FeatureConfig", "HmmConfig", "PRESETS", "PROPOSED_FEATURES", "HAND_BLOCKS_SETTINGS",
+           "SYSTEMS", "PROTOCOLS", "METHODS", "SUBSETS", "ARM_VARIANTS", "FILLS", "DESCRIPTORS",
+           "Subset"]
 
 Fill = Literal["hold", "interpolate", "zero"]
 Method = Literal["proposed", "conventional"]
 Subset = Literal["both", "arm", "hand"]
+Descriptor = Literal["blocks", "hog", "hog-box"]
 
 #: Feature methods: the paper's depth features, or the 2-D appearance baseline.
 METHODS: tuple[str, ...] = get_args(Method)
@@ -37,6 +39,11 @@ METHODS: tuple[str, ...] = get_args(Method)
 SUBSETS: tuple[str, ...] = get_args(Subset)
 #: How invalid joints and hand features are filled over time.
 FILLS: tuple[str, ...] = get_args(Fill)
+#: Stage 4's descriptor kinds (:func:`~jsl.recognizer.descriptor.hand_descriptor`): the
+#: paper's block sums (eqs. 8-11), histograms of oriented depth gradients in cells
+#: normalised over blocks of cells (departure, HOG-like), or those histograms of the
+#: hand's box stretched to fill the patch, followed by the box's size (departure).
+DESCRIPTORS: tuple[str, ...] = get_args(Descriptor)
 #: Options only the proposed method reads; with ``method="conventional"`` they must keep
 #: their defaults (a set value would be silently ignored).
 _PROPOSED_ONLY = ("arm_variant", "hand_position", "smooth_frames", "hand_point")
@@ -172,7 +179,7 @@ class FeatureConfig(_Settings):
     n_blocks: int = 8
     gradient_on: Literal["hand", "all"] = "hand"
     normalize: Literal["l2"] | None = None
-    descriptor: Literal["blocks", "hog", "hog-box"] = "blocks"
+    descriptor: Descriptor = "blocks"
     n_bins: int = 8
     signed_bins: bool = True
     min_hand_px: int = 10
@@ -222,8 +229,8 @@ class FeatureConfig(_Settings):
                     raise ValueError(f"{name}={getattr(self, name)!r} is an option of the "
                                      "proposed method; the conventional baseline does not "
                                      "read it")
-        if self.descriptor not in ("blocks", "hog", "hog-box"):
-            raise ValueError(f"descriptor must be 'blocks', 'hog' or 'hog-box', got "
+        if self.descriptor not in DESCRIPTORS:
+            raise ValueError(f"descriptor must be one of {', '.join(DESCRIPTORS)}, got "
                              f"{self.descriptor!r}")
         if self.descriptor != "blocks" and (self.n_bins < 2 or self.n_blocks < 2):
             raise ValueError(f"descriptor={self.descriptor!r} needs n_bins >= 2 and "

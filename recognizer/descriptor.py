@@ -27,17 +27,12 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from .config import DESCRIPTORS, Descriptor
 from .crop import HAND_SIZE_MM
 
 __all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "gradient_blocks",
            "gradient_histograms", "cell_histograms", "hand_descriptor", "n_descriptor_features",
            "DESCRIPTORS", "BOX_VALUES", "UP_RAD"]
-
-#: Descriptor kinds: the paper's block sums (eqs. 8-11), histograms of oriented depth
-#: gradients in cells normalised over blocks of cells (departure, HOG-like), or those
-#: histograms of the hand's box stretched to fill the patch, followed by the box's size
-#: (departure, ``"hog-box"``).
-DESCRIPTORS: tuple[str, ...] = ("blocks", "hog", "hog-box")
 
 #: ``"hog-box"``: values appended after the histograms (:func:`hand_descriptor`).
 BOX_VALUES = 4
@@ -432,7 +427,7 @@ def hand_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
                     background_mm: float | None = None, edge_step_mm: float = 0.0,
                     sigma_px: float = 0.0, gradient_on: Literal["hand", "all"] = "hand",
                     normalize: Literal["l2"] | None = None,
-                    descriptor: Literal["blocks", "hog", "hog-box"] = "blocks", n_bins: int = 8,
+                    descriptor: Descriptor = "blocks", n_bins: int = 8,
                     signed: bool = True, window_mm: float = HAND_SIZE_MM) -> NDArray[np.float32]:
     """Stage 4 (§III-C-2, eqs. 8-11): the 256-value depth-gradient descriptor of one hand.
 
