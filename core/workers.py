@@ -81,18 +81,20 @@ def process_pool(workers: int) -> Iterator[ProcessPoolExecutor]:
 
 
 def _terminate(pool: ProcessPoolExecutor) -> None:
-    """Stop ``pool`` now: cancel what is queued, end its processes, release its queues."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
+    """Stop ``pool`` now: cancel what is queued, end its processes, and wait until its
+    manager thread has failed the running tasks' futures and released the queues."""
+    # ``shutdown`` drops the pool's references to both; the thread keeps using them
+    processes = getattr(pool, "_processes", None) or {}
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
-    # a worker the manager thread started meanwhile is ended too
-    processes += [p for p in (getattr(pool, "_processes", None) or {}).values()
-                  if p not in processes]
-    for proc in processes:
+    workers = list(processes.values())    # including one started meanwhile
+    for proc in workers:
         if proc.is_alive():
             proc.terminate()
-    for proc in processes:
+    for proc in workers:
         proc.join(_JOIN_TIMEOUT_S)
         if proc.is_alive():
             proc.kill()
             proc.join()
-    pool.shutdown(wait=True)              # the manager thread sees the dead workers and ends
+    if manager is not None:               # it sees the dead workers and ends
+        manager.join(_JOIN_TIMEOUT_S)

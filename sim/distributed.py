@@ -130,9 +130,9 @@ def connect(*, scheduler: str | Client | None = None,
 
     n = parse_cluster(cluster)           # type: ignore[arg-type]
     method = dask.config.get("distributed.worker.multiprocessing-method", "spawn")
-    # Nannies export their pre-spawn environment into this process: undo that on exit.
-    keys = set(dask.config.get("distributed.nanny.pre-spawn-environ", {})) | {"PYTHONHASHSEED"}
-    saved = {k: os.environ.get(k) for k in keys}
+    # Nannies export their pre-spawn environment (and PYTHONHASHSEED, __DASK_PARENT_PID)
+    # into this process: undo that on exit.
+    saved = dict(os.environ)
     # Held for the cluster's whole life: nannies read it at every (re)start of a worker.
     with dask.config.set({
             "distributed.worker.multiprocessing-method":
@@ -153,11 +153,9 @@ def connect(*, scheduler: str | Client | None = None,
             finally:
                 local.close()
         finally:
-            for k, v in saved.items():
-                if v is None:
-                    os.environ.pop(k, None)
-                else:
-                    os.environ[k] = v
+            for k in set(os.environ) - set(saved):
+                del os.environ[k]
+            os.environ.update(saved)
 
 
 def _wait_for_workers(client: Client) -> None:
