@@ -170,14 +170,10 @@ def _lda_projection(rows: NDArray[np.float64], labels: NDArray[Any], n_component
     get weight 0. One label (nothing to discriminate) gives the PCA's first direction.
     """
     if n_prior is not None and min(n_prior, rows.shape[0] - 1) < rows.shape[1]:
-        k = max(1, min(n_prior, rows.shape[0] - 1))
-        # many more frames than values: the exact eigenvectors of the covariance are
-        # cheaper than a (randomised) SVD of the frames
-        solver = "covariance_eigh" if rows.shape[0] >= 2 * rows.shape[1] else "full"
-        pca = PCA(n_components=k, svd_solver=solver).fit(rows)
-        proj = _lda_projection(pca.transform(rows), labels, n_components)
-        proj.components_ = proj.components_ @ pca.components_
-        proj.mean_ = pca.mean_
+        mean, directions = _principal_directions(rows, max(1, min(n_prior, rows.shape[0] - 1)))
+        proj = _lda_projection((rows - mean) @ directions.T, labels, n_components)
+        proj.components_ = proj.components_ @ directions
+        proj.mean_ = mean
         proj.n_features_in_ = rows.shape[1]
         return proj
     mean = rows.mean(axis=0)
@@ -210,6 +206,23 @@ def _lda_projection(rows: NDArray[np.float64], labels: NDArray[Any], n_component
     proj.n_features_in_ = rows.shape[1]
     proj.whiten = False
     return proj
+
+
+def _principal_directions(rows: NDArray[np.float64], k: int
+                          ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The mean of ``rows`` (n, D) and their ``k`` principal directions (k, D), largest
+    variance first: exact, as a full PCA gives them.
+
+    With many more frames than values, only the top ``k`` eigenvectors of the covariance
+    are computed (cheaper than an SVD of the frames, and than all D eigenvectors).
+    """
+    mean = rows.mean(axis=0)
+    centred = rows - mean
+    n, d = rows.shape
+    if n >= 2 * d:
+        _, vectors = eigh(centred.T @ centred, subset_by_index=[d - k, d - 1], driver="evr")
+        return mean, np.ascontiguousarray(vectors[:, ::-1].T)
+    return mean, np.linalg.svd(centred, full_matrices=False)[2][:k]
 
 
 def n_proposed_features(features: str = "both", *, arm_variant: ArmVariant = "paper",

@@ -227,6 +227,24 @@ def test_hand_pca_lda_is_the_discriminant_of_the_principal_components():
         HandPCA(method="pca-lda").fit(np.concatenate([X, X], axis=1))
 
 
+@pytest.mark.parametrize("n", [30, 400])        # fewer, and many more frames than values
+def test_principal_directions_are_the_pca_components(n):
+    """The top-k eigenvectors of the covariance (many frames) or the SVD (few frames):
+    the PCA's components, largest variance first, up to sign."""
+    from sklearn.decomposition import PCA
+
+    from jsl.recognizer.reduce import _principal_directions
+    rng = np.random.default_rng(6)
+    d, k = 40, 7
+    X = rng.normal(size=(n, d)) * np.geomspace(10.0, 0.1, d) + 3.0
+    mean, directions = _principal_directions(X, k)
+    ref = PCA(n_components=k, svd_solver="full").fit(X)
+    np.testing.assert_allclose(mean, ref.mean_, atol=1e-12)
+    assert directions.shape == (k, d)
+    np.testing.assert_allclose(np.abs((directions * ref.components_).sum(axis=1)), 1.0,
+                               atol=1e-9)
+
+
 def test_intrinsics_used_for_projection(rec):
     """Changing the focal length changes the crops (features), not the arm angles."""
     from jsl.recognizer import Intrinsics
