@@ -103,17 +103,28 @@ def hand_box_px(mask: NDArray[np.bool_], angle_rad: float, *, out_size: int = 32
         the sides measure the hand. None for an empty mask.
     """
     h, w = mask.shape
+    center_px, side = _window(center_px, side_px, w, h)
+    return _box_in_window(mask, _affine_inverse(float(angle_rad), center_px, side, out_size,
+                                                target_rad), out_size, side)
+
+
+def _window(center_px: tuple[float, float] | None, side_px: float | None, w: int, h: int
+            ) -> tuple[tuple[float, float], float]:
+    """The defaults of ``center_px`` (the crop's centre) and ``side_px`` (its width)."""
     if center_px is None:
         center_px = ((w - 1) / 2.0, (h - 1) / 2.0)
-    if side_px is None:
-        side_px = float(w)
+    return center_px, float(w) if side_px is None else float(side_px)
+
+
+def _box_in_window(mask: NDArray[np.bool_], m: NDArray[np.float64], out_size: int,
+                   side_px: float) -> tuple[float, float, float, float] | None:
+    """:func:`hand_box_px` of the window whose patch-to-crop map is ``m``."""
     points = cv2.findNonZero(mask.view(np.uint8))
     if points is None:
         return None
-    inverse = cv2.invertAffineTransform(
-        _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad))
+    inverse = cv2.invertAffineTransform(m)
     uv = points.reshape(-1, 2).astype(np.float64)
-    half = 0.5 * out_size / float(side_px)     # half a crop pixel in patch pixels
+    half = 0.5 * out_size / side_px     # half a crop pixel in patch pixels
     x = uv @ inverse[0, :2]
     y = uv @ inverse[1, :2]
     x0, x1 = float(x.min()) + inverse[0, 2] - half, float(x.max()) + inverse[0, 2] + half
@@ -210,21 +221,28 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
     h, w = crop.shape
     if out_size < 2:
         raise ValueError(f"out_size must be at least 2, got {out_size}")
-    if center_px is None:
-        center_px = ((w - 1) / 2.0, (h - 1) / 2.0)
-    if side_px is None:
-        side_px = float(w)
+    center_px, side = _window(center_px, side_px, w, h)
     if not mask.any():
         return (np.zeros((out_size, out_size), np.float32),
                 np.zeros((out_size, out_size), bool))
-    crop_f = crop.astype(np.float32)
-    ref = (float(crop_f[mask].max()) + edge_step_mm if background_mm is None
+    # the float32 of the far-most hand depth (rounding is monotonic: the max's rounding)
+    ref = (float(np.float32(crop[mask].max())) + edge_step_mm if background_mm is None
            else float(background_mm))
-    img = np.where(mask, crop_f - np.float32(ref), np.float32(0.0))
-    m = _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad)
-    weight = mask.astype(np.float32)
-    if box_px is not None:
-        m, img, weight = _box_map(m, box_px, out_size, img, weight)
+    m = _affine_inverse(float(angle_rad), center_px, side, out_size, target_rad)
+    return _resampled(crop, mask, m, out_size, ref, sigma_px, interpolation, box_px)
+
+
+def _resampled(crop: NDArray[Any], mask: NDArray[np.bool_], m: NDArray[np.float64],
+               out_size: int, ref_mm: float, sigma_px: float, interpolation: int,
+               box_px: tuple[float, float, float, float] | None,
+               ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+    """:func:`normalize_hand` of a checked crop with a non-empty mask: ``m`` the window's
+    patch-to-crop map, ``ref_mm`` the background depth."""
+    if box_px is None:
+        img = np.where(mask, crop.astype(np.float32) - np.float32(ref_mm), np.float32(0.0))
+        weight = mask.astype(np.float32)
+    else:
+        m, img, weight = _box_map(m, box_px, out_size, crop, mask, ref_mm)
     flags = interpolation | cv2.WARP_INVERSE_MAP
     patch = cv2.warpAffine(img, m, (out_size, out_size), flags=flags,
                            borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
@@ -241,10 +259,11 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
 
 
 def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], out_size: int,
-             img: NDArray[np.float32], weight: NDArray[np.float32]
+             crop: NDArray[Any], mask: NDArray[np.bool_], ref_mm: float,
              ) -> tuple[NDArray[np.float64], NDArray[np.float32], NDArray[np.float32]]:
-    """The window map ``m`` narrowed to ``box_px``, and the image and mask weight
-    anti-aliased for it (see :func:`normalize_hand`)."""
+    """The window map ``m`` narrowed to ``box_px``, and the image (hand depths relative
+    to ``ref_mm``, 0 elsewhere) and the mask weight, anti-aliased for it, over the hand's
+    bounding rectangle and the filter's reach only (see :func:`normalize_hand`)."""
     x0, y0, wx, wy = box_px
     sx, sy = max(wx, 1e-6) / out_size, max(wy, 1e-6) / out_size
     a = m[:, :2]
@@ -252,17 +271,18 @@ def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], 
     narrowed = np.hstack([a * np.array([sx, sy]), (a @ centre + m[:, 2])[:, None]])
     span_px = 0.5 * float(np.hypot(*narrowed[:, 0]) + np.hypot(*narrowed[:, 1]))
     sigma = BOX_PREFILTER * span_px
-    # only the hand's bounding rectangle (and the filter's reach) is resampled
-    col, row, n_cols, n_rows = cv2.boundingRect((weight > 0).view(np.uint8))
+    col, row, n_cols, n_rows = cv2.boundingRect(mask.view(np.uint8))
     pad = int(math.ceil(3 * sigma)) + 2
     r0, c0 = max(row - pad, 0), max(col - pad, 0)
-    r1 = min(row + n_rows + pad, img.shape[0])
-    c1 = min(col + n_cols + pad, img.shape[1])
+    r1 = min(row + n_rows + pad, crop.shape[0])
+    c1 = min(col + n_cols + pad, crop.shape[1])
     narrowed[:, 2] -= (c0, r0)
-    both = cv2.merge([img[r0:r1, c0:c1], weight[r0:r1, c0:c1]])
+    inside = mask[r0:r1, c0:c1]
+    img = np.where(inside, crop[r0:r1, c0:c1].astype(np.float32) - np.float32(ref_mm),
+                   np.float32(0.0))
+    weight = inside.astype(np.float32)
     if sigma > 0.3:
-        both = cv2.GaussianBlur(both, (0, 0), sigma)
-    img, weight = cv2.split(both)
+        img, weight = cv2.split(cv2.GaussianBlur(cv2.merge([img, weight]), (0, 0), sigma))
     return narrowed, img, weight
 
 
@@ -359,9 +379,8 @@ def gradient_histograms(patch_mm: NDArray[np.float32],
                          f"{n_cells} (>= 2), got shape {p.shape}")
     if n_bins < 2:
         raise ValueError(f"n_bins must be at least 2, got {n_bins}")
-    cells = cell_histograms(p, patch_mask, n_cells=n_cells, n_bins=n_bins, signed=signed)
-    blocks = np.concatenate([cells[:-1, :-1], cells[:-1, 1:], cells[1:, :-1], cells[1:, 1:]],
-                            axis=2).reshape(-1, 4 * n_bins)
+    slots = _cell_slots(p, patch_mask, n_cells, n_bins, signed)
+    blocks = slots.ravel()[_block_index(n_cells, n_bins)]    # (n_cells − 1)², 4 n_bins
     eps = 1e-3
     blocks /= np.sqrt(np.einsum("ij,ij->i", blocks, blocks) + eps)[:, None]
     np.minimum(blocks, clip, out=blocks)
@@ -375,7 +394,19 @@ def cell_histograms(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_]
     (n_cells, n_cells, n_bins): per cell, each pixel's gradient magnitude split between
     the two orientation bins nearest its direction (bin ``k`` centred at
     ``(k + 0.5) · span / n_bins``, circularly)."""
-    n = patch_mm.shape[0]
+    slots = _cell_slots(patch_mm, patch_mask, n_cells, n_bins, signed)
+    return slots[:, 1:n_bins + 1].reshape(n_cells, n_cells, n_bins)
+
+
+def _cell_slots(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None,
+                n_cells: int, n_bins: int, signed: bool) -> NDArray[np.float64]:
+    """:func:`cell_histograms` as (n_cells², n_bins + 2) slots per cell, the histogram in
+    slots 1 .. n_bins (the two outer slots are the circular wrap, already folded in).
+
+    Two ``np.bincount`` over (cell, slot) indices vote every pixel at once: slot
+    ``s = bin + 1``; the lower of the two bins a pixel votes into is ``floor(pos) − 1``,
+    in −1 .. n_bins − 1, the upper one up to n_bins.
+    """
     dx = cv2.Sobel(patch_mm, cv2.CV_32F, 1, 0, ksize=1, scale=0.5,
                    borderType=cv2.BORDER_REPLICATE)
     dy = cv2.Sobel(patch_mm, cv2.CV_32F, 0, 1, ksize=1, scale=0.5,
@@ -385,20 +416,36 @@ def cell_histograms(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_]
         mag *= patch_mask
     if not signed:
         ang[ang >= np.pi] -= np.float32(np.pi)
-    # slot s = bin + 1 of a cell's n_bins + 2 slots: the lower of the two bins a pixel
-    # votes into is floor(pos) − 1, in −1 .. n_bins − 1; the upper one up to n_bins
-    pos = ang.ravel() * np.float32(n_bins / (2 * np.pi if signed else np.pi)) + np.float32(0.5)
+    pos = ang.reshape(-1)
+    pos *= np.float32(n_bins / (2 * np.pi if signed else np.pi))
+    pos += np.float32(0.5)
     lo = pos.astype(np.intp)
-    w_hi = (pos - lo).astype(np.float64) * mag.ravel()
-    w_lo = mag.ravel() - w_hi
+    w_hi = pos - lo                                     # float64, exact
+    mag = mag.reshape(-1)
+    w_hi *= mag
+    w_lo = mag - w_hi
     stride = n_bins + 2
-    base = _cell_offsets(n, n_cells, stride)
+    index = _cell_offsets(patch_mm.shape[0], n_cells, stride) + lo
     size = n_cells * n_cells * stride
-    hist = (np.bincount(base + lo, w_lo, size)
-            + np.bincount(base + lo + 1, w_hi, size)).reshape(-1, stride)
+    hist = np.bincount(index, w_lo, size)
+    index += 1
+    hist += np.bincount(index, w_hi, size)
+    hist = hist.reshape(-1, stride)
     hist[:, n_bins] += hist[:, 0]                       # bin −1 is bin n_bins − 1
     hist[:, 1] += hist[:, n_bins + 1]                   # bin n_bins is bin 0
-    return hist[:, 1:n_bins + 1].reshape(n_cells, n_cells, n_bins)
+    return hist
+
+
+@functools.lru_cache(maxsize=16)
+def _block_index(n_cells: int, n_bins: int) -> NDArray[np.intp]:
+    """Per 2 x 2 block of cells (row-major), the :func:`_cell_slots` indices (flattened)
+    of its four cells' histograms (row-major), ``n_bins`` each."""
+    stride = n_bins + 2
+    cell = np.arange(n_cells * n_cells).reshape(n_cells, n_cells)
+    four = np.stack([cell[:-1, :-1], cell[:-1, 1:], cell[1:, :-1], cell[1:, 1:]], axis=-1)
+    index = (four.reshape(-1, 4, 1) * stride + 1 + np.arange(n_bins)).reshape(-1, 4 * n_bins)
+    index.flags.writeable = False
+    return index
 
 
 @functools.lru_cache(maxsize=16)
@@ -534,22 +581,25 @@ def _box_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
     """``hand_descriptor(descriptor="hog-box")``: the box's histograms and its size."""
     crop, mask = _checked_crop(crop_mm, mask, angle_rad)
     out = np.zeros(n_descriptor_features(n_cells, "hog-box", n_bins), np.float32)
-    side = float(crop.shape[1]) if side_px is None else float(side_px)
-    box = hand_box_px(mask, angle_rad, out_size=out_size, center_px=center_px, side_px=side,
-                      target_rad=target_rad)
+    h, w = crop.shape
+    center_px, side = _window(center_px, side_px, w, h)
+    m = _affine_inverse(float(angle_rad), center_px, side, out_size, target_rad)
+    box = _box_in_window(mask, m, out_size, side)
     if box is None:
         return out
-    patch, pmask = normalize_hand(crop, angle_rad, mask=mask, out_size=out_size,
-                                  center_px=center_px, side_px=side, target_rad=target_rad,
-                                  background_mm=background_mm, edge_step_mm=edge_step_mm,
-                                  sigma_px=sigma_px, box_px=box)
+    if out_size < 2:
+        raise ValueError(f"out_size must be at least 2, got {out_size}")
+    depths = crop[mask]
+    far, near = float(depths.max()), float(depths.min())
+    ref = (float(np.float32(far)) + edge_step_mm if background_mm is None
+           else float(background_mm))
+    patch, pmask = _resampled(crop, mask, m, out_size, ref, sigma_px, cv2.INTER_LINEAR, box)
     if not pmask.any():
         return out
     out[:-BOX_VALUES] = gradient_histograms(patch, None, n_cells=n_cells, n_bins=n_bins,
                                             signed=signed).reshape(-1)
-    depths = crop[mask]
     tenth = 10.0 / out_size                    # window patch pixels -> tenths of the window
     out[-BOX_VALUES:] = (box[2] * tenth, box[3] * tenth,
-                         math.sqrt(float(np.count_nonzero(mask))) * 10.0 / side,
-                         (float(depths.max()) - float(depths.min())) * 10.0 / window_mm)
+                         math.sqrt(float(depths.size)) * 10.0 / side,
+                         (far - near) * 10.0 / window_mm)
     return _normalized(out, normalize)
