@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from .config import DESCRIPTORS, Descriptor
 from .crop import HAND_SIZE_MM
 
-__all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "gradient_blocks",
+__all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "box_patch", "gradient_blocks",
            "gradient_histograms", "cell_histograms", "hand_descriptor", "n_descriptor_features",
            "DESCRIPTORS", "BOX_VALUES", "UP_RAD"]
 
@@ -344,9 +344,10 @@ def gradient_histograms(patch_mm: NDArray[np.float32],
 
     Parameters
     ----------
-    patch_mm : ndarray of shape (N, N), float
-        Normalised depth patch (:func:`normalize_hand`), millimetres.
-    patch_mask : ndarray of shape (N, N), bool, optional
+    patch_mm : ndarray of shape (N, N) or (K, N, N), float
+        Normalised depth patch (:func:`normalize_hand`), millimetres, or a stack of K
+        patches (the histograms of each, computed together: what K calls give).
+    patch_mask : ndarray of shape (N, N) or (K, N, N), bool, optional
         If given, only hand pixels vote.
     n_cells : int, default 8
         Cells per side; ``N`` must be a multiple of it.
@@ -361,7 +362,8 @@ def gradient_histograms(patch_mm: NDArray[np.float32],
     Returns
     -------
     ndarray of shape ((n_cells − 1)², 4 n_bins), float32
-        Per block (row-major), its four cells (row-major) of ``n_bins`` values each.
+        Per block (row-major), its four cells (row-major) of ``n_bins`` values each;
+        for a stack, shape (K, (n_cells − 1)², 4 n_bins).
 
     Notes
     -----
@@ -373,19 +375,24 @@ def gradient_histograms(patch_mm: NDArray[np.float32],
     the block sums' 0.758 (``docs/handshape.md``).
     """
     p = np.asarray(patch_mm, dtype=np.float32)
-    n = p.shape[0]
-    if p.ndim != 2 or p.shape[1] != n or n % n_cells or n_cells < 2:
+    n = p.shape[-1]
+    if p.ndim not in (2, 3) or p.shape[-2] != n or n % n_cells or n_cells < 2:
         raise ValueError(f"patch must be square with a side that is a multiple of n_cells="
                          f"{n_cells} (>= 2), got shape {p.shape}")
     if n_bins < 2:
         raise ValueError(f"n_bins must be at least 2, got {n_bins}")
-    slots = _cell_slots(p, patch_mask, n_cells, n_bins, signed)
-    blocks = slots.ravel()[_block_index(n_cells, n_bins)]    # (n_cells − 1)², 4 n_bins
+    stack = p.reshape(-1, n, n)
+    if patch_mask is not None:
+        patch_mask = np.asarray(patch_mask, dtype=bool).reshape(stack.shape)
+    slots = _cell_slots(stack, patch_mask, n_cells, n_bins, signed)
+    index = _block_index(n_cells, n_bins)
+    rows = slots.reshape(len(stack), -1).take(index, axis=1).reshape(-1, 4 * n_bins)
     eps = 1e-3
-    blocks /= np.sqrt(np.einsum("ij,ij->i", blocks, blocks) + eps)[:, None]
-    np.minimum(blocks, clip, out=blocks)
-    blocks /= np.sqrt(np.einsum("ij,ij->i", blocks, blocks) + eps)[:, None]
-    return blocks.astype(np.float32)
+    rows /= np.sqrt(np.einsum("ij,ij->i", rows, rows) + eps)[:, None]
+    np.minimum(rows, clip, out=rows)
+    rows /= np.sqrt(np.einsum("ij,ij->i", rows, rows) + eps)[:, None]
+    out = rows.astype(np.float32).reshape(len(stack), *index.shape)
+    return out if p.ndim == 3 else out[0]
 
 
 def cell_histograms(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None,
@@ -394,46 +401,62 @@ def cell_histograms(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_]
     (n_cells, n_cells, n_bins): per cell, each pixel's gradient magnitude split between
     the two orientation bins nearest its direction (bin ``k`` centred at
     ``(k + 0.5) · span / n_bins``, circularly)."""
-    slots = _cell_slots(patch_mm, patch_mask, n_cells, n_bins, signed)
+    p = np.asarray(patch_mm, dtype=np.float32)
+    mask = None if patch_mask is None else np.asarray(patch_mask, dtype=bool)[None]
+    slots = _cell_slots(p[None], mask, n_cells, n_bins, signed)[0]
     return slots[:, 1:n_bins + 1].reshape(n_cells, n_cells, n_bins)
 
 
-def _cell_slots(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None,
+def _cell_slots(stack: NDArray[np.float32], stack_mask: NDArray[np.bool_] | None,
                 n_cells: int, n_bins: int, signed: bool) -> NDArray[np.float64]:
-    """:func:`cell_histograms` as (n_cells², n_bins + 2) slots per cell, the histogram in
-    slots 1 .. n_bins (the two outer slots are the circular wrap, already folded in).
+    """:func:`cell_histograms` of a stack of K patches (K, N, N), as (K, n_cells²,
+    n_bins + 2) slots per cell, the histogram in slots 1 .. n_bins (the two outer slots
+    are the circular wrap, already folded in).
 
-    Two ``np.bincount`` over (cell, slot) indices vote every pixel at once: slot
-    ``s = bin + 1``; the lower of the two bins a pixel votes into is ``floor(pos) − 1``,
-    in −1 .. n_bins − 1, the upper one up to n_bins.
+    The whole stack at once: the central differences as array differences (what
+    ``cv2.Sobel`` with ``ksize=1``, ``scale=0.5`` and replicated borders gives, bit for
+    bit), one ``cv2.cartToPolar``, and two ``np.bincount`` over (patch, cell, slot)
+    indices that vote every pixel: slot ``s = bin + 1``; the lower of the two bins a
+    pixel votes into is ``floor(pos) − 1``, in −1 .. n_bins − 1, the upper one up to
+    n_bins. A bin's votes are summed in pixel order, as one patch alone would sum them.
     """
-    dx = cv2.Sobel(patch_mm, cv2.CV_32F, 1, 0, ksize=1, scale=0.5,
-                   borderType=cv2.BORDER_REPLICATE)
-    dy = cv2.Sobel(patch_mm, cv2.CV_32F, 0, 1, ksize=1, scale=0.5,
-                   borderType=cv2.BORDER_REPLICATE)
-    mag, ang = cv2.cartToPolar(dx, dy)                  # ang in [0, 2π)
-    if patch_mask is not None:
-        mag *= patch_mask
-    if not signed:
-        ang[ang >= np.pi] -= np.float32(np.pi)
+    k, n, _ = stack.shape
+    half = np.float32(0.5)
+    dx = np.empty_like(stack)
+    np.subtract(stack[:, :, 2:], stack[:, :, :-2], out=dx[:, :, 1:-1])
+    np.subtract(stack[:, :, 1], stack[:, :, 0], out=dx[:, :, 0])
+    np.subtract(stack[:, :, -1], stack[:, :, -2], out=dx[:, :, -1])
+    dx *= half
+    dy = np.empty_like(stack)
+    np.subtract(stack[:, 2:], stack[:, :-2], out=dy[:, 1:-1])
+    np.subtract(stack[:, 1], stack[:, 0], out=dy[:, 0])
+    np.subtract(stack[:, -1], stack[:, -2], out=dy[:, -1])
+    dy *= half
+    mag, ang = cv2.cartToPolar(dx.reshape(-1, n), dy.reshape(-1, n))   # ang in [0, 2π)
+    mag = mag.reshape(-1)
+    if stack_mask is not None:
+        mag *= stack_mask.reshape(-1)
     pos = ang.reshape(-1)
+    if not signed:
+        pos[pos >= np.pi] -= np.float32(np.pi)
     pos *= np.float32(n_bins / (2 * np.pi if signed else np.pi))
-    pos += np.float32(0.5)
+    pos += half
     lo = pos.astype(np.intp)
     w_hi = pos - lo                                     # float64, exact
-    mag = mag.reshape(-1)
     w_hi *= mag
     w_lo = mag - w_hi
     stride = n_bins + 2
-    index = _cell_offsets(patch_mm.shape[0], n_cells, stride) + lo
     size = n_cells * n_cells * stride
-    hist = np.bincount(index, w_lo, size)
+    index = (_cell_offsets(n, n_cells, stride)
+             + np.arange(0, k * size, size)[:, None]).reshape(-1)
+    index += lo
+    hist = np.bincount(index, w_lo, k * size)
     index += 1
-    hist += np.bincount(index, w_hi, size)
+    hist += np.bincount(index, w_hi, k * size)
     hist = hist.reshape(-1, stride)
     hist[:, n_bins] += hist[:, 0]                       # bin −1 is bin n_bins − 1
     hist[:, 1] += hist[:, n_bins + 1]                   # bin n_bins is bin 0
-    return hist
+    return hist.reshape(k, n_cells * n_cells, stride)
 
 
 @functools.lru_cache(maxsize=16)
@@ -579,14 +602,42 @@ def _box_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
                     sigma_px: float, n_bins: int, signed: bool, window_mm: float,
                     normalize: str | None) -> NDArray[np.float32]:
     """``hand_descriptor(descriptor="hog-box")``: the box's histograms and its size."""
-    crop, mask = _checked_crop(crop_mm, mask, angle_rad)
     out = np.zeros(n_descriptor_features(n_cells, "hog-box", n_bins), np.float32)
+    found = box_patch(crop_mm, angle_rad, mask=mask, out_size=out_size,
+                      center_px=center_px, side_px=side_px, target_rad=target_rad,
+                      background_mm=background_mm, edge_step_mm=edge_step_mm,
+                      sigma_px=sigma_px, window_mm=window_mm)
+    if found is None:
+        return out
+    patch, out[-BOX_VALUES:] = found
+    out[:-BOX_VALUES] = gradient_histograms(patch, None, n_cells=n_cells, n_bins=n_bins,
+                                            signed=signed).reshape(-1)
+    return _normalized(out, normalize)
+
+
+def box_patch(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
+              mask: NDArray[np.bool_] | None = None, out_size: int = 32,
+              center_px: tuple[float, float] | None = None, side_px: float | None = None,
+              target_rad: float = UP_RAD, background_mm: float | None = None,
+              edge_step_mm: float = 0.0, sigma_px: float = 0.0,
+              window_mm: float = HAND_SIZE_MM,
+              ) -> tuple[NDArray[np.float32], tuple[float, float, float, float]] | None:
+    """The first step of ``"hog-box"`` (:func:`hand_descriptor`): the hand's box stretched
+    to the patch, and the :data:`BOX_VALUES` size values.
+
+    Parameters as :func:`hand_descriptor`. Returns ``(patch_mm, values)``, the patch
+    (``out_size`` square, float32) whose :func:`gradient_histograms` (all pixels voting)
+    are the descriptor's first values, or None where the descriptor is all zeros (an
+    empty mask, or no hand pixel left in the patch). Batch extraction takes the
+    histograms of a whole recording's patches in one call.
+    """
+    crop, mask = _checked_crop(crop_mm, mask, angle_rad)
     h, w = crop.shape
     center_px, side = _window(center_px, side_px, w, h)
     m = _affine_inverse(float(angle_rad), center_px, side, out_size, target_rad)
     box = _box_in_window(mask, m, out_size, side)
     if box is None:
-        return out
+        return None
     if out_size < 2:
         raise ValueError(f"out_size must be at least 2, got {out_size}")
     depths = crop[mask]
@@ -595,11 +646,8 @@ def _box_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
            else float(background_mm))
     patch, pmask = _resampled(crop, mask, m, out_size, ref, sigma_px, cv2.INTER_LINEAR, box)
     if not pmask.any():
-        return out
-    out[:-BOX_VALUES] = gradient_histograms(patch, None, n_cells=n_cells, n_bins=n_bins,
-                                            signed=signed).reshape(-1)
+        return None
     tenth = 10.0 / out_size                    # window patch pixels -> tenths of the window
-    out[-BOX_VALUES:] = (box[2] * tenth, box[3] * tenth,
-                         math.sqrt(float(depths.size)) * 10.0 / side,
-                         (far - near) * 10.0 / window_mm)
-    return _normalized(out, normalize)
+    return patch, (box[2] * tenth, box[3] * tenth,
+                   math.sqrt(float(depths.size)) * 10.0 / side,
+                   (far - near) * 10.0 / window_mm)

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from .arm import ARM_JOINTS, ARMS, arm_features
 from .config import FeatureConfig
 from .conventional import conventional_frames
-from .descriptor import UP_RAD, n_descriptor_features
+from .descriptor import BOX_VALUES, UP_RAD, gradient_histograms, n_descriptor_features
 from .frames import HAND_JOINTS, HANDS, ELBOW_JOINTS, FrameFeatures
 from .hand import hand_frame
 from .missing import arm_validity, fill_invalid, fill_joints, joint_validity
@@ -146,6 +146,10 @@ def proposed_frames(skeleton_m: NDArray[np.floating], tracking_state: NDArray[np
     return FrameFeatures(arm, hand_raw, hand_valid, arm_valid, label, source, cfg.to_dict())
 
 
+#: Frames whose ``"hog-box"`` histograms batch extraction computes in one call.
+_CHUNK = 128
+
+
 def _proposed_recording(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
     """Stages 1-4 of a whole recording: :func:`~jsl.recognizer.hand.hand_frame` per frame
     (elbows from the filled skeleton), then :func:`proposed_frames`."""
@@ -164,10 +168,24 @@ def _proposed_recording(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
         elbow_known = valid[:, list(ELBOW_JOINTS)].any(axis=0)    # elbow valid somewhere
         last_angle = [UP_RAD] * len(HANDS)
         user = rec.user_mask if cfg.use_user_mask else None
+        # "hog-box": the histograms of up to _CHUNK frames' patches in one call
+        deferred = cfg.descriptor == "hog-box" and cfg.normalize is None
+        chunk = min(n, _CHUNK)
+        patches = np.empty((chunk, len(HANDS), cfg.out_size, cfg.out_size), np.float32)
+        patched = np.zeros((chunk, len(HANDS)), bool)
         for t in range(n):
+            j = t % chunk
             hand_valid[t] = hand_frame(rec.depth_mm[t], None if user is None else user[t],
                                        sk[t], valid[t], elbow_px[t], elbow_known, last_angle,
-                                       intr, cfg, out=hand[t], points_out=points[t])
+                                       intr, cfg, out=hand[t], points_out=points[t],
+                                       patches_out=patches[j] if deferred else None,
+                                       patched_out=patched[j] if deferred else None)
+            if deferred and (j == chunk - 1 or t == n - 1) and patched[:j + 1].any():
+                done = patched[:j + 1]
+                hand[t - j:t + 1][done, :-BOX_VALUES] = gradient_histograms(
+                    patches[:j + 1][done], None, n_cells=cfg.n_blocks, n_bins=cfg.n_bins,
+                    signed=cfg.signed_bins).reshape(int(done.sum()), -1)
+                patched[:] = False
     return proposed_frames(rec.skeleton_m, rec.tracking_state, hand, hand_valid, points, cfg,
                            label=rec.label, source=rec.source)
 

@@ -27,7 +27,8 @@ from numpy.typing import NDArray
 
 from .config import FeatureConfig
 from .crop import HandCrop, crop_hand
-from .descriptor import hand_box_px, hand_descriptor, hand_orientation_rad, normalize_hand
+from .descriptor import (BOX_VALUES, box_patch, hand_box_px, hand_descriptor,
+                         hand_orientation_rad, normalize_hand)
 from .frames import ELBOW_JOINTS, HAND_JOINTS, HANDS
 from .segment import nearest_component, segment_hand
 from jsl.core.recording import Intrinsics
@@ -186,7 +187,8 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
                elbow_px: NDArray[np.float64], elbow_known: NDArray[np.bool_],
                last_angle: list[float], intr: Intrinsics, cfg: FeatureConfig, *,
                out: NDArray[np.float32], points_out: NDArray[np.float64] | None = None,
-               ) -> NDArray[np.bool_]:
+               patches_out: NDArray[np.float32] | None = None,
+               patched_out: NDArray[np.bool_] | None = None) -> NDArray[np.bool_]:
     """Stages 1, 2 and 4 for both hands of one frame (the proposed method's per-frame part).
 
     Writes each measured hand's raw descriptor into ``out`` (2, D) and returns which hands
@@ -196,6 +198,14 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
     ``last_angle`` (per hand, radians) is the orientation state carried between frames,
     updated in place. ``points_out`` (2, 3), if given, receives each measured hand's crop
     centre in skeleton space (:func:`segmented_hands`); the other rows are left alone.
+
+    ``patches_out`` (2, out_size, out_size) and ``patched_out`` (2,), both or neither,
+    only for ``descriptor="hog-box"`` without ``normalize``: the histogram step is left to
+    the caller, so that a whole recording's histograms are one
+    :func:`~jsl.recognizer.descriptor.gradient_histograms` call. Each measured hand's
+    descriptor in ``out`` then holds only its box values (the histograms' places 0),
+    ``patches_out[h]`` its patch (:func:`~jsl.recognizer.descriptor.box_patch`) and
+    ``patched_out[h]`` whether it has one (if not, its descriptor is all zeros).
 
     The one per-frame hand path: batch extraction
     (:func:`~jsl.recognizer.features.extract_frames`) and the stream
@@ -209,6 +219,18 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
         angle = hand_angle_rad(crop, mask, elbow_px[h], bool(elbow_known[h]), last_angle[h],
                                cfg)
         last_angle[h] = angle
+        measured[h] = True
+        if patches_out is not None and patched_out is not None:
+            g = crop.geometry
+            found = box_patch(crop.depth_mm, angle, mask=mask, out_size=cfg.out_size,
+                              center_px=g.center_in_crop_px, side_px=g.side_exact_px,
+                              edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px,
+                              window_mm=cfg.hand_size_mm)
+            out[h] = 0.0
+            patched_out[h] = found is not None
+            if found is not None:
+                patches_out[h], out[h, -BOX_VALUES:] = found
+            continue
         out[h] = hand_descriptor(crop.depth_mm, angle, mask=mask, out_size=cfg.out_size,
                                  n_blocks=cfg.n_blocks,
                                  center_px=crop.geometry.center_in_crop_px,
@@ -217,7 +239,6 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
                                  edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px,
                                  descriptor=cfg.descriptor, n_bins=cfg.n_bins,
                                  signed=cfg.signed_bins, window_mm=cfg.hand_size_mm)
-        measured[h] = True
     return measured
 
 

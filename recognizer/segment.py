@@ -7,6 +7,8 @@ nearer to the sensor is the hand, the rest (body, head) is dropped.
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +44,11 @@ def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
     d = np.asarray(depths_mm).ravel()
     if d.size == 0:
         return None
+    if bin_mm == 1.0 and d.dtype.kind == "u" and d.dtype.itemsize <= 2:
+        # millimetre bins of unsigned 16-bit depths: one bincount from 0, cut at the minimum
+        lo = int(d.min())
+        hist = np.bincount(d)[lo:]
+        return float(lo + _otsu_bin(hist, d.size)) if hist.size > 1 else float(lo)
     lo = d.min()
     hi = d.max()
     if hi == lo:
@@ -50,22 +57,49 @@ def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
         idx = (d - lo).astype(np.intp)
     else:
         idx = ((d.astype(np.float64) - lo) / bin_mm).astype(np.intp)
-    hist = np.bincount(idx).astype(np.float64)
-    n = hist.sum()
-    levels = np.arange(hist.size, dtype=np.float64)
-    omega = np.cumsum(hist) / n
-    mu = np.cumsum(hist * levels) / n
-    mu_t = mu[-1]
-    omega = omega[:-1]          # threshold after bin i, i = 0 .. nbins-2
-    mu = mu[:-1]
-    between = omega * (1.0 - omega)
-    sigma_b2 = np.divide((mu_t * omega - mu) ** 2, between, out=np.full_like(between, -1.0),
-                         where=between > 0)
-    best = int(np.argmax(sigma_b2))
+    best = _otsu_bin(np.bincount(idx), d.size)
     # Values in bins 0..best are near; report the upper edge of bin ``best`` in mm.
     if bin_mm == 1.0 and np.issubdtype(d.dtype, np.integer):
         return float(lo + best)
     return float(lo + (best + 1) * bin_mm - 1e-9 * bin_mm)
+
+
+#: Bin numbers 0, 1, ... of a 16-bit histogram (read-only), sliced by :func:`_otsu_bin`.
+_LEVELS = np.arange(1 << 16, dtype=np.int64)
+_LEVELS.flags.writeable = False
+
+
+def _otsu_bin(hist: NDArray[np.intp], n: int) -> int:
+    """Otsu's split of a histogram of ``n`` values (counts, at least two bins, the first
+    and the last non-empty): the last bin of the near class.
+
+    The between-class variance ``(mu_t omega - mu)^2 / (omega (1 - omega))`` (with
+    ``omega``, ``mu`` the cumulative share and first moment, in bins, of the values up
+    to each bin) is maximised over the thresholds after bins 0 .. nbins − 2, where
+    ``0 < omega < 1``. The cumulative sums are taken in integers, exactly.
+    """
+    levels = _LEVELS[:hist.size] if hist.size <= _LEVELS.size else np.arange(hist.size)
+    total = float(n)
+    omega = hist[:-1].cumsum() / total
+    moment = (hist * levels).cumsum()
+    mu_t = moment[-1] / total
+    sigma_b2 = mu_t * omega - moment[:-1] / total
+    sigma_b2 *= sigma_b2
+    sigma_b2 /= omega * (1.0 - omega)
+    return int(np.argmax(sigma_b2))
+
+
+def _at_most(crop: NDArray[np.generic], limit_mm: float) -> NDArray[np.bool_]:
+    """``crop <= limit_mm``; for unsigned integer depths compared in their own type
+    (``v <= x`` is ``v <= floor(x)`` for integers), without a float copy of the crop."""
+    if crop.dtype.kind == "u" and math.isfinite(limit_mm):
+        top = np.iinfo(crop.dtype).max
+        if limit_mm < 0:
+            return np.zeros(crop.shape, bool)
+        if limit_mm >= top:
+            return np.ones(crop.shape, bool)
+        return crop <= math.floor(limit_mm)
+    return crop <= limit_mm
 
 
 def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | None = None,
@@ -134,19 +168,20 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
             and joint_depth_mm is None:
         raise ValueError("gate_behind_joint_mm and max_behind_joint_mm need joint_depth_mm")
     if gate_behind_joint_mm is not None:
-        valid &= crop <= joint_depth_mm + gate_behind_joint_mm
+        valid &= _at_most(crop, joint_depth_mm + gate_behind_joint_mm)
     values = crop[valid]
     if values.size == 0:
         return valid  # all False
     t = otsu_threshold_mm(values, bin_mm=bin_mm)
-    mask = valid & (crop <= t)
+    mask = _at_most(crop, t)
+    mask &= valid
     if min_gap_mm is not None:
         near = values[values <= t]
         far = values[values > t]
         if far.size == 0 or float(far.mean()) - float(near.mean()) < min_gap_mm:
             mask = valid.copy()
     if max_behind_joint_mm is not None:
-        mask &= crop <= joint_depth_mm + max_behind_joint_mm
+        mask &= _at_most(crop, joint_depth_mm + max_behind_joint_mm)
     return mask
 
 
