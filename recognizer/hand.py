@@ -131,6 +131,14 @@ def blob_axis(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np.floa
     Returns the blob's centroid ``(u, v)`` in image coordinates and the unit axis, or
     None for a degenerate blob.
     """
+    found = _blob_axis(crop, mask, elbow_px)
+    return None if found is None else (np.array(found[:2]), np.array(found[2:]))
+
+
+def _blob_axis(crop: HandCrop, mask: NDArray[np.bool_],
+               elbow_px: NDArray[np.float64] | tuple[float, float],
+               ) -> tuple[float, float, float, float] | None:
+    """:func:`blob_axis` as floats ``(cu, cv, au, av)``."""
     m = cv2.moments(mask.view(np.uint8), binaryImage=True)
     if m["m00"] < 3:
         return None
@@ -141,11 +149,20 @@ def blob_axis(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np.floa
     eu, ev = float(elbow_px[0]), float(elbow_px[1])
     if math.isfinite(eu) and math.isfinite(ev) and au * (cu - eu) + av * (cv - ev) < 0:
         au, av = -au, -av
-    return np.array([cu, cv]), np.array([au, av])
+    return cu, cv, au, av
+
+
+def _project_px(point_m: NDArray[np.float64], intr: Intrinsics) -> tuple[float, float]:
+    """:meth:`~jsl.core.recording.Intrinsics.project` of one point, in floats (the same
+    arithmetic, without the arrays)."""
+    x, y, z = point_m.tolist()
+    if not z > 0:
+        return math.nan, math.nan
+    return intr.cx + intr.fx * x / z, intr.cy - intr.fy * y / z
 
 
 def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.float64],
-                    intr: Intrinsics, cfg: FeatureConfig) -> NDArray[np.float64] | None:
+                   intr: Intrinsics, cfg: FeatureConfig) -> NDArray[np.float64] | None:
     """Departure (``keypoint="tip"``): a hand keypoint measured on the depth image.
 
     Kinect hand joints carry centimetres of bias and jitter, which shift the crop and
@@ -155,22 +172,23 @@ def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.
     back from there along the axis, at the blob's median depth. Back-projected to
     skeleton space so stage 1 can crop again around it.
     """
-    found = blob_axis(crop, mask, intr.project(elbow_m))
+    found = _blob_axis(crop, mask, _project_px(np.asarray(elbow_m, dtype=np.float64), intr))
     if found is None:
         return None
-    centre, axis = found
-    rows, cols = np.nonzero(mask)
+    cu, cv, au, av = found
+    points = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2)   # (column, row), row-major
     g = crop.geometry
-    along = (cols + g.col0 - centre[0]) * axis[0] + (rows + g.row0 - centre[1]) * axis[1]
+    along = (points[:, 0] + g.col0 - cu) * au + (points[:, 1] + g.row0 - cv) * av
     k = 0.98 * (along.size - 1)             # np.percentile(along, 98), linear, by partition
     lo = int(k)
     hi = min(lo + 1, along.size - 1)
     part = np.partition(along, (lo, hi))
-    reach = part[lo] + (part[hi] - part[lo]) * (k - lo)
+    reach = float(part[lo] + (part[hi] - part[lo]) * (k - lo))
     z_mm = _median(crop.depth_mm[mask])
-    key = centre + axis * (reach - cfg.tip_offset_mm * intr.fx / z_mm)
+    step = reach - cfg.tip_offset_mm * intr.fx / z_mm
+    key_u, key_v = cu + au * step, cv + av * step
     z_m = z_mm / 1000.0
-    return np.array([(key[0] - intr.cx) * z_m / intr.fx, (intr.cy - key[1]) * z_m / intr.fy, z_m])
+    return np.array([(key_u - intr.cx) * z_m / intr.fx, (intr.cy - key_v) * z_m / intr.fy, z_m])
 
 
 def _median(values: NDArray[np.generic]) -> float:
@@ -256,9 +274,9 @@ def hand_angle_rad(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np
     ``previous_rad`` (the hand's orientation in the previous frame) is kept.
     """
     if cfg.orientation == "blob":
-        blob = blob_axis(crop, mask, elbow_px)
+        blob = _blob_axis(crop, mask, elbow_px)
         if blob is not None:
-            return float(np.arctan2(blob[1][1], blob[1][0]))
+            return float(np.arctan2(blob[3], blob[2]))
     if elbow_known:
         centre = crop.geometry.center_px
         du, dv = centre[0] - elbow_px[0], centre[1] - elbow_px[1]
