@@ -125,10 +125,11 @@ def _box_in_window(mask: NDArray[np.bool_], m: NDArray[np.float64], out_size: in
     inverse = cv2.invertAffineTransform(m)
     uv = points.reshape(-1, 2).astype(np.float64)
     half = 0.5 * out_size / side_px     # half a crop pixel in patch pixels
-    x = uv @ inverse[0, :2]
-    y = uv @ inverse[1, :2]
-    x0, x1 = float(x.min()) + inverse[0, 2] - half, float(x.max()) + inverse[0, 2] + half
-    y0, y1 = float(y.min()) + inverse[1, 2] - half, float(y.max()) + inverse[1, 2] + half
+    x_min, x_max = cv2.minMaxLoc(uv @ inverse[0, :2])[:2]
+    y_min, y_max = cv2.minMaxLoc(uv @ inverse[1, :2])[:2]
+    (_, _, x_off), (_, _, y_off) = inverse.tolist()
+    x0, x1 = x_min + x_off - half, x_max + x_off + half
+    y0, y1 = y_min + y_off - half, y_max + y_off + half
     return x0, y0, x1 - x0, y1 - y0
 
 
@@ -268,9 +269,12 @@ def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], 
     sx, sy = max(wx, 1e-6) / out_size, max(wy, 1e-6) / out_size
     a = m[:, :2]
     centre = np.array([x0 + 0.5 * sx, y0 + 0.5 * sy])      # output pixel 0's centre
-    narrowed = np.hstack([a * np.array([sx, sy]), (a @ centre + m[:, 2])[:, None]])
-    span_px = 0.5 * float(np.hypot(*narrowed[:, 0]) + np.hypot(*narrowed[:, 1]))
-    sigma = BOX_PREFILTER * span_px
+    narrowed = np.empty((2, 3))
+    np.multiply(a, (sx, sy), out=narrowed[:, :2])
+    np.matmul(a, centre, out=narrowed[:, 2])
+    narrowed[:, 2] += m[:, 2]
+    h0, h1 = np.hypot(narrowed[0, :2], narrowed[1, :2]).tolist()   # the columns' lengths
+    sigma = BOX_PREFILTER * (0.5 * (h0 + h1))
     col, row, n_cols, n_rows = cv2.boundingRect(mask.view(np.uint8))
     pad = int(math.ceil(3 * sigma)) + 2
     r0, c0 = max(row - pad, 0), max(col - pad, 0)

@@ -93,7 +93,7 @@ def _at_most(crop: NDArray[np.generic], limit_mm: float) -> NDArray[np.bool_]:
     """``crop <= limit_mm``; for unsigned integer depths compared in their own type
     (``v <= x`` is ``v <= floor(x)`` for integers), without a float copy of the crop."""
     if crop.dtype.kind == "u" and math.isfinite(limit_mm):
-        top = np.iinfo(crop.dtype).max
+        top = (1 << (8 * crop.dtype.itemsize)) - 1
         if limit_mm < 0:
             return np.zeros(crop.shape, bool)
         if limit_mm >= top:
@@ -208,7 +208,10 @@ def nearest_component(mask: NDArray[np.bool_], point_px: tuple[float, float], *,
     ndarray of shape (H, W), bool
         A subset of ``mask``; ``mask`` itself when it has at most one component.
     """
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8), connectivity=8)
+    # BBDT (Grana et al. 2010): the fastest of OpenCV's 8-connected labellings here; the
+    # result does not depend on how the components are numbered
+    n, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
+        mask.view(np.uint8), 8, cv2.CV_32S, cv2.CCL_BBDT)
     if n <= 2:
         return mask
     area = stats[:, cv2.CC_STAT_AREA]
