@@ -240,7 +240,7 @@ def _resampled(crop: NDArray[Any], mask: NDArray[np.bool_], m: NDArray[np.float6
     """:func:`normalize_hand` of a checked crop with a non-empty mask: ``m`` the window's
     patch-to-crop map, ``ref_mm`` the background depth."""
     if box_px is None:
-        img = np.where(mask, crop.astype(np.float32) - np.float32(ref_mm), np.float32(0.0))
+        img = _relief(crop, mask, ref_mm, np.zeros(crop.shape, np.float32))
         weight = mask.astype(np.float32)
     else:
         m, img, weight = _box_map(m, box_px, out_size, crop, mask, ref_mm)
@@ -282,12 +282,20 @@ def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], 
     c1 = min(col + n_cols + pad, crop.shape[1])
     narrowed[:, 2] -= (c0, r0)
     inside = mask[r0:r1, c0:c1]
-    img = np.where(inside, crop[r0:r1, c0:c1].astype(np.float32) - np.float32(ref_mm),
-                   np.float32(0.0))
-    weight = inside.astype(np.float32)
+    both = np.zeros((r1 - r0, c1 - c0, 2), np.float32)       # image and weight interleaved
+    _relief(crop[r0:r1, c0:c1], inside, ref_mm, both[..., 0])
+    both[..., 1] = inside
     if sigma > 0.3:
-        img, weight = cv2.split(cv2.GaussianBlur(cv2.merge([img, weight]), (0, 0), sigma))
-    return narrowed, img, weight
+        both = cv2.GaussianBlur(both, (0, 0), sigma)
+    return narrowed, both[..., 0].copy(), both[..., 1].copy()
+
+
+def _relief(crop: NDArray[Any], mask: NDArray[np.bool_], ref_mm: float,
+            out: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Into ``out`` (zeros, float32): the hand pixels' depth relative to ``ref_mm``,
+    ``float32(depth) − float32(ref_mm)``; the other pixels stay 0."""
+    np.subtract(crop, np.float32(ref_mm), out=out, where=mask, dtype=np.float32)
+    return out
 
 
 def gradient_blocks(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None = None,

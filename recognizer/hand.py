@@ -26,11 +26,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .config import FeatureConfig
-from .crop import HandCrop, crop_hand
+from .crop import HandCrop, crop_hand, hand_window
 from .descriptor import (BOX_VALUES, box_patch, hand_box_px, hand_descriptor,
                          hand_orientation_rad, normalize_hand)
 from .frames import ELBOW_JOINTS, HAND_JOINTS, HANDS
-from .segment import nearest_component, segment_hand
+from .segment import _at_most, nearest_component, segment_hand
 from jsl.core.recording import Intrinsics
 
 __all__ = ["segmented_hands", "hand_angle_rad", "hand_patch", "hand_frame", "blob_axis",
@@ -81,17 +81,24 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
                      ) -> tuple[HandCrop, NDArray[np.bool_]] | None:
     """The ``hand_size_mm`` window at ``point_m`` with its mask cut out of the search
     window's segmentation (one Otsu per hand and frame instead of two); segmented anew
-    only where the window reaches past the search window."""
-    crop = crop_hand(depth_mm, point_m, intr, user_mask=user, hand_size_mm=cfg.hand_size_mm)
-    if crop is None:
+    only where the window reaches past the search window. Inside it, the window's depth
+    and user mask are cut out of the search window's (which hold what the image holds
+    there, 0 and False past its border)."""
+    g = hand_window(point_m, intr, hand_size_mm=cfg.hand_size_mm)
+    if g is None:
         return None
-    g, s = crop.geometry, search.geometry
+    s = search.geometry
     r, c, k = g.row0 - s.row0, g.col0 - s.col0, g.side_px
     if not (0 <= r and 0 <= c and r + k <= s.side_px and c + k <= s.side_px):
-        return _segment(crop, cfg)
+        crop = crop_hand(depth_mm, point_m, intr, user_mask=user, hand_size_mm=cfg.hand_size_mm)
+        return None if crop is None else _segment(crop, cfg)
+    user_mask = search.user_mask
+    crop = HandCrop(search.depth_mm[r:r + k, c:c + k].copy(),
+                    None if user_mask is None else user_mask[r:r + k, c:c + k].copy(), g)
     mask = search_mask[r:r + k, c:c + k]
     if cfg.max_behind_joint_mm is not None:     # now behind the keypoint, not the joint
-        mask = mask & (crop.depth_mm <= g.joint_depth_mm + cfg.max_behind_joint_mm)
+        mask = _at_most(crop.depth_mm, g.joint_depth_mm + cfg.max_behind_joint_mm)
+        mask &= search_mask[r:r + k, c:c + k]
     return _usable(crop, mask, cfg)
 
 
