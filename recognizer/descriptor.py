@@ -267,20 +267,18 @@ def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], 
     bounding rectangle and the filter's reach only (see :func:`normalize_hand`)."""
     x0, y0, wx, wy = box_px
     sx, sy = max(wx, 1e-6) / out_size, max(wy, 1e-6) / out_size
-    a = m[:, :2]
-    centre = np.array([x0 + 0.5 * sx, y0 + 0.5 * sy])      # output pixel 0's centre
-    narrowed = np.empty((2, 3))
-    np.multiply(a, (sx, sy), out=narrowed[:, :2])
-    np.matmul(a, centre, out=narrowed[:, 2])
-    narrowed[:, 2] += m[:, 2]
-    h0, h1 = np.hypot(narrowed[0, :2], narrowed[1, :2]).tolist()   # the columns' lengths
-    sigma = BOX_PREFILTER * (0.5 * (h0 + h1))
+    (a00, a01, b0), (a10, a11, b1) = m.tolist()
+    # output pixel 0's centre in the window, then in the crop
+    t0, t1 = (m[:, :2] @ np.array([x0 + 0.5 * sx, y0 + 0.5 * sy])).tolist()
+    u00, u01, u10, u11 = a00 * sx, a01 * sy, a10 * sx, a11 * sy
+    # the anti-aliasing follows the crop pixels one patch pixel spans (mean column length)
+    sigma = BOX_PREFILTER * (0.5 * float(np.hypot(u00, u10) + np.hypot(u01, u11)))
     col, row, n_cols, n_rows = cv2.boundingRect(mask.view(np.uint8))
     pad = int(math.ceil(3 * sigma)) + 2
     r0, c0 = max(row - pad, 0), max(col - pad, 0)
     r1 = min(row + n_rows + pad, crop.shape[0])
     c1 = min(col + n_cols + pad, crop.shape[1])
-    narrowed[:, 2] -= (c0, r0)
+    narrowed = np.array([[u00, u01, t0 + b0 - c0], [u10, u11, t1 + b1 - r0]])
     inside = mask[r0:r1, c0:c1]
     both = np.zeros((r1 - r0, c1 - c0, 2), np.float32)       # image and weight interleaved
     _relief(crop[r0:r1, c0:c1], inside, ref_mm, both[..., 0])

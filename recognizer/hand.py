@@ -183,14 +183,16 @@ def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.
     if found is None:
         return None
     cu, cv, au, av = found
-    points = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2)   # (column, row), row-major
     g = crop.geometry
-    along = (points[:, 0] + g.col0 - cu) * au + (points[:, 1] + g.row0 - cv) * av
+    # (u − cu, v − cv) of every blob pixel (image coordinates, row-major), along the axis
+    offsets = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2) + (g.col0, g.row0) - (cu, cv)
+    offsets *= (au, av)
+    along = offsets[:, 0] + offsets[:, 1]
     k = 0.98 * (along.size - 1)             # np.percentile(along, 98), linear, by partition
     lo = int(k)
     hi = min(lo + 1, along.size - 1)
-    part = np.partition(along, (lo, hi))
-    reach = float(part[lo] + (part[hi] - part[lo]) * (k - lo))
+    along.partition((lo, hi))
+    reach = float(along[lo] + (along[hi] - along[lo]) * (k - lo))
     z_mm = _median(crop.depth_mm[mask])
     step = reach - cfg.tip_offset_mm * intr.fx / z_mm
     key_u, key_v = cu + au * step, cv + av * step
@@ -201,9 +203,11 @@ def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.
 def _median(values: NDArray[np.generic]) -> float:
     """``np.median`` of a non-empty 1-D array, by partition (a fraction of its cost)."""
     k = values.size // 2
+    part = values.copy()
     if values.size % 2:
-        return float(np.partition(values, k)[k])
-    part = np.partition(values, (k - 1, k))
+        part.partition(k)
+        return float(part[k])
+    part.partition((k - 1, k))
     return (float(part[k - 1]) + float(part[k])) / 2.0
 
 
