@@ -159,30 +159,50 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
     crop = np.asarray(crop_mm)
     if crop.ndim != 2:
         raise ValueError(f"crop_mm must be 2-D (H, W), got shape {crop.shape}")
-    valid = crop != invalid_mm
-    if user_mask is not None:
-        if user_mask.shape != crop.shape:
-            raise ValueError(f"user_mask must have shape {crop.shape}, got {user_mask.shape}")
-        valid &= user_mask
+    if user_mask is not None and user_mask.shape != crop.shape:
+        raise ValueError(f"user_mask must have shape {crop.shape}, got {user_mask.shape}")
     if (gate_behind_joint_mm is not None or max_behind_joint_mm is not None) \
             and joint_depth_mm is None:
         raise ValueError("gate_behind_joint_mm and max_behind_joint_mm need joint_depth_mm")
-    if gate_behind_joint_mm is not None:
-        valid &= _at_most(crop, joint_depth_mm + gate_behind_joint_mm)
+    gate = None if gate_behind_joint_mm is None else joint_depth_mm + gate_behind_joint_mm
+    valid = _valid(crop, user_mask, invalid_mm, gate)
     values = crop[valid]
     if values.size == 0:
         return valid  # all False
     t = otsu_threshold_mm(values, bin_mm=bin_mm)
+    behind = None if max_behind_joint_mm is None else joint_depth_mm + max_behind_joint_mm
+    if min_gap_mm is None:          # near and not too far behind: one comparison
+        mask = _at_most(crop, t if behind is None else min(t, behind))
+        mask &= valid
+        return mask
     mask = _at_most(crop, t)
     mask &= valid
-    if min_gap_mm is not None:
-        near = values[values <= t]
-        far = values[values > t]
-        if far.size == 0 or float(far.mean()) - float(near.mean()) < min_gap_mm:
-            mask = valid.copy()
-    if max_behind_joint_mm is not None:
-        mask &= _at_most(crop, joint_depth_mm + max_behind_joint_mm)
+    near = values[values <= t]
+    far = values[values > t]
+    if far.size == 0 or float(far.mean()) - float(near.mean()) < min_gap_mm:
+        mask = valid.copy()
+    if behind is not None:
+        mask &= _at_most(crop, behind)
     return mask
+
+
+def _valid(crop: NDArray[np.generic], user_mask: NDArray[np.bool_] | None, invalid_mm: int,
+           top_mm: float | None) -> NDArray[np.bool_]:
+    """The pixels that enter the histogram: a reading (not ``invalid_mm``), in the user
+    mask if given, at most ``top_mm`` if given. 16-bit depths with 0 as "no reading":
+    one ``cv2.inRange`` (1 .. floor(top_mm), inclusive)."""
+    if crop.dtype == np.uint16 and invalid_mm == 0 and (top_mm is None
+                                                          or math.isfinite(top_mm)):
+        top = 65535 if top_mm is None else min(max(math.floor(top_mm), 0), 65535)
+        inside = cv2.inRange(crop, 1, top)              # 255 where 1 <= depth <= top
+        return (inside.astype(bool) if user_mask is None
+                else np.logical_and(inside, user_mask))
+    valid = crop != invalid_mm
+    if user_mask is not None:
+        valid &= user_mask
+    if top_mm is not None:
+        valid &= _at_most(crop, top_mm)
+    return valid
 
 
 def nearest_component(mask: NDArray[np.bool_], point_px: tuple[float, float], *,
