@@ -19,6 +19,7 @@ crop only bounds it); a forearm too short in the image keeps the previous orient
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Iterator
 
 import cv2
@@ -34,7 +35,7 @@ from .segment import _at_most, nearest_component, segment_hand
 from jsl.core.recording import Intrinsics
 
 __all__ = ["segmented_hands", "hand_angle_rad", "hand_patch", "hand_frame", "blob_axis",
-           "tip_keypoint_m"]
+           "tip_keypoint_m", "mask_moments"]
 
 
 def segmented_hands(depth_mm: NDArray[np.uint16], user: NDArray[np.bool_] | None,
@@ -146,17 +147,33 @@ def _blob_axis(crop: HandCrop, mask: NDArray[np.bool_],
                elbow_px: NDArray[np.float64] | tuple[float, float],
                ) -> tuple[float, float, float, float] | None:
     """:func:`blob_axis` as floats ``(cu, cv, au, av)``."""
-    m = cv2.moments(mask.view(np.uint8), binaryImage=True)
-    if m["m00"] < 3:
+    m00, m10, m01, mu20, mu11, mu02 = mask_moments(mask)
+    if m00 < 3:
         return None
     g = crop.geometry
-    cu, cv = m["m10"] / m["m00"] + g.col0, m["m01"] / m["m00"] + g.row0
-    theta = 0.5 * math.atan2(2 * m["mu11"], m["mu20"] - m["mu02"])
+    cu, cv = m10 / m00 + g.col0, m01 / m00 + g.row0
+    theta = 0.5 * math.atan2(2 * mu11, mu20 - mu02)
     au, av = math.cos(theta), math.sin(theta)
     eu, ev = float(elbow_px[0]), float(elbow_px[1])
     if math.isfinite(eu) and math.isfinite(ev) and au * (cu - eu) + av * (cv - ev) < 0:
         au, av = -au, -av
     return cu, cv, au, av
+
+
+def mask_moments(mask: NDArray[np.bool_]) -> tuple[float, float, float, float, float, float]:
+    """``m00, m10, m01, mu20, mu11, mu02`` of a mask: ``cv2.moments(mask,
+    binaryImage=True)``'s, bit for bit, at about half its cost.
+
+    The raw moments are sums of pixel coordinates (exact in floating point), the same
+    from the 0/1 image without the binary flag; the central ones are computed as
+    OpenCV's ``cv::Moments`` computes them for binary images
+    (``mu20 = m20 − m10 · (m10 · (1 / m00))`` and so on).
+    """
+    m = cv2.moments(mask.view(np.uint8))
+    m00, m10, m01 = m["m00"], m["m10"], m["m01"]
+    inv = 1.0 / m00 if abs(m00) > sys.float_info.epsilon else 0.0
+    cx, cy = m10 * inv, m01 * inv
+    return m00, m10, m01, m["m20"] - m10 * cx, m["m11"] - m10 * cy, m["m02"] - m01 * cy
 
 
 def _project_px(point_m: NDArray[np.float64], intr: Intrinsics) -> tuple[float, float]:
