@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from jsl.core.recording import NOT_TRACKED, Intrinsics
 
-__all__ = ["CropGeometry", "HandCrop", "hand_window", "crop_hand", "HAND_SIZE_MM"]
+__all__ = ["CropGeometry", "HandCrop", "hand_window", "crop_hand", "cut_window", "HAND_SIZE_MM"]
 
 #: The paper's hand size in the world (§III-B: "We define a hand size in real-world as 250x250 mm").
 HAND_SIZE_MM = 250.0
@@ -207,12 +207,20 @@ def crop_hand(depth_mm: NDArray[np.uint16], joint_m: NDArray[np.floating],
     geom = hand_window(joint_m, intrinsics, hand_size_mm=hand_size_mm,
                        tracking_state=tracking_state,
                        require_center_inside=require_center_inside)
-    if geom is None:
-        return None
-    crop = _cut(depth, geom, 0)
+    return None if geom is None else cut_window(depth, geom, user_mask=user_mask)
+
+
+def cut_window(depth_mm: NDArray[np.uint16], geometry: CropGeometry, *,
+               user_mask: NDArray[np.bool_] | None = None) -> HandCrop:
+    """The window ``geometry`` (:func:`hand_window`) cut out of a depth frame (H, W) and
+    its user mask: :func:`crop_hand` once the window is known, padded the same way."""
+    depth = np.asarray(depth_mm)
+    if depth.ndim != 2:
+        raise ValueError(f"depth_mm must be 2-D (H, W), got shape {depth.shape}")
+    crop = _cut(depth, geometry, 0)
     mask = None
     if user_mask is not None:
         if user_mask.shape != depth.shape:
             raise ValueError(f"user_mask must have shape {depth.shape}, got {user_mask.shape}")
-        mask = _cut(np.asarray(user_mask, dtype=bool), geom, False)
-    return HandCrop(crop, mask, geom)
+        mask = _cut(np.asarray(user_mask, dtype=bool), geometry, False)
+    return HandCrop(crop, mask, geometry)

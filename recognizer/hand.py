@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .config import FeatureConfig
-from .crop import HandCrop, crop_hand, hand_window
+from .crop import HandCrop, crop_hand, cut_window, hand_window
 from .descriptor import (BOX_VALUES, box_patch, hand_box_px, hand_descriptor,
                          hand_orientation_rad, normalize_hand)
 from .frames import ELBOW_JOINTS, HAND_JOINTS, HANDS
@@ -91,8 +91,7 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
     s = search.geometry
     r, c, k = g.row0 - s.row0, g.col0 - s.col0, g.side_px
     if not (0 <= r and 0 <= c and r + k <= s.side_px and c + k <= s.side_px):
-        crop = crop_hand(depth_mm, point_m, intr, user_mask=user, hand_size_mm=cfg.hand_size_mm)
-        return None if crop is None else _segment(crop, cfg)
+        return _segment(cut_window(depth_mm, g, user_mask=user), cfg)
     user_mask = search.user_mask
     crop = HandCrop(search.depth_mm[r:r + k, c:c + k].copy(),
                     None if user_mask is None else user_mask[r:r + k, c:c + k].copy(), g)
@@ -202,7 +201,9 @@ def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.
     cu, cv, au, av = found
     g = crop.geometry
     # (u − cu, v − cv) of every blob pixel (image coordinates, row-major), along the axis
-    offsets = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2) + (g.col0, g.row0) - (cu, cv)
+    offsets = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2).astype(np.float64)
+    offsets += (g.col0, g.row0)             # exact: integers
+    offsets -= (cu, cv)
     offsets *= (au, av)
     along = offsets[:, 0] + offsets[:, 1]
     k = 0.98 * (along.size - 1)             # np.percentile(along, 98), linear, by partition
@@ -218,9 +219,10 @@ def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.
 
 
 def _median(values: NDArray[np.generic]) -> float:
-    """``np.median`` of a non-empty 1-D array, by partition (a fraction of its cost)."""
+    """``np.median`` of a non-empty 1-D array, by partition (a fraction of its cost);
+    ``values`` is partitioned in place."""
     k = values.size // 2
-    part = values.copy()
+    part = values
     if values.size % 2:
         part.partition(k)
         return float(part[k])

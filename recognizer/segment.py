@@ -80,13 +80,15 @@ def _otsu_bin(hist: NDArray[np.intp], n: int) -> int:
     """
     levels = _LEVELS[:hist.size] if hist.size <= _LEVELS.size else np.arange(hist.size)
     total = float(n)
-    omega = hist[:-1].cumsum() / total
-    moment = (hist * levels).cumsum()
-    mu_t = moment[-1] / total
-    sigma_b2 = mu_t * omega - moment[:-1] / total
+    omega = np.add.accumulate(hist[:-1]) / total
+    moment = np.add.accumulate(hist * levels)
+    sigma_b2 = omega * (moment[-1] / total)
+    sigma_b2 -= moment[:-1] / total
     sigma_b2 *= sigma_b2
-    sigma_b2 /= omega * (1.0 - omega)
-    return int(np.argmax(sigma_b2))
+    spread = 1.0 - omega
+    spread *= omega
+    sigma_b2 /= spread
+    return int(sigma_b2.argmax())
 
 
 def _at_most(crop: NDArray[np.generic], limit_mm: float) -> NDArray[np.bool_]:
