@@ -191,14 +191,7 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
 def _valid(crop: NDArray[np.generic], user_mask: NDArray[np.bool_] | None, invalid_mm: int,
            top_mm: float | None) -> NDArray[np.bool_]:
     """The pixels that enter the histogram: a reading (not ``invalid_mm``), in the user
-    mask if given, at most ``top_mm`` if given. 16-bit depths with 0 as "no reading":
-    one ``cv2.inRange`` (1 .. floor(top_mm), inclusive)."""
-    if crop.dtype == np.uint16 and invalid_mm == 0 and (top_mm is None
-                                                          or math.isfinite(top_mm)):
-        top = 65535 if top_mm is None else min(max(math.floor(top_mm), 0), 65535)
-        inside = cv2.inRange(crop, 1, top)              # 255 where 1 <= depth <= top
-        return (inside.astype(bool) if user_mask is None
-                else np.logical_and(inside, user_mask))
+    mask if given, at most ``top_mm`` if given."""
     valid = crop != invalid_mm
     if user_mask is not None:
         valid &= user_mask
@@ -232,11 +225,11 @@ def nearest_component(mask: NDArray[np.bool_], point_px: tuple[float, float], *,
     """
     # BBDT (Grana et al. 2010): the fastest of OpenCV's 8-connected labellings here; the
     # result does not depend on how the components are numbered
-    n, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
-        mask.view(np.uint8), 8, cv2.CV_32S, cv2.CCL_BBDT)
+    n, labels = cv2.connectedComponentsWithAlgorithm(mask.view(np.uint8), 8, cv2.CV_32S,
+                                                     cv2.CCL_BBDT)
     if n <= 2:
         return mask
-    area = stats[:, cv2.CC_STAT_AREA]
+    area = np.bincount(labels.ravel(), minlength=n)
     area[0] = 0
     candidate = area >= min_fraction * area.max()
     r, c = int(np.rint(point_px[1])), int(np.rint(point_px[0]))
