@@ -83,7 +83,7 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
     """The ``hand_size_mm`` window at ``point_m`` with its mask cut out of the search
     window's segmentation (one Otsu per hand and frame instead of two); segmented anew
     only where the window reaches past the search window. Inside it, the window's depth
-    and user mask are cut out of the search window's (which hold what the image holds
+    and user mask are views of the search window's (which hold what the image holds
     there, 0 and False past its border)."""
     g = hand_window(point_m, intr, hand_size_mm=cfg.hand_size_mm)
     if g is None:
@@ -93,8 +93,8 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
     if not (0 <= r and 0 <= c and r + k <= s.side_px and c + k <= s.side_px):
         return _segment(cut_window(depth_mm, g, user_mask=user), cfg)
     user_mask = search.user_mask
-    crop = HandCrop(search.depth_mm[r:r + k, c:c + k].copy(),
-                    None if user_mask is None else user_mask[r:r + k, c:c + k].copy(), g)
+    crop = HandCrop(search.depth_mm[r:r + k, c:c + k],
+                    None if user_mask is None else user_mask[r:r + k, c:c + k], g)
     mask = search_mask[r:r + k, c:c + k]
     if cfg.max_behind_joint_mm is not None:     # now behind the keypoint, not the joint
         mask = _at_most(crop.depth_mm, g.joint_depth_mm + cfg.max_behind_joint_mm)

@@ -45,10 +45,7 @@ def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
     if d.size == 0:
         return None
     if bin_mm == 1.0 and d.dtype.kind == "u" and d.dtype.itemsize <= 2:
-        # millimetre bins of unsigned 16-bit depths: one bincount from 0, cut at the minimum
-        lo = int(d.min())
-        hist = np.bincount(d)[lo:]
-        return float(lo + _otsu_bin(hist, d.size)) if hist.size > 1 else float(lo)
+        return _otsu_mm(d)
     lo = d.min()
     hi = d.max()
     if hi == lo:
@@ -62,6 +59,14 @@ def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
     if bin_mm == 1.0 and np.issubdtype(d.dtype, np.integer):
         return float(lo + best)
     return float(lo + (best + 1) * bin_mm - 1e-9 * bin_mm)
+
+
+def _otsu_mm(values: NDArray[np.unsignedinteger]) -> float:
+    """:func:`otsu_threshold_mm` of a non-empty 1-D array of unsigned 8- or 16-bit depths
+    in millimetre bins: one bincount from 0, cut at the minimum."""
+    lo = int(values.min())
+    hist = np.bincount(values)[lo:]
+    return float(lo + _otsu_bin(hist, values.size)) if hist.size > 1 else float(lo)
 
 
 #: Bin numbers 0, 1, ... of a 16-bit histogram (read-only), sliced by :func:`_otsu_bin`.
@@ -171,7 +176,8 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
     values = crop[valid]
     if values.size == 0:
         return valid  # all False
-    t = otsu_threshold_mm(values, bin_mm=bin_mm)
+    t = (_otsu_mm(values) if bin_mm == 1.0 and values.dtype == np.uint16
+         else otsu_threshold_mm(values, bin_mm=bin_mm))
     behind = None if max_behind_joint_mm is None else joint_depth_mm + max_behind_joint_mm
     if min_gap_mm is None:          # near and not too far behind: one comparison
         mask = _at_most(crop, t if behind is None else min(t, behind))
