@@ -200,12 +200,8 @@ def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.
         return None
     cu, cv, au, av = found
     g = crop.geometry
-    # (u − cu, v − cv) of every blob pixel (image coordinates, row-major), along the axis
-    offsets = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2).astype(np.float64)
-    offsets += (g.col0, g.row0)             # exact: integers
-    offsets -= (cu, cv)
-    offsets *= (au, av)
-    along = offsets[:, 0] + offsets[:, 1]
+    points = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2)   # (column, row), row-major
+    along = (points[:, 0] + g.col0 - cu) * au + (points[:, 1] + g.row0 - cv) * av
     k = 0.98 * (along.size - 1)             # np.percentile(along, 98), linear, by partition
     lo = int(k)
     hi = min(lo + 1, along.size - 1)

@@ -238,7 +238,7 @@ def nearest_component(mask: NDArray[np.bool_], point_px: tuple[float, float], *,
     area = np.bincount(labels.ravel(), minlength=n)
     area[0] = 0
     candidate = area >= min_fraction * area.max()
-    r, c = int(np.rint(point_px[1])), int(np.rint(point_px[0]))
+    r, c = round(point_px[1]), round(point_px[0])      # half to even, as np.rint
     if 0 <= r < mask.shape[0] and 0 <= c < mask.shape[1] and candidate[labels[r, c]]:
         return labels == labels[r, c]           # the point's own pixel: nearest of all
     rows, cols = np.nonzero(candidate[labels])
