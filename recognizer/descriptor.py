@@ -651,7 +651,10 @@ def box_patch(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
     if out_size < 2:
         raise ValueError(f"out_size must be at least 2, got {out_size}")
     depths = crop[mask]
-    far, near = float(depths.max()), float(depths.min())
+    if depths.dtype == np.uint16:       # both extremes in one call, exact
+        near, far = cv2.minMaxLoc(depths)[:2]
+    else:
+        far, near = float(depths.max()), float(depths.min())
     ref = (float(np.float32(far)) + edge_step_mm if background_mm is None
            else float(background_mm))
     patch, pmask = _resampled(crop, mask, m, out_size, ref, sigma_px, cv2.INTER_LINEAR, box)

@@ -99,6 +99,8 @@ def _otsu_bin(hist: NDArray[np.intp], n: int) -> int:
 def _at_most(crop: NDArray[np.generic], limit_mm: float) -> NDArray[np.bool_]:
     """``crop <= limit_mm``; for unsigned integer depths compared in their own type
     (``v <= x`` is ``v <= floor(x)`` for integers), without a float copy of the crop."""
+    if crop.dtype == np.uint16 and 0 <= limit_mm < 65535:       # the pipeline's case
+        return crop <= int(limit_mm)
     if crop.dtype.kind == "u" and math.isfinite(limit_mm):
         top = (1 << (8 * crop.dtype.itemsize)) - 1
         if limit_mm < 0:
