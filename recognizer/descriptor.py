@@ -280,11 +280,14 @@ def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], 
     c1 = min(col + n_cols + pad, crop.shape[1])
     narrowed = np.array([[u00, u01, t0 + b0 - c0], [u10, u11, t1 + b1 - r0]])
     inside = mask[r0:r1, c0:c1]
+    if sigma <= 0.3:
+        return (narrowed, _relief(crop[r0:r1, c0:c1], inside, ref_mm,
+                                  np.zeros(inside.shape, np.float32)),
+                inside.astype(np.float32))
     both = np.zeros((r1 - r0, c1 - c0, 2), np.float32)       # image and weight interleaved
     _relief(crop[r0:r1, c0:c1], inside, ref_mm, both[..., 0])
     both[..., 1] = inside
-    if sigma > 0.3:
-        both = cv2.GaussianBlur(both, (0, 0), sigma)
+    both = cv2.GaussianBlur(both, (0, 0), sigma)
     return narrowed, both[..., 0].copy(), both[..., 1].copy()
 
 
