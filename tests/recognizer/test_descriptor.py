@@ -343,3 +343,97 @@ def test_hog_box_turns_with_the_hand_and_handles_empty_masks():
     half = hand_descriptor(render_hand(100, UP_RAD), UP_RAD, descriptor="hog-box",
                            window_mm=125.0)
     np.testing.assert_allclose(half[-1], 2 * up[-1], rtol=1e-6)
+
+
+# --------------------------------------------------------- the histograms' fast path, checked
+def plain_cell_histograms(p: np.ndarray, mask: np.ndarray | None, n_cells: int, n_bins: int,
+                          signed: bool) -> np.ndarray:
+    """Reference: cv2.Sobel's central differences, then cell by cell (a Python loop) each
+    pixel's two votes, the lower and the upper bin's summed on their own as the fast
+    path sums them (so the sums are the same to the last bit)."""
+    dx = cv2.Sobel(p, cv2.CV_32F, 1, 0, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
+    dy = cv2.Sobel(p, cv2.CV_32F, 0, 1, ksize=1, scale=0.5, borderType=cv2.BORDER_REPLICATE)
+    mag, ang = cv2.cartToPolar(dx, dy)
+    if mask is not None:
+        mag = mag * mask
+    if not signed:
+        ang = np.where(ang >= np.pi, ang - np.float32(np.pi), ang)
+    pos = ang * np.float32(n_bins / (2 * np.pi if signed else np.pi)) + np.float32(0.5)
+    size = p.shape[0] // n_cells
+    out = np.zeros((n_cells, n_cells, n_bins))
+    for i in range(n_cells):
+        for j in range(n_cells):
+            cell = np.s_[i * size:(i + 1) * size, j * size:(j + 1) * size]
+            lo = pos[cell].astype(np.intp).ravel()                      # bin lo - 1 .. lo
+            w_hi = (pos[cell].ravel() - lo) * mag[cell].ravel()
+            w_lo = mag[cell].ravel() - w_hi
+            slots = (np.bincount(lo, w_lo, n_bins + 2)
+                     + np.bincount(lo + 1, w_hi, n_bins + 2))
+            slots[n_bins] += slots[0]
+            slots[1] += slots[n_bins + 1]
+            out[i, j] = slots[1:n_bins + 1]
+    return out
+
+
+def plain_block_normalised(cells: np.ndarray, clip: float = 0.2) -> np.ndarray:
+    """Reference: the 2 x 2 blocks concatenated, L2-Hys normalised one block at a time."""
+    n = cells.shape[0]
+    rows = []
+    for i in range(n - 1):
+        for j in range(n - 1):
+            b = np.concatenate([cells[i, j], cells[i, j + 1], cells[i + 1, j],
+                                cells[i + 1, j + 1]])
+            b = b / np.sqrt(np.einsum("i,i->", b, b) + 1e-3)
+            b = np.minimum(b, clip)
+            rows.append(b / np.sqrt(np.einsum("i,i->", b, b) + 1e-3))
+    return np.array(rows, np.float32)
+
+
+def random_patches(rng: np.random.Generator, k: int, n: int = 32) -> np.ndarray:
+    """Patches like the descriptor's: relief where the hand is, exact zeros around it
+    (flat background, zero gradients), steps and plateaus."""
+    p = np.round(rng.normal(0, 25, (k, n, n))).astype(np.float32)
+    p[:, : n // 4] = 0.0
+    p[:, :, -n // 5:] = -40.0
+    p[rng.random((k, n, n)) < 0.1] = 0.0
+    return p
+
+
+@pytest.mark.parametrize("signed", [True, False])
+def test_cell_histograms_fast_path_is_the_plain_per_cell_vote(signed):
+    """The vectorised votes (array differences for the gradient, two bincounts over the
+    whole patch) are the per-cell reference's bit for bit, with and without a mask."""
+    rng = np.random.default_rng(11)
+    for p in random_patches(rng, 6):
+        for mask in (None, rng.random(p.shape) > 0.3):
+            got = cell_histograms(p, mask, n_cells=8, n_bins=9, signed=signed)
+            np.testing.assert_array_equal(got, plain_cell_histograms(p, mask, 8, 9, signed))
+
+
+def test_gradient_histograms_of_a_stack_are_each_patchs():
+    """A stack's histograms (one call, as batch extraction takes them) equal the patches'
+    one by one and the plain reference's block normalisation, exactly."""
+    rng = np.random.default_rng(12)
+    stack = random_patches(rng, 7)
+    masks = rng.random(stack.shape) > 0.2
+    got = gradient_histograms(stack, masks, n_cells=8, n_bins=9)
+    assert got.shape == (7, 49, 36) and got.dtype == np.float32
+    for k in range(len(stack)):
+        one = gradient_histograms(stack[k], masks[k], n_cells=8, n_bins=9)
+        np.testing.assert_array_equal(got[k], one)
+        cells = plain_cell_histograms(stack[k], masks[k], 8, 9, True)
+        np.testing.assert_array_equal(one, plain_block_normalised(cells))
+
+
+def test_box_patch_is_the_first_step_of_hog_box():
+    """hand_descriptor("hog-box") is box_patch's size values and its patch's histograms."""
+    from jsl.recognizer.descriptor import box_patch
+    crop = shaped_hand_crop(40)
+    mask = crop > 0
+    full = hand_descriptor(crop, 0.7, mask=mask, descriptor="hog-box", n_bins=9,
+                           edge_step_mm=30.0)
+    patch, values = box_patch(crop, 0.7, mask=mask, edge_step_mm=30.0)
+    np.testing.assert_array_equal(full[-BOX_VALUES:], np.float32(values))
+    np.testing.assert_array_equal(full[:-BOX_VALUES],
+                                  gradient_histograms(patch, n_cells=8, n_bins=9).ravel())
+    assert box_patch(crop, 0.7, mask=np.zeros_like(mask)) is None

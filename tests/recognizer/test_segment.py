@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
@@ -136,3 +137,78 @@ def test_nearest_component_keeps_the_hand_at_the_keypoint():
     single = np.zeros((8, 8), bool)
     single[2:5, 2:5] = True
     assert nearest_component(single, (7.0, 7.0)) is single
+
+
+# ------------------------------------------------------------ the fast paths, checked exactly
+def plain_otsu_threshold_mm(values: np.ndarray) -> float:
+    """Reference: Otsu over millimetre bins in floating point, as the textbook writes it
+    (float histogram, float cumulative sums, the variance guarded where a class is empty)."""
+    lo = int(values.min())
+    hist = np.bincount(values.astype(np.intp) - lo).astype(np.float64)
+    if hist.size == 1:
+        return float(lo)
+    n = hist.sum()
+    omega = np.cumsum(hist) / n
+    mu = np.cumsum(hist * np.arange(hist.size)) / n
+    omega, mu_t, mu = omega[:-1], mu[-1], mu[:-1]
+    between = omega * (1.0 - omega)
+    sigma = np.divide((mu_t * omega - mu) ** 2, between, out=np.full_like(between, -1.0),
+                      where=between > 0)
+    return float(lo + int(np.argmax(sigma)))
+
+
+def test_otsu_integer_sums_are_the_float_formula_exactly():
+    """The 16-bit path (one bincount, integer cumulative sums) gives the float formula's
+    threshold on every draw, ties (equal maxima, empty gaps, two values) included; so
+    does the general path (any integer dtype)."""
+    rng = np.random.default_rng(21)
+    draws = [np.array([1000, 1010] * 7, np.uint16), np.array([1500] * 3 + [1501], np.uint16)]
+    for _ in range(300):
+        k = rng.integers(1, 4)
+        centres = rng.integers(500, 4000, k)
+        vals = np.concatenate([rng.normal(c, rng.uniform(1, 60), rng.integers(1, 400))
+                               for c in centres])
+        step = rng.choice([1, 7, 12])                   # disparity-like quantisation
+        draws.append((np.round(np.clip(vals, 1, 8000) / step) * step).astype(np.uint16))
+    for v in draws:
+        ref = plain_otsu_threshold_mm(v)
+        assert otsu_threshold_mm(v) == ref
+        assert otsu_threshold_mm(v.astype(np.int32)) == ref
+
+
+def test_integer_depth_comparisons_are_the_float_ones():
+    """The gates compare 16-bit depths with floor(limit) as integers: the same pixels as
+    comparing with the float limit, fractional, negative, past 65535 or NaN."""
+    from jsl.recognizer.segment import _at_most
+    rng = np.random.default_rng(22)
+    crop = rng.integers(0, 65536, (30, 30)).astype(np.uint16)
+    crop[0, :3] = (0, 65535, 1234)
+    for limit in [1234.0, 1234.5, 1233.999, -0.5, -3.0, 0.0, 65534.5, 65535.0, 7e5,
+                  float("nan"), float("inf"), *rng.uniform(-10, 70000, 50)]:
+        np.testing.assert_array_equal(_at_most(crop, limit), crop <= limit)
+
+
+def test_nearest_component_matches_the_labelled_reference():
+    """The BBDT labelling with areas from a bincount picks the component OpenCV's default
+    labelling with statistics picks, on random speckled masks and keypoints."""
+    rng = np.random.default_rng(23)
+
+    def reference(mask, point, min_fraction=0.1):
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.view(np.uint8),
+                                                               connectivity=8)
+        if n <= 2:
+            return mask
+        area = stats[:, cv2.CC_STAT_AREA].copy()
+        area[0] = 0
+        candidate = area >= min_fraction * area.max()
+        r, c = int(np.rint(point[1])), int(np.rint(point[0]))
+        if 0 <= r < mask.shape[0] and 0 <= c < mask.shape[1] and candidate[labels[r, c]]:
+            return labels == labels[r, c]
+        rows, cols = np.nonzero(candidate[labels])
+        i = int(np.argmin((cols - point[0]) ** 2 + (rows - point[1]) ** 2))
+        return labels == labels[rows[i], cols[i]]
+
+    for _ in range(200):
+        mask = cv2.GaussianBlur(rng.random((40, 40)), (0, 0), 2.0) > rng.uniform(0.45, 0.55)
+        point = tuple(rng.uniform(-5, 45, 2))
+        np.testing.assert_array_equal(nearest_component(mask, point), reference(mask, point))
