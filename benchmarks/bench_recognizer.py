@@ -134,7 +134,7 @@ def main() -> None:
                               "frames_timed": n_frames}
     if args.baseline:
         out.update(side_by_side(recs, args.baseline, args.rounds))
-        report(out, args.json, digits=1)
+        report(out, args.json, digits=2)
         return
     for name in SYSTEMS:
         cfg = system_recognizer(name).features
