@@ -21,7 +21,8 @@ from numpy.typing import NDArray
 
 from jsl.core.recording import NOT_TRACKED, Intrinsics
 
-__all__ = ["CropGeometry", "HandCrop", "hand_window", "crop_hand", "cut_window", "HAND_SIZE_MM"]
+__all__ = ["CropGeometry", "HandCrop", "hand_window", "crop_hand", "cut_window",
+           "HAND_SIZE_MM"]
 
 #: The paper's hand size in the world (§III-B: "We define a hand size in real-world as 250x250 mm").
 HAND_SIZE_MM = 250.0

@@ -30,9 +30,9 @@ from numpy.typing import NDArray
 from .config import DESCRIPTORS, Descriptor
 from .crop import HAND_SIZE_MM
 
-__all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "box_patch", "gradient_blocks",
-           "gradient_histograms", "cell_histograms", "hand_descriptor", "n_descriptor_features",
-           "DESCRIPTORS", "BOX_VALUES", "UP_RAD"]
+__all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "box_patch",
+           "gradient_blocks", "gradient_histograms", "cell_histograms", "hand_descriptor",
+           "n_descriptor_features", "DESCRIPTORS", "BOX_VALUES", "UP_RAD"]
 
 #: ``"hog-box"``: values appended after the histograms (:func:`hand_descriptor`).
 BOX_VALUES = 4

@@ -146,8 +146,9 @@ def proposed_frames(skeleton_m: NDArray[np.floating], tracking_state: NDArray[np
     return FrameFeatures(arm, hand_raw, hand_valid, arm_valid, label, source, cfg.to_dict())
 
 
-#: Frames whose ``"hog-box"`` histograms batch extraction computes in one call (up to 8
-#: patches: larger stacks are slower, their temporaries no longer reused memory).
+#: Frames whose ``"hog-box"`` histograms batch extraction computes in one call (at most 8
+#: patches: with larger stacks the temporaries outgrow the memory the allocator reuses,
+#: and each patch costs more).
 _CHUNK = 4
 
 

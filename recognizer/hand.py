@@ -31,7 +31,7 @@ from .crop import HandCrop, crop_hand, cut_window, hand_window
 from .descriptor import (BOX_VALUES, box_patch, hand_box_px, hand_descriptor,
                          hand_orientation_rad, normalize_hand)
 from .frames import ELBOW_JOINTS, HAND_JOINTS, HANDS
-from .segment import _at_most, nearest_component, segment_hand
+from .segment import at_most, nearest_component, segment_hand
 from jsl.core.recording import Intrinsics
 
 __all__ = ["segmented_hands", "hand_angle_rad", "hand_patch", "hand_frame", "blob_axis",
@@ -97,7 +97,7 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
                     None if user_mask is None else user_mask[r:r + k, c:c + k], g)
     mask = search_mask[r:r + k, c:c + k]
     if cfg.max_behind_joint_mm is not None:     # now behind the keypoint, not the joint
-        mask = _at_most(crop.depth_mm, g.joint_depth_mm + cfg.max_behind_joint_mm)
+        mask = at_most(crop.depth_mm, g.joint_depth_mm + cfg.max_behind_joint_mm)
         mask &= search_mask[r:r + k, c:c + k]
     return _usable(crop, mask, cfg)
 
@@ -245,7 +245,7 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
 
     ``patches_out`` (2, out_size, out_size) and ``patched_out`` (2,), both or neither,
     only for ``descriptor="hog-box"`` without ``normalize``: the histogram step is left to
-    the caller, so that a whole recording's histograms are one
+    the caller, so that the histograms of several frames are one
     :func:`~jsl.recognizer.descriptor.gradient_histograms` call. Each measured hand's
     descriptor in ``out`` then holds only its box values (the histograms' places 0),
     ``patches_out[h]`` its patch (:func:`~jsl.recognizer.descriptor.box_patch`) and

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["otsu_threshold_mm", "segment_hand", "nearest_component"]
+__all__ = ["otsu_threshold_mm", "segment_hand", "nearest_component", "at_most"]
 
 
 def otsu_threshold_mm(depths_mm: NDArray[np.integer | np.floating], *,
@@ -96,9 +96,10 @@ def _otsu_bin(hist: NDArray[np.intp], n: int) -> int:
     return int(sigma_b2.argmax())
 
 
-def _at_most(crop: NDArray[np.generic], limit_mm: float) -> NDArray[np.bool_]:
-    """``crop <= limit_mm``; for unsigned integer depths compared in their own type
-    (``v <= x`` is ``v <= floor(x)`` for integers), without a float copy of the crop."""
+def at_most(crop: NDArray[np.generic], limit_mm: float) -> NDArray[np.bool_]:
+    """``crop <= limit_mm``, the pixels at most ``limit_mm`` deep; unsigned integer depths
+    are compared in their own type (``v <= x`` is ``v <= floor(x)`` for integers), without
+    a float copy of the crop."""
     if crop.dtype == np.uint16 and 0 <= limit_mm < 65535:       # the pipeline's case
         return crop <= int(limit_mm)
     if crop.dtype.kind == "u" and math.isfinite(limit_mm):
@@ -182,17 +183,17 @@ def segment_hand(crop_mm: NDArray[np.uint16], *, user_mask: NDArray[np.bool_] | 
          else otsu_threshold_mm(values, bin_mm=bin_mm))
     behind = None if max_behind_joint_mm is None else joint_depth_mm + max_behind_joint_mm
     if min_gap_mm is None:          # near and not too far behind: one comparison
-        mask = _at_most(crop, t if behind is None else min(t, behind))
+        mask = at_most(crop, t if behind is None else min(t, behind))
         mask &= valid
         return mask
-    mask = _at_most(crop, t)
+    mask = at_most(crop, t)
     mask &= valid
     near = values[values <= t]
     far = values[values > t]
     if far.size == 0 or float(far.mean()) - float(near.mean()) < min_gap_mm:
         mask = valid.copy()
     if behind is not None:
-        mask &= _at_most(crop, behind)
+        mask &= at_most(crop, behind)
     return mask
 
 
@@ -204,7 +205,7 @@ def _valid(crop: NDArray[np.generic], user_mask: NDArray[np.bool_] | None, inval
     if user_mask is not None:
         valid &= user_mask
     if top_mm is not None:
-        valid &= _at_most(crop, top_mm)
+        valid &= at_most(crop, top_mm)
     return valid
 
 

@@ -179,13 +179,13 @@ def test_otsu_integer_sums_are_the_float_formula_exactly():
 def test_integer_depth_comparisons_are_the_float_ones():
     """The gates compare 16-bit depths with floor(limit) as integers: the same pixels as
     comparing with the float limit, fractional, negative, past 65535 or NaN."""
-    from jsl.recognizer.segment import _at_most
+    from jsl.recognizer.segment import at_most
     rng = np.random.default_rng(22)
     crop = rng.integers(0, 65536, (30, 30)).astype(np.uint16)
     crop[0, :3] = (0, 65535, 1234)
     for limit in [1234.0, 1234.5, 1233.999, -0.5, -3.0, 0.0, 65534.5, 65535.0, 7e5,
                   float("nan"), float("inf"), *rng.uniform(-10, 70000, 50)]:
-        np.testing.assert_array_equal(_at_most(crop, limit), crop <= limit)
+        np.testing.assert_array_equal(at_most(crop, limit), crop <= limit)
 
 
 def test_nearest_component_matches_the_labelled_reference():
