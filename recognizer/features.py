@@ -154,7 +154,9 @@ _CHUNK = 4
 
 def _proposed_recording(rec: Recording, cfg: FeatureConfig) -> FrameFeatures:
     """Stages 1-4 of a whole recording: :func:`~jsl.recognizer.hand.hand_frame` per frame
-    (elbows from the filled skeleton), then :func:`proposed_frames`."""
+    (elbows from the filled skeleton; for ``"hog-box"`` the histograms of :data:`_CHUNK`
+    frames' patches at a time, the same values as one hand at a time), then
+    :func:`proposed_frames`."""
     n = rec.n_frames
     hand_valid = np.zeros((n, len(HANDS)), bool)
     hand = None
