@@ -144,7 +144,7 @@ def _checked_crop(crop_mm: NDArray[np.integer | np.floating], mask: NDArray[np.b
         mask = crop > 0
     elif mask.shape != crop.shape:
         raise ValueError(f"mask must have shape {crop.shape}, got {mask.shape}")
-    if not np.isfinite(angle_rad):
+    if not math.isfinite(angle_rad):
         raise ValueError(f"angle_rad must be finite, got {angle_rad}")
     return crop, mask
 
@@ -460,9 +460,7 @@ def _cell_slots(stack: NDArray[np.float32], stack_mask: NDArray[np.bool_] | None
     w_lo = mag - w_hi
     stride = n_bins + 2
     size = n_cells * n_cells * stride
-    index = (_cell_offsets(n, n_cells, stride)
-             + np.arange(0, k * size, size)[:, None]).reshape(-1)
-    index += lo
+    index = _cell_offsets(k, n, n_cells, stride) + lo
     hist = np.bincount(index, w_lo, k * size)
     index += 1
     hist += np.bincount(index, w_hi, k * size)
@@ -485,10 +483,14 @@ def _block_index(n_cells: int, n_bins: int) -> NDArray[np.intp]:
 
 
 @functools.lru_cache(maxsize=16)
-def _cell_offsets(n: int, n_cells: int, stride: int) -> NDArray[np.intp]:
-    """Per pixel of an n x n patch (row-major), its cell's first histogram index."""
+def _cell_offsets(k: int, n: int, n_cells: int, stride: int) -> NDArray[np.intp]:
+    """Per pixel of a stack of k n x n patches (row-major), its cell's first histogram
+    index (read-only)."""
     c = np.arange(n) // (n // n_cells)
-    return ((c[:, None] * n_cells + c[None, :]) * stride).ravel()
+    cells = (c[:, None] * n_cells + c[None, :]).ravel()
+    offsets = ((np.arange(k)[:, None] * n_cells * n_cells + cells) * stride).ravel()
+    offsets.flags.writeable = False
+    return offsets
 
 
 def n_descriptor_features(n_blocks: int = 8, descriptor: str = "blocks", n_bins: int = 8
