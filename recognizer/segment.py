@@ -244,7 +244,7 @@ def nearest_component(mask: NDArray[np.bool_], point_px: tuple[float, float], *,
     r, c = round(point_px[1]), round(point_px[0])      # half to even, as np.rint
     if 0 <= r < mask.shape[0] and 0 <= c < mask.shape[1] and candidate[labels[r, c]]:
         return labels == labels[r, c]           # the point's own pixel: nearest of all
-    points = cv2.findNonZero(candidate[labels].view(np.uint8)).reshape(-1, 2)  # row-major
+    points = cv2.findNonZero(candidate.take(labels).view(np.uint8)).reshape(-1, 2)  # row-major
     cols, rows = points[:, 0], points[:, 1]
     d2 = (cols - point_px[0]) ** 2 + (rows - point_px[1]) ** 2
     i = int(np.argmin(d2))
