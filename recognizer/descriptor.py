@@ -30,9 +30,9 @@ from numpy.typing import NDArray
 from .config import DESCRIPTORS, Descriptor
 from .crop import HAND_SIZE_MM
 
-__all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "gradient_blocks",
-           "gradient_histograms", "cell_histograms", "hand_descriptor", "n_descriptor_features",
-           "DESCRIPTORS", "BOX_VALUES", "UP_RAD"]
+__all__ = ["hand_orientation_rad", "hand_box_px", "normalize_hand", "box_patch",
+           "gradient_blocks", "gradient_histograms", "cell_histograms", "hand_descriptor",
+           "n_descriptor_features", "DESCRIPTORS", "BOX_VALUES", "UP_RAD"]
 
 #: ``"hog-box"``: values appended after the histograms (:func:`hand_descriptor`).
 BOX_VALUES = 4
@@ -103,21 +103,33 @@ def hand_box_px(mask: NDArray[np.bool_], angle_rad: float, *, out_size: int = 32
         the sides measure the hand. None for an empty mask.
     """
     h, w = mask.shape
+    center_px, side = _window(center_px, side_px, w, h)
+    return _box_in_window(mask, _affine_inverse(float(angle_rad), center_px, side, out_size,
+                                                target_rad), out_size, side)
+
+
+def _window(center_px: tuple[float, float] | None, side_px: float | None, w: int, h: int
+            ) -> tuple[tuple[float, float], float]:
+    """The defaults of ``center_px`` (the crop's centre) and ``side_px`` (its width)."""
     if center_px is None:
         center_px = ((w - 1) / 2.0, (h - 1) / 2.0)
-    if side_px is None:
-        side_px = float(w)
+    return center_px, float(w) if side_px is None else float(side_px)
+
+
+def _box_in_window(mask: NDArray[np.bool_], m: NDArray[np.float64], out_size: int,
+                   side_px: float) -> tuple[float, float, float, float] | None:
+    """:func:`hand_box_px` of the window whose patch-to-crop map is ``m``."""
     points = cv2.findNonZero(mask.view(np.uint8))
     if points is None:
         return None
-    inverse = cv2.invertAffineTransform(
-        _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad))
+    inverse = cv2.invertAffineTransform(m)
     uv = points.reshape(-1, 2).astype(np.float64)
-    half = 0.5 * out_size / float(side_px)     # half a crop pixel in patch pixels
-    x = uv @ inverse[0, :2]
-    y = uv @ inverse[1, :2]
-    x0, x1 = float(x.min()) + inverse[0, 2] - half, float(x.max()) + inverse[0, 2] + half
-    y0, y1 = float(y.min()) + inverse[1, 2] - half, float(y.max()) + inverse[1, 2] + half
+    half = 0.5 * out_size / side_px     # half a crop pixel in patch pixels
+    x_min, x_max = cv2.minMaxLoc(uv @ inverse[0, :2])[:2]
+    y_min, y_max = cv2.minMaxLoc(uv @ inverse[1, :2])[:2]
+    (_, _, x_off), (_, _, y_off) = inverse.tolist()
+    x0, x1 = x_min + x_off - half, x_max + x_off + half
+    y0, y1 = y_min + y_off - half, y_max + y_off + half
     return x0, y0, x1 - x0, y1 - y0
 
 
@@ -132,7 +144,7 @@ def _checked_crop(crop_mm: NDArray[np.integer | np.floating], mask: NDArray[np.b
         mask = crop > 0
     elif mask.shape != crop.shape:
         raise ValueError(f"mask must have shape {crop.shape}, got {mask.shape}")
-    if not np.isfinite(angle_rad):
+    if not math.isfinite(angle_rad):
         raise ValueError(f"angle_rad must be finite, got {angle_rad}")
     return crop, mask
 
@@ -210,21 +222,28 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
     h, w = crop.shape
     if out_size < 2:
         raise ValueError(f"out_size must be at least 2, got {out_size}")
-    if center_px is None:
-        center_px = ((w - 1) / 2.0, (h - 1) / 2.0)
-    if side_px is None:
-        side_px = float(w)
+    center_px, side = _window(center_px, side_px, w, h)
     if not mask.any():
         return (np.zeros((out_size, out_size), np.float32),
                 np.zeros((out_size, out_size), bool))
-    crop_f = crop.astype(np.float32)
-    ref = (float(crop_f[mask].max()) + edge_step_mm if background_mm is None
+    # the float32 of the far-most hand depth (rounding is monotonic: the max's rounding)
+    ref = (float(np.float32(crop[mask].max())) + edge_step_mm if background_mm is None
            else float(background_mm))
-    img = np.where(mask, crop_f - np.float32(ref), np.float32(0.0))
-    m = _affine_inverse(float(angle_rad), center_px, float(side_px), out_size, target_rad)
-    weight = mask.astype(np.float32)
-    if box_px is not None:
-        m, img, weight = _box_map(m, box_px, out_size, img, weight)
+    m = _affine_inverse(float(angle_rad), center_px, side, out_size, target_rad)
+    return _resampled(crop, mask, m, out_size, ref, sigma_px, interpolation, box_px)
+
+
+def _resampled(crop: NDArray[Any], mask: NDArray[np.bool_], m: NDArray[np.float64],
+               out_size: int, ref_mm: float, sigma_px: float, interpolation: int,
+               box_px: tuple[float, float, float, float] | None,
+               ) -> tuple[NDArray[np.float32], NDArray[np.bool_]]:
+    """:func:`normalize_hand` of a checked crop with a non-empty mask: ``m`` the window's
+    patch-to-crop map, ``ref_mm`` the background depth."""
+    if box_px is None:
+        img = _relief(crop, mask, ref_mm, np.zeros(crop.shape, np.float32))
+        weight = mask.astype(np.float32)
+    else:
+        m, img, weight = _box_map(m, box_px, out_size, crop, mask, ref_mm)
     flags = interpolation | cv2.WARP_INVERSE_MAP
     patch = cv2.warpAffine(img, m, (out_size, out_size), flags=flags,
                            borderMode=cv2.BORDER_CONSTANT, borderValue=0.0)
@@ -241,29 +260,43 @@ def normalize_hand(crop_mm: NDArray[np.integer | np.floating], angle_rad: float,
 
 
 def _box_map(m: NDArray[np.float64], box_px: tuple[float, float, float, float], out_size: int,
-             img: NDArray[np.float32], weight: NDArray[np.float32]
+             crop: NDArray[Any], mask: NDArray[np.bool_], ref_mm: float,
              ) -> tuple[NDArray[np.float64], NDArray[np.float32], NDArray[np.float32]]:
-    """The window map ``m`` narrowed to ``box_px``, and the image and mask weight
-    anti-aliased for it (see :func:`normalize_hand`)."""
+    """The window map ``m`` narrowed to ``box_px``, and the image (hand depths relative
+    to ``ref_mm``, 0 elsewhere) and the mask weight, anti-aliased for it, over the hand's
+    bounding rectangle and the filter's reach only (see :func:`normalize_hand`)."""
     x0, y0, wx, wy = box_px
     sx, sy = max(wx, 1e-6) / out_size, max(wy, 1e-6) / out_size
-    a = m[:, :2]
-    centre = np.array([x0 + 0.5 * sx, y0 + 0.5 * sy])      # output pixel 0's centre
-    narrowed = np.hstack([a * np.array([sx, sy]), (a @ centre + m[:, 2])[:, None]])
-    span_px = 0.5 * float(np.hypot(*narrowed[:, 0]) + np.hypot(*narrowed[:, 1]))
-    sigma = BOX_PREFILTER * span_px
-    # only the hand's bounding rectangle (and the filter's reach) is resampled
-    col, row, n_cols, n_rows = cv2.boundingRect((weight > 0).view(np.uint8))
+    (a00, a01, b0), (a10, a11, b1) = m.tolist()
+    # output pixel 0's centre in the window, then in the crop
+    t0, t1 = (m[:, :2] @ np.array([x0 + 0.5 * sx, y0 + 0.5 * sy])).tolist()
+    u00, u01, u10, u11 = a00 * sx, a01 * sy, a10 * sx, a11 * sy
+    # the anti-aliasing follows the crop pixels one patch pixel spans (mean column length)
+    sigma = BOX_PREFILTER * (0.5 * float(np.hypot(u00, u10) + np.hypot(u01, u11)))
+    col, row, n_cols, n_rows = cv2.boundingRect(mask.view(np.uint8))
     pad = int(math.ceil(3 * sigma)) + 2
     r0, c0 = max(row - pad, 0), max(col - pad, 0)
-    r1 = min(row + n_rows + pad, img.shape[0])
-    c1 = min(col + n_cols + pad, img.shape[1])
-    narrowed[:, 2] -= (c0, r0)
-    both = cv2.merge([img[r0:r1, c0:c1], weight[r0:r1, c0:c1]])
-    if sigma > 0.3:
-        both = cv2.GaussianBlur(both, (0, 0), sigma)
-    img, weight = cv2.split(both)
-    return narrowed, img, weight
+    r1 = min(row + n_rows + pad, crop.shape[0])
+    c1 = min(col + n_cols + pad, crop.shape[1])
+    narrowed = np.array([[u00, u01, t0 + b0 - c0], [u10, u11, t1 + b1 - r0]])
+    inside = mask[r0:r1, c0:c1]
+    if sigma <= 0.3:
+        return (narrowed, _relief(crop[r0:r1, c0:c1], inside, ref_mm,
+                                  np.zeros(inside.shape, np.float32)),
+                inside.astype(np.float32))
+    both = np.zeros((r1 - r0, c1 - c0, 2), np.float32)       # image and weight interleaved
+    _relief(crop[r0:r1, c0:c1], inside, ref_mm, both[..., 0])
+    both[..., 1] = inside
+    both = cv2.GaussianBlur(both, (0, 0), sigma)
+    return narrowed, both[..., 0].copy(), both[..., 1].copy()
+
+
+def _relief(crop: NDArray[Any], mask: NDArray[np.bool_], ref_mm: float,
+            out: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Into ``out`` (zeros, float32): the hand pixels' depth relative to ``ref_mm``,
+    ``float32(depth) − float32(ref_mm)``; the other pixels stay 0."""
+    np.subtract(crop, np.float32(ref_mm), out=out, where=mask, dtype=np.float32)
+    return out
 
 
 def gradient_blocks(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None = None,
@@ -324,9 +357,10 @@ def gradient_histograms(patch_mm: NDArray[np.float32],
 
     Parameters
     ----------
-    patch_mm : ndarray of shape (N, N), float
-        Normalised depth patch (:func:`normalize_hand`), millimetres.
-    patch_mask : ndarray of shape (N, N), bool, optional
+    patch_mm : ndarray of shape (N, N) or (K, N, N), float
+        Normalised depth patch (:func:`normalize_hand`), millimetres, or a stack of K
+        patches (the histograms of each, computed together: what K calls give).
+    patch_mask : ndarray of shape (N, N) or (K, N, N), bool, optional
         If given, only hand pixels vote.
     n_cells : int, default 8
         Cells per side; ``N`` must be a multiple of it.
@@ -341,7 +375,8 @@ def gradient_histograms(patch_mm: NDArray[np.float32],
     Returns
     -------
     ndarray of shape ((n_cells − 1)², 4 n_bins), float32
-        Per block (row-major), its four cells (row-major) of ``n_bins`` values each.
+        Per block (row-major), its four cells (row-major) of ``n_bins`` values each;
+        for a stack, shape (K, (n_cells − 1)², 4 n_bins).
 
     Notes
     -----
@@ -353,20 +388,24 @@ def gradient_histograms(patch_mm: NDArray[np.float32],
     the block sums' 0.758 (``docs/handshape.md``).
     """
     p = np.asarray(patch_mm, dtype=np.float32)
-    n = p.shape[0]
-    if p.ndim != 2 or p.shape[1] != n or n % n_cells or n_cells < 2:
+    n = p.shape[-1]
+    if p.ndim not in (2, 3) or p.shape[-2] != n or n % n_cells or n_cells < 2:
         raise ValueError(f"patch must be square with a side that is a multiple of n_cells="
                          f"{n_cells} (>= 2), got shape {p.shape}")
     if n_bins < 2:
         raise ValueError(f"n_bins must be at least 2, got {n_bins}")
-    cells = cell_histograms(p, patch_mask, n_cells=n_cells, n_bins=n_bins, signed=signed)
-    blocks = np.concatenate([cells[:-1, :-1], cells[:-1, 1:], cells[1:, :-1], cells[1:, 1:]],
-                            axis=2).reshape(-1, 4 * n_bins)
+    stack = p.reshape(-1, n, n)
+    if patch_mask is not None:
+        patch_mask = np.asarray(patch_mask, dtype=bool).reshape(stack.shape)
+    slots = _cell_slots(stack, patch_mask, n_cells, n_bins, signed)
+    index = _block_index(n_cells, n_bins)
+    rows = slots.reshape(len(stack), -1).take(index, axis=1).reshape(-1, 4 * n_bins)
     eps = 1e-3
-    blocks /= np.sqrt(np.einsum("ij,ij->i", blocks, blocks) + eps)[:, None]
-    np.minimum(blocks, clip, out=blocks)
-    blocks /= np.sqrt(np.einsum("ij,ij->i", blocks, blocks) + eps)[:, None]
-    return blocks.astype(np.float32)
+    rows /= np.sqrt(np.einsum("ij,ij->i", rows, rows) + eps)[:, None]
+    np.minimum(rows, clip, out=rows)
+    rows /= np.sqrt(np.einsum("ij,ij->i", rows, rows) + eps)[:, None]
+    out = rows.astype(np.float32).reshape(len(stack), *index.shape)
+    return out if p.ndim == 3 else out[0]
 
 
 def cell_histograms(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_] | None,
@@ -375,37 +414,83 @@ def cell_histograms(patch_mm: NDArray[np.float32], patch_mask: NDArray[np.bool_]
     (n_cells, n_cells, n_bins): per cell, each pixel's gradient magnitude split between
     the two orientation bins nearest its direction (bin ``k`` centred at
     ``(k + 0.5) · span / n_bins``, circularly)."""
-    n = patch_mm.shape[0]
-    dx = cv2.Sobel(patch_mm, cv2.CV_32F, 1, 0, ksize=1, scale=0.5,
-                   borderType=cv2.BORDER_REPLICATE)
-    dy = cv2.Sobel(patch_mm, cv2.CV_32F, 0, 1, ksize=1, scale=0.5,
-                   borderType=cv2.BORDER_REPLICATE)
-    mag, ang = cv2.cartToPolar(dx, dy)                  # ang in [0, 2π)
-    if patch_mask is not None:
-        mag *= patch_mask
+    p = np.asarray(patch_mm, dtype=np.float32)
+    mask = None if patch_mask is None else np.asarray(patch_mask, dtype=bool)[None]
+    slots = _cell_slots(p[None], mask, n_cells, n_bins, signed)[0]
+    return slots[:, 1:n_bins + 1].reshape(n_cells, n_cells, n_bins)
+
+
+def _cell_slots(stack: NDArray[np.float32], stack_mask: NDArray[np.bool_] | None,
+                n_cells: int, n_bins: int, signed: bool) -> NDArray[np.float64]:
+    """:func:`cell_histograms` of a stack of K patches (K, N, N), as (K, n_cells²,
+    n_bins + 2) slots per cell, the histogram in slots 1 .. n_bins (the two outer slots
+    are the circular wrap, already folded in).
+
+    The whole stack at once: the central differences as array differences (what
+    ``cv2.Sobel`` with ``ksize=1``, ``scale=0.5`` and replicated borders gives, bit for
+    bit), one ``cv2.cartToPolar``, and two ``np.bincount`` over (patch, cell, slot)
+    indices that vote every pixel: slot ``s = bin + 1``; the lower of the two bins a
+    pixel votes into is ``floor(pos) − 1``, in −1 .. n_bins − 1, the upper one up to
+    n_bins. A bin's votes are summed in pixel order, as one patch alone would sum them.
+    """
+    k, n, _ = stack.shape
+    half = np.float32(0.5)
+    dx = np.empty_like(stack)
+    np.subtract(stack[:, :, 2:], stack[:, :, :-2], out=dx[:, :, 1:-1])
+    np.subtract(stack[:, :, 1], stack[:, :, 0], out=dx[:, :, 0])
+    np.subtract(stack[:, :, -1], stack[:, :, -2], out=dx[:, :, -1])
+    dx *= half
+    dy = np.empty_like(stack)
+    np.subtract(stack[:, 2:], stack[:, :-2], out=dy[:, 1:-1])
+    np.subtract(stack[:, 1], stack[:, 0], out=dy[:, 0])
+    np.subtract(stack[:, -1], stack[:, -2], out=dy[:, -1])
+    dy *= half
+    mag, ang = cv2.cartToPolar(dx.reshape(-1, n), dy.reshape(-1, n))   # ang in [0, 2π)
+    mag = mag.reshape(-1)
+    if stack_mask is not None:
+        mag *= stack_mask.reshape(-1)
+    pos = ang.reshape(-1)
     if not signed:
-        ang[ang >= np.pi] -= np.float32(np.pi)
-    # slot s = bin + 1 of a cell's n_bins + 2 slots: the lower of the two bins a pixel
-    # votes into is floor(pos) − 1, in −1 .. n_bins − 1; the upper one up to n_bins
-    pos = ang.ravel() * np.float32(n_bins / (2 * np.pi if signed else np.pi)) + np.float32(0.5)
+        pos[pos >= np.pi] -= np.float32(np.pi)
+    pos *= np.float32(n_bins / (2 * np.pi if signed else np.pi))
+    pos += half
     lo = pos.astype(np.intp)
-    w_hi = (pos - lo).astype(np.float64) * mag.ravel()
-    w_lo = mag.ravel() - w_hi
+    w_hi = pos - lo                                     # float64, exact
+    w_hi *= mag
+    w_lo = mag - w_hi
     stride = n_bins + 2
-    base = _cell_offsets(n, n_cells, stride)
     size = n_cells * n_cells * stride
-    hist = (np.bincount(base + lo, w_lo, size)
-            + np.bincount(base + lo + 1, w_hi, size)).reshape(-1, stride)
+    index = _cell_offsets(k, n, n_cells, stride) + lo
+    hist = np.bincount(index, w_lo, k * size)
+    index += 1
+    hist += np.bincount(index, w_hi, k * size)
+    hist = hist.reshape(-1, stride)
     hist[:, n_bins] += hist[:, 0]                       # bin −1 is bin n_bins − 1
     hist[:, 1] += hist[:, n_bins + 1]                   # bin n_bins is bin 0
-    return hist[:, 1:n_bins + 1].reshape(n_cells, n_cells, n_bins)
+    return hist.reshape(k, n_cells * n_cells, stride)
 
 
 @functools.lru_cache(maxsize=16)
-def _cell_offsets(n: int, n_cells: int, stride: int) -> NDArray[np.intp]:
-    """Per pixel of an n x n patch (row-major), its cell's first histogram index."""
+def _block_index(n_cells: int, n_bins: int) -> NDArray[np.intp]:
+    """Per 2 x 2 block of cells (row-major), the :func:`_cell_slots` indices (flattened)
+    of its four cells' histograms (row-major), ``n_bins`` each."""
+    stride = n_bins + 2
+    cell = np.arange(n_cells * n_cells).reshape(n_cells, n_cells)
+    four = np.stack([cell[:-1, :-1], cell[:-1, 1:], cell[1:, :-1], cell[1:, 1:]], axis=-1)
+    index = (four.reshape(-1, 4, 1) * stride + 1 + np.arange(n_bins)).reshape(-1, 4 * n_bins)
+    index.flags.writeable = False
+    return index
+
+
+@functools.lru_cache(maxsize=16)
+def _cell_offsets(k: int, n: int, n_cells: int, stride: int) -> NDArray[np.intp]:
+    """Per pixel of a stack of k n x n patches (row-major), its cell's first histogram
+    index (read-only)."""
     c = np.arange(n) // (n // n_cells)
-    return ((c[:, None] * n_cells + c[None, :]) * stride).ravel()
+    cells = (c[:, None] * n_cells + c[None, :]).ravel()
+    offsets = ((np.arange(k)[:, None] * n_cells * n_cells + cells) * stride).ravel()
+    offsets.flags.writeable = False
+    return offsets
 
 
 def n_descriptor_features(n_blocks: int = 8, descriptor: str = "blocks", n_bins: int = 8
@@ -532,24 +617,55 @@ def _box_descriptor(crop_mm: NDArray[np.integer | np.floating], angle_rad: float
                     sigma_px: float, n_bins: int, signed: bool, window_mm: float,
                     normalize: str | None) -> NDArray[np.float32]:
     """``hand_descriptor(descriptor="hog-box")``: the box's histograms and its size."""
-    crop, mask = _checked_crop(crop_mm, mask, angle_rad)
     out = np.zeros(n_descriptor_features(n_cells, "hog-box", n_bins), np.float32)
-    side = float(crop.shape[1]) if side_px is None else float(side_px)
-    box = hand_box_px(mask, angle_rad, out_size=out_size, center_px=center_px, side_px=side,
-                      target_rad=target_rad)
-    if box is None:
+    found = box_patch(crop_mm, angle_rad, mask=mask, out_size=out_size,
+                      center_px=center_px, side_px=side_px, target_rad=target_rad,
+                      background_mm=background_mm, edge_step_mm=edge_step_mm,
+                      sigma_px=sigma_px, window_mm=window_mm)
+    if found is None:
         return out
-    patch, pmask = normalize_hand(crop, angle_rad, mask=mask, out_size=out_size,
-                                  center_px=center_px, side_px=side, target_rad=target_rad,
-                                  background_mm=background_mm, edge_step_mm=edge_step_mm,
-                                  sigma_px=sigma_px, box_px=box)
-    if not pmask.any():
-        return out
+    patch, out[-BOX_VALUES:] = found
     out[:-BOX_VALUES] = gradient_histograms(patch, None, n_cells=n_cells, n_bins=n_bins,
                                             signed=signed).reshape(-1)
-    depths = crop[mask]
-    tenth = 10.0 / out_size                    # window patch pixels -> tenths of the window
-    out[-BOX_VALUES:] = (box[2] * tenth, box[3] * tenth,
-                         math.sqrt(float(np.count_nonzero(mask))) * 10.0 / side,
-                         (float(depths.max()) - float(depths.min())) * 10.0 / window_mm)
     return _normalized(out, normalize)
+
+
+def box_patch(crop_mm: NDArray[np.integer | np.floating], angle_rad: float, *,
+              mask: NDArray[np.bool_] | None = None, out_size: int = 32,
+              center_px: tuple[float, float] | None = None, side_px: float | None = None,
+              target_rad: float = UP_RAD, background_mm: float | None = None,
+              edge_step_mm: float = 0.0, sigma_px: float = 0.0,
+              window_mm: float = HAND_SIZE_MM,
+              ) -> tuple[NDArray[np.float32], tuple[float, float, float, float]] | None:
+    """The first step of ``"hog-box"`` (:func:`hand_descriptor`): the hand's box stretched
+    to the patch, and the :data:`BOX_VALUES` size values.
+
+    Parameters as :func:`hand_descriptor`. Returns ``(patch_mm, values)``, the patch
+    (``out_size`` square, float32) whose :func:`gradient_histograms` (all pixels voting)
+    are the descriptor's first values, or None where the descriptor is all zeros (an
+    empty mask, or no hand pixel left in the patch). Batch extraction takes the
+    histograms of a whole recording's patches in one call.
+    """
+    crop, mask = _checked_crop(crop_mm, mask, angle_rad)
+    h, w = crop.shape
+    center_px, side = _window(center_px, side_px, w, h)
+    m = _affine_inverse(float(angle_rad), center_px, side, out_size, target_rad)
+    box = _box_in_window(mask, m, out_size, side)
+    if box is None:
+        return None
+    if out_size < 2:
+        raise ValueError(f"out_size must be at least 2, got {out_size}")
+    depths = crop[mask]
+    if depths.dtype == np.uint16:       # both extremes in one call, exact
+        near, far = cv2.minMaxLoc(depths)[:2]
+    else:
+        far, near = float(depths.max()), float(depths.min())
+    ref = (float(np.float32(far)) + edge_step_mm if background_mm is None
+           else float(background_mm))
+    patch, pmask = _resampled(crop, mask, m, out_size, ref, sigma_px, cv2.INTER_LINEAR, box)
+    if not pmask.any():
+        return None
+    tenth = 10.0 / out_size                    # window patch pixels -> tenths of the window
+    return patch, (box[2] * tenth, box[3] * tenth,
+                   math.sqrt(float(depths.size)) * 10.0 / side,
+                   (far - near) * 10.0 / window_mm)

@@ -19,6 +19,7 @@ crop only bounds it); a forearm too short in the image keeps the previous orient
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Iterator
 
 import cv2
@@ -26,14 +27,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .config import FeatureConfig
-from .crop import HandCrop, crop_hand
-from .descriptor import hand_box_px, hand_descriptor, hand_orientation_rad, normalize_hand
+from .crop import HandCrop, crop_hand, cut_window, hand_window
+from .descriptor import (BOX_VALUES, box_patch, hand_box_px, hand_descriptor,
+                         hand_orientation_rad, normalize_hand)
 from .frames import ELBOW_JOINTS, HAND_JOINTS, HANDS
-from .segment import nearest_component, segment_hand
+from .segment import at_most, nearest_component, segment_hand
 from jsl.core.recording import Intrinsics
 
 __all__ = ["segmented_hands", "hand_angle_rad", "hand_patch", "hand_frame", "blob_axis",
-           "tip_keypoint_m"]
+           "tip_keypoint_m", "mask_moments"]
 
 
 def segmented_hands(depth_mm: NDArray[np.uint16], user: NDArray[np.bool_] | None,
@@ -80,17 +82,23 @@ def _cut_from_search(search: HandCrop, search_mask: NDArray[np.bool_],
                      ) -> tuple[HandCrop, NDArray[np.bool_]] | None:
     """The ``hand_size_mm`` window at ``point_m`` with its mask cut out of the search
     window's segmentation (one Otsu per hand and frame instead of two); segmented anew
-    only where the window reaches past the search window."""
-    crop = crop_hand(depth_mm, point_m, intr, user_mask=user, hand_size_mm=cfg.hand_size_mm)
-    if crop is None:
+    only where the window reaches past the search window. Inside it, the window's depth
+    and user mask are views of the search window's (which hold what the image holds
+    there, 0 and False past its border)."""
+    g = hand_window(point_m, intr, hand_size_mm=cfg.hand_size_mm)
+    if g is None:
         return None
-    g, s = crop.geometry, search.geometry
+    s = search.geometry
     r, c, k = g.row0 - s.row0, g.col0 - s.col0, g.side_px
     if not (0 <= r and 0 <= c and r + k <= s.side_px and c + k <= s.side_px):
-        return _segment(crop, cfg)
+        return _segment(cut_window(depth_mm, g, user_mask=user), cfg)
+    user_mask = search.user_mask
+    crop = HandCrop(search.depth_mm[r:r + k, c:c + k],
+                    None if user_mask is None else user_mask[r:r + k, c:c + k], g)
     mask = search_mask[r:r + k, c:c + k]
     if cfg.max_behind_joint_mm is not None:     # now behind the keypoint, not the joint
-        mask = mask & (crop.depth_mm <= g.joint_depth_mm + cfg.max_behind_joint_mm)
+        mask = at_most(crop.depth_mm, g.joint_depth_mm + cfg.max_behind_joint_mm)
+        mask &= search_mask[r:r + k, c:c + k]
     return _usable(crop, mask, cfg)
 
 
@@ -130,21 +138,54 @@ def blob_axis(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np.floa
     Returns the blob's centroid ``(u, v)`` in image coordinates and the unit axis, or
     None for a degenerate blob.
     """
-    m = cv2.moments(mask.view(np.uint8), binaryImage=True)
-    if m["m00"] < 3:
+    found = _blob_axis(crop, mask, elbow_px)
+    return None if found is None else (np.array(found[:2]), np.array(found[2:]))
+
+
+def _blob_axis(crop: HandCrop, mask: NDArray[np.bool_],
+               elbow_px: NDArray[np.float64] | tuple[float, float],
+               ) -> tuple[float, float, float, float] | None:
+    """:func:`blob_axis` as floats ``(cu, cv, au, av)``."""
+    m00, m10, m01, mu20, mu11, mu02 = mask_moments(mask)
+    if m00 < 3:
         return None
     g = crop.geometry
-    cu, cv = m["m10"] / m["m00"] + g.col0, m["m01"] / m["m00"] + g.row0
-    theta = 0.5 * math.atan2(2 * m["mu11"], m["mu20"] - m["mu02"])
+    cu, cv = m10 / m00 + g.col0, m01 / m00 + g.row0
+    theta = 0.5 * math.atan2(2 * mu11, mu20 - mu02)
     au, av = math.cos(theta), math.sin(theta)
     eu, ev = float(elbow_px[0]), float(elbow_px[1])
     if math.isfinite(eu) and math.isfinite(ev) and au * (cu - eu) + av * (cv - ev) < 0:
         au, av = -au, -av
-    return np.array([cu, cv]), np.array([au, av])
+    return cu, cv, au, av
+
+
+def mask_moments(mask: NDArray[np.bool_]) -> tuple[float, float, float, float, float, float]:
+    """``m00, m10, m01, mu20, mu11, mu02`` of a mask: ``cv2.moments(mask,
+    binaryImage=True)``'s, bit for bit, at about half its cost.
+
+    The raw moments are sums of pixel coordinates (exact in floating point), the same
+    from the 0/1 image without the binary flag; the central ones are computed as
+    OpenCV's ``cv::Moments`` computes them for binary images
+    (``mu20 = m20 − m10 · (m10 · (1 / m00))`` and so on).
+    """
+    m = cv2.moments(mask.view(np.uint8))
+    m00, m10, m01 = m["m00"], m["m10"], m["m01"]
+    inv = 1.0 / m00 if abs(m00) > sys.float_info.epsilon else 0.0
+    cx, cy = m10 * inv, m01 * inv
+    return m00, m10, m01, m["m20"] - m10 * cx, m["m11"] - m10 * cy, m["m02"] - m01 * cy
+
+
+def _project_px(point_m: NDArray[np.float64], intr: Intrinsics) -> tuple[float, float]:
+    """:meth:`~jsl.core.recording.Intrinsics.project` of one point, in floats (the same
+    arithmetic, without the arrays)."""
+    x, y, z = point_m.tolist()
+    if not z > 0:
+        return math.nan, math.nan
+    return intr.cx + intr.fx * x / z, intr.cy - intr.fy * y / z
 
 
 def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.float64],
-                    intr: Intrinsics, cfg: FeatureConfig) -> NDArray[np.float64] | None:
+                   intr: Intrinsics, cfg: FeatureConfig) -> NDArray[np.float64] | None:
     """Departure (``keypoint="tip"``): a hand keypoint measured on the depth image.
 
     Kinect hand joints carry centimetres of bias and jitter, which shift the crop and
@@ -154,30 +195,34 @@ def tip_keypoint_m(crop: HandCrop, mask: NDArray[np.bool_], elbow_m: NDArray[np.
     back from there along the axis, at the blob's median depth. Back-projected to
     skeleton space so stage 1 can crop again around it.
     """
-    found = blob_axis(crop, mask, intr.project(elbow_m))
+    found = _blob_axis(crop, mask, _project_px(np.asarray(elbow_m, dtype=np.float64), intr))
     if found is None:
         return None
-    centre, axis = found
-    rows, cols = np.nonzero(mask)
+    cu, cv, au, av = found
     g = crop.geometry
-    along = (cols + g.col0 - centre[0]) * axis[0] + (rows + g.row0 - centre[1]) * axis[1]
+    points = cv2.findNonZero(mask.view(np.uint8)).reshape(-1, 2)   # (column, row), row-major
+    along = (points[:, 0] + g.col0 - cu) * au + (points[:, 1] + g.row0 - cv) * av
     k = 0.98 * (along.size - 1)             # np.percentile(along, 98), linear, by partition
     lo = int(k)
     hi = min(lo + 1, along.size - 1)
-    part = np.partition(along, (lo, hi))
-    reach = part[lo] + (part[hi] - part[lo]) * (k - lo)
+    along.partition((lo, hi))
+    reach = float(along[lo] + (along[hi] - along[lo]) * (k - lo))
     z_mm = _median(crop.depth_mm[mask])
-    key = centre + axis * (reach - cfg.tip_offset_mm * intr.fx / z_mm)
+    step = reach - cfg.tip_offset_mm * intr.fx / z_mm
+    key_u, key_v = cu + au * step, cv + av * step
     z_m = z_mm / 1000.0
-    return np.array([(key[0] - intr.cx) * z_m / intr.fx, (intr.cy - key[1]) * z_m / intr.fy, z_m])
+    return np.array([(key_u - intr.cx) * z_m / intr.fx, (intr.cy - key_v) * z_m / intr.fy, z_m])
 
 
 def _median(values: NDArray[np.generic]) -> float:
-    """``np.median`` of a non-empty 1-D array, by partition (a fraction of its cost)."""
+    """``np.median`` of a non-empty 1-D array, by partition (a fraction of its cost);
+    ``values`` is partitioned in place."""
     k = values.size // 2
+    part = values
     if values.size % 2:
-        return float(np.partition(values, k)[k])
-    part = np.partition(values, (k - 1, k))
+        part.partition(k)
+        return float(part[k])
+    part.partition((k - 1, k))
     return (float(part[k - 1]) + float(part[k])) / 2.0
 
 
@@ -186,7 +231,8 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
                elbow_px: NDArray[np.float64], elbow_known: NDArray[np.bool_],
                last_angle: list[float], intr: Intrinsics, cfg: FeatureConfig, *,
                out: NDArray[np.float32], points_out: NDArray[np.float64] | None = None,
-               ) -> NDArray[np.bool_]:
+               patches_out: NDArray[np.float32] | None = None,
+               patched_out: NDArray[np.bool_] | None = None) -> NDArray[np.bool_]:
     """Stages 1, 2 and 4 for both hands of one frame (the proposed method's per-frame part).
 
     Writes each measured hand's raw descriptor into ``out`` (2, D) and returns which hands
@@ -196,6 +242,14 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
     ``last_angle`` (per hand, radians) is the orientation state carried between frames,
     updated in place. ``points_out`` (2, 3), if given, receives each measured hand's crop
     centre in skeleton space (:func:`segmented_hands`); the other rows are left alone.
+
+    ``patches_out`` (2, out_size, out_size) and ``patched_out`` (2,), both or neither,
+    only for ``descriptor="hog-box"`` without ``normalize``: the histogram step is left to
+    the caller, so that the histograms of several frames are one
+    :func:`~jsl.recognizer.descriptor.gradient_histograms` call. Each measured hand's
+    descriptor in ``out`` then holds only its box values (the histograms' places 0),
+    ``patches_out[h]`` its patch (:func:`~jsl.recognizer.descriptor.box_patch`) and
+    ``patched_out[h]`` whether it has one (if not, its descriptor is all zeros).
 
     The one per-frame hand path: batch extraction
     (:func:`~jsl.recognizer.features.extract_frames`) and the stream
@@ -209,6 +263,18 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
         angle = hand_angle_rad(crop, mask, elbow_px[h], bool(elbow_known[h]), last_angle[h],
                                cfg)
         last_angle[h] = angle
+        measured[h] = True
+        if patches_out is not None and patched_out is not None:
+            g = crop.geometry
+            found = box_patch(crop.depth_mm, angle, mask=mask, out_size=cfg.out_size,
+                              center_px=g.center_in_crop_px, side_px=g.side_exact_px,
+                              edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px,
+                              window_mm=cfg.hand_size_mm)
+            out[h] = 0.0
+            patched_out[h] = found is not None
+            if found is not None:
+                patches_out[h], out[h, -BOX_VALUES:] = found
+            continue
         out[h] = hand_descriptor(crop.depth_mm, angle, mask=mask, out_size=cfg.out_size,
                                  n_blocks=cfg.n_blocks,
                                  center_px=crop.geometry.center_in_crop_px,
@@ -217,7 +283,6 @@ def hand_frame(depth_mm: NDArray[np.uint16], user_mask: NDArray[np.bool_] | None
                                  edge_step_mm=cfg.edge_step_mm, sigma_px=cfg.patch_sigma_px,
                                  descriptor=cfg.descriptor, n_bins=cfg.n_bins,
                                  signed=cfg.signed_bins, window_mm=cfg.hand_size_mm)
-        measured[h] = True
     return measured
 
 
@@ -235,9 +300,9 @@ def hand_angle_rad(crop: HandCrop, mask: NDArray[np.bool_], elbow_px: NDArray[np
     ``previous_rad`` (the hand's orientation in the previous frame) is kept.
     """
     if cfg.orientation == "blob":
-        blob = blob_axis(crop, mask, elbow_px)
+        blob = _blob_axis(crop, mask, elbow_px)
         if blob is not None:
-            return float(np.arctan2(blob[1][1], blob[1][0]))
+            return float(np.arctan2(blob[3], blob[2]))
     if elbow_known:
         centre = crop.geometry.center_px
         du, dv = centre[0] - elbow_px[0], centre[1] - elbow_px[1]
