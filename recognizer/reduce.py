@@ -213,13 +213,14 @@ def _principal_directions(rows: NDArray[np.float64], k: int
     """The mean of ``rows`` (n, D) and their ``k`` principal directions (k, D), largest
     variance first: exact, as a full PCA gives them.
 
-    With many more frames than values, only the top ``k`` eigenvectors of the covariance
-    are computed (cheaper than an SVD of the frames, and than all D eigenvectors).
+    With at least as many frames as values, only the top ``k`` eigenvectors of the
+    covariance are computed (2-4x cheaper than an SVD of the frames, and than all D
+    eigenvectors); with fewer, the SVD.
     """
     mean = rows.mean(axis=0)
     centred = rows - mean
     n, d = rows.shape
-    if n >= 2 * d:
+    if n >= d:
         _, vectors = eigh(centred.T @ centred, subset_by_index=[d - k, d - 1], driver="evr")
         return mean, np.ascontiguousarray(vectors[:, ::-1].T)
     return mean, np.linalg.svd(centred, full_matrices=False)[2][:k]

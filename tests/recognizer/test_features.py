@@ -227,7 +227,7 @@ def test_hand_pca_lda_is_the_discriminant_of_the_principal_components():
         HandPCA(method="pca-lda").fit(np.concatenate([X, X], axis=1))
 
 
-@pytest.mark.parametrize("n", [30, 400])        # fewer, and many more frames than values
+@pytest.mark.parametrize("n", [30, 40, 400])   # fewer, as many, and more frames than values
 def test_principal_directions_are_the_pca_components(n):
     """The top-k eigenvectors of the covariance (many frames) or the SVD (few frames):
     the PCA's components, largest variance first, up to sign."""
