@@ -34,8 +34,8 @@ def test_run_trains_at_the_nearest_distance_and_tests_the_others(tmp_path):
     result = json.loads(out.read_text())
     assert (result["n_train"], result["n_test"], result["train_distance_mm"]) == (6, 2, 2000)
     for name in ("plain", "augmented"):
-        assert set(result[name]["per_distance"]) == {"3000"}
-        assert 0 <= result[name]["accuracy"] <= 100
+        assert set(result[name]["case2_per_distance"]) == {"3000"}
+        assert 0 <= result[name]["case1"] <= 100 and 0 <= result[name]["case2"] <= 100
     rows = [dict(r, distance_mm=2000.0) for r in rows]
     write_manifest(root, rows, generator={"name": "test"}, config={})
     assert bench.main([str(root)]) == 2                       # nothing farther to test on
