@@ -125,6 +125,14 @@ def _repetition(value: str) -> int:
     return n
 
 
+def _farther_factor(value: str) -> float:
+    """A distance factor of a training copy (``--farther``): finite and at least 1."""
+    x = _finite(value)
+    if x < 1:
+        raise argparse.ArgumentTypeError(f"each factor must be at least 1, got {value!r}")
+    return x
+
+
 def _names(value: str) -> str:
     """Comma-separated names, returned as given; a list without a name is refused."""
     _list_of(str)(value)
@@ -405,6 +413,9 @@ def _group_skips(skipped: list[dict[str, str]]) -> list[tuple[str, list[str]]]:
 # ---------------------------------------------------------------------------- recognizer
 
 def _cmd_train(args: argparse.Namespace) -> None:
+    if args.farther and (args.context or args.features == "skeleton"):
+        raise CLIError("--farther is for the depth recognizers (not --context or --features "
+                       "skeleton)")
     if args.context:                 # isolated clips plus segments of training sentences
         from jsl.recognizer.context import train_in_context
         path = train_in_context(args.dataset, args.context, args.out, method=args.method,
@@ -423,7 +434,8 @@ def _cmd_train(args: argparse.Namespace) -> None:
     if args.classifier:
         raise CLIError("--classifier is for --features skeleton")
     path = train_model(args.dataset, args.out, method=args.method, features=args.features,
-                       distance_mm=args.distance, seed=args.seed)
+                       distance_mm=args.distance, seed=args.seed,
+                       farther_factors=args.farther or ())
     print(f"wrote {path}")
 
 
@@ -461,6 +473,9 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
     from jsl.recognizer.experiment import evaluate, format_table
     _check_outputs(args.json, folders=(args.plots,))
     if args.test_on or args.features == ["skeleton"]:
+        if args.farther:
+            raise CLIError("--farther is for the depth recognizers (not --test-on or "
+                           "--features skeleton)")
         _cmd_evaluate_skeleton(args)
         return
     if args.label_map or args.classifier or args.shared_classes_only or args.adapt:
@@ -482,7 +497,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
         results = evaluate(args.dataset, methods=args.method, features=args.features,
                            protocol=args.protocol, train_distance_mm=args.distance,
                            seed=args.seed, plots_dir=args.plots, workers=args.workers,
-                           held_out=_csv(args.folds) if args.folds else None, on_fold=report)
+                           held_out=_csv(args.folds) if args.folds else None, on_fold=report,
+                           farther_factors=args.farther or ())
     except KeyboardInterrupt:
         if partial is not None and finished:
             print(f"jsl: kept the {len(finished)} finished folds in {partial}", file=sys.stderr)
@@ -990,6 +1006,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "out-of-vocabulary movements, for continuous recognition; repeatable")
     p.add_argument("--no-garbage", action="store_true",
                    help="with --context: no garbage model")
+    p.add_argument("--farther", type=_list_of(_farther_factor), metavar="K,...",
+                   help="also train on a copy of each training recording per factor K (>= 1), "
+                   "on the pixel grid of a sensor K times as far away, e.g. 1.25,1.5 "
+                   "(default: none; needs depth frames)")
     p.set_defaults(func=_cmd_train)
 
     p = command("evaluate", "Case 1 (cross-validation) and Case 2 (distance); skeleton-only "
@@ -1027,6 +1047,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "2 (default: every fold and Case 2); with --features skeleton: the "
                    "held-out subjects")
     p.add_argument("--distance", type=_positive, default=2000.0, help="training distance in mm")
+    p.add_argument("--farther", type=_list_of(_farther_factor), metavar="K,...",
+                   help="also train on a copy of each training recording of every fit per factor K (>= 1), "
+                   "on the pixel grid of a sensor K times as far away, e.g. 1.25,1.5 "
+                   "test sets unchanged (default: none; needs depth frames)")
     p.add_argument("--plots", help="directory for confusion-matrix PNGs (default: none)")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
     p.add_argument("--workers", type=_workers, default="0", help="processes for feature "

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import os
 import platform
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -25,6 +25,7 @@ import numpy as np
 
 from jsl.core.dataset import Dataset, DatasetError
 from jsl.core.workers import process_pool
+from .augment import farther
 from .config import PROTOCOLS, SUBSETS, SYSTEMS, HmmConfig
 from .hmm import fit_progress
 from .features import extract_frames
@@ -73,11 +74,22 @@ def system_recognizer(name: str, hmm: HmmConfig | None = None) -> SignRecognizer
     return est if hmm is None else est.set_params(hmm=hmm)
 
 
-def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...]]) -> dict[str, FrameFeatures]:
-    root, row, systems = args
+def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...], tuple[float, ...]]
+                 ) -> tuple[dict[str, FrameFeatures], list[dict[str, FrameFeatures]]]:
+    """One row's features per system, and those of its :func:`farther` copy per factor
+    (none for an empty ``factors``): the file is read once."""
+    root, row, systems, factors = args
     ds = Dataset(Path(root), (row,), {}, {})
     rec = ds.load(row)
-    return {name: extract_frames(rec, system_recognizer(name).features) for name in systems}
+    try:                              # before extracting: a recording without depth fails fast
+        far = [farther(rec, factor) for factor in factors]
+    except ValueError as exc:         # names the file
+        raise ExperimentError(f"{exc} to be copied from farther away") from None
+    configs = {name: system_recognizer(name).features for name in systems}
+    plain = {name: extract_frames(rec, config) for name, config in configs.items()}
+    copies = [{name: extract_frames(r, config) for name, config in configs.items()}
+              for r in far]
+    return plain, copies
 
 
 #: ``mapper(func, items) -> list`` in order: how evaluation can run its tasks elsewhere,
@@ -129,10 +141,45 @@ def extract_dataset(ds: Dataset, methods: Sequence[str], *, workers: int = 1,
                     ) -> dict[str, list[FrameFeatures]]:
     """Per-frame features of every row of ``ds`` for each system of :data:`SYSTEMS`
     (one file read per row)."""
-    items = [(str(ds.root), row, tuple(methods)) for row in ds.rows]
+    return _extract_with_copies(ds, methods, workers=workers, progress=progress,
+                                mapper=mapper)[0]
+
+
+def _extract_with_copies(ds: Dataset, methods: Sequence[str], factors: Sequence[float] = (),
+                         copy_rows: Collection[int] = (), *, workers: int = 1,
+                         progress: bool = True, mapper: Mapper | None = None
+                         ) -> tuple[dict[str, list[FrameFeatures]],
+                                    dict[str, list[list[FrameFeatures | None]]]]:
+    """:func:`extract_dataset`, and the features of a :func:`farther` copy per factor of
+    the rows ``copy_rows``: ``copies[method][j][i]`` is row ``i`` seen ``factors[j]``
+    times as far (None for a row not in ``copy_rows``). Each file is read once."""
+    wanted = set(copy_rows)
+    items = [(str(ds.root), row, tuple(methods), tuple(factors) if i in wanted else ())
+             for i, row in enumerate(ds.rows)]
     per_row = _pool_map(_extract_row, items, workers, desc="features", progress=progress,
                         mapper=mapper)
-    return {m: [r[m] for r in per_row] for m in methods}
+    frames = {m: [plain[m] for plain, _ in per_row] for m in methods}
+    copies = {m: [[c[j][m] if c else None for _, c in per_row] for j in range(len(factors))]
+              for m in methods}
+    return frames, copies
+
+
+def _check_factors(factors: Sequence[float]) -> tuple[float, ...]:
+    """``factors`` as a tuple of floats; :class:`ExperimentError` unless each is finite
+    and at least 1."""
+    out = tuple(float(k) for k in factors)
+    for k in out:
+        if not (np.isfinite(k) and k >= 1.0):
+            raise ExperimentError(f"farther factors must be finite and at least 1, got {k:g}")
+    return out
+
+
+def _with_copies(frames: list[FrameFeatures], copies: list[list[FrameFeatures | None]],
+                 labels: Sequence[str], rows: Sequence[int]
+                 ) -> tuple[list[FrameFeatures], list[str]]:
+    """A training set: the rows' frames, then each factor's copies of them, same labels."""
+    train = [frames[i] for i in rows] + [c[i] for c in copies for i in rows]
+    return train, [labels[i] for i in rows] * (1 + len(copies))
 
 
 # ---------------------------------------------------------------------------- fitting
@@ -172,10 +219,10 @@ def _fit_groups(system: str, features: Sequence[str]) -> list[tuple[str, ...]]:
     return [(f,) for f in features]
 
 
-def _strip(frames: list[FrameFeatures], features: str) -> list[FrameFeatures]:
+def _strip(frames: list[FrameFeatures | None], features: str) -> list[FrameFeatures | None]:
     """Drop arrays a feature subset never reads (smaller pickles for the workers)."""
     if features == "arm":
-        return [replace(f, hand=None) for f in frames]
+        return [None if f is None else replace(f, hand=None) for f in frames]
     return frames
 
 
@@ -257,7 +304,8 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
              mapper: Mapper | None = None,
              train_subjects: Sequence[str] | None = None,
              held_out: Sequence[str] | None = None,
-             on_fold: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+             on_fold: Callable[[dict[str, Any]], None] | None = None,
+             farther_factors: Sequence[float] = ()) -> dict[str, Any]:
     """Case 1 and Case 2 for each method and feature subset; a JSON-ready dict.
 
     ``features`` is one list for every system, or a dict system -> list. ``hmm``
@@ -272,7 +320,13 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     ``held_out``: run only the Case 1 folds that hold out these groups (subjects for
     ``"loso"``, repetitions for ``"kfold"``), and no Case 2. ``on_fold(record)`` is
     called as each fold (and each Case 2 training) finishes, with ``method``,
-    ``features``, ``case``, ``fold``, ``accuracy`` and ``n`` (test sequences).
+    ``features``, ``case``, ``fold``, ``accuracy``, ``n`` (test sequences) and
+    ``n_train`` (training sequences, copies included).
+    ``farther_factors``: every fit also trains on a copy of each of its training
+    recordings per factor ``k``, on the pixel grid of a sensor ``k`` times as far away
+    (:func:`jsl.recognizer.augment.farther`, a departure from the paper), with the same
+    label; the test sets are unchanged. Needs depth frames. Extraction costs one more
+    feature pass per factor over the rows that are ever trained on.
     """
     methods = tuple(methods or METHODS)
     if features is None:
@@ -287,6 +341,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                                       f"{', '.join(FEATURES)}")
     if protocol not in PROTOCOLS:
         raise ExperimentError(f"unknown protocol {protocol!r}; choose {' or '.join(PROTOCOLS)}")
+    factors = _check_factors(farther_factors)
     ds = open_dataset(dataset_dir)
     distances = sorted({r["distance_mm"] for r in ds.rows if r.get("distance_mm") is not None})
     if train_distance_mm is not None and distances:
@@ -314,7 +369,10 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     for name, fit, _ in folds:
         _check_classes(ds, [train_ds.rows[i] for i in fit], train_ds.rows)
 
-    frames = extract_dataset(ds, methods, workers=workers, progress=progress, mapper=mapper)
+    trained = {train_idx[i] for _, fit, _ in folds for i in fit}
+    trained.update(case2_fit if case2_idx else ())
+    frames, copies = _extract_with_copies(ds, methods, factors, trained,
+                                          workers=workers, progress=progress, mapper=mapper)
     labels = [r["sign"] for r in ds.rows]
     subjects = [r.get("subject") for r in ds.rows]
     classes = sorted(set(labels))
@@ -323,18 +381,17 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     for m in methods:
         for group in _fit_groups(m, features[m]):
             fm = _strip(frames[m], group[0])
+            cm = [_strip(c, group[0]) for c in copies[m]]
             task_f = group[0] if len(group) == 1 else group
             for name, fit, test in folds:
                 fit_rows = [train_idx[i] for i in fit]
                 test_rows = [train_idx[i] for i in test]
-                tasks.append((m, task_f, hmm, [fm[i] for i in fit_rows],
-                              [labels[i] for i in fit_rows],
+                tasks.append((m, task_f, hmm, *_with_copies(fm, cm, labels, fit_rows),
                               {"test": [fm[i] for i in test_rows]}, seed))
                 keys += [(m, f, "case1", name, test_rows) for f in group]
                 owner += [len(tasks) - 1] * len(group)
             if case2_idx:
-                tasks.append((m, task_f, hmm, [fm[i] for i in case2_fit],
-                              [labels[i] for i in case2_fit],
+                tasks.append((m, task_f, hmm, *_with_copies(fm, cm, labels, case2_fit),
                               {f"{d:g}": [fm[i] for i in idx] for d, idx in case2_idx.items()},
                               seed))
                 keys += [(m, f, "case2", None, None) for f in group]
@@ -353,6 +410,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                 truth = [labels[j] for idx in case2_idx.values() for j in idx]
                 pred = [p for d in case2_idx for p in out[f][f"{d:g}"]]
             on_fold({"method": m, "features": f, "case": case, "fold": name, "n": len(truth),
+                     "n_train": len(tasks[i][3]),
                      "accuracy": float(np.mean(np.asarray(truth) == np.asarray(pred)))})
 
     answers = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress,
@@ -402,6 +460,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                            "train_subjects": None if train_subjects is None else list(train_subjects),
                            "held_out": None if held_out is None else [str(g) for g in held_out],
                            "test_distances_mm": test_distances, "seed": seed,
+                           "farther_factors": list(factors),
                            "methods": list(methods),
                            "features": {m: list(features[m]) for m in methods},
                            "params": {m: system_recognizer(m, hmm).to_json() for m in methods},
@@ -524,15 +583,25 @@ def training_dataset(dataset_dir: str | os.PathLike[str],
 def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str], *,
                 method: str = "proposed", features: str = "both",
                 distance_mm: float | None = None, seed: int = 0,
-                hmm: HmmConfig | None = None, workers: int = 1) -> Path:
-    """Fit one recognizer on a dataset (optionally one distance) and save it."""
+                hmm: HmmConfig | None = None, workers: int = 1,
+                farther_factors: Sequence[float] = ()) -> Path:
+    """Fit one recognizer on a dataset (optionally one distance) and save it.
+
+    ``farther_factors``: also train on a copy of every recording per factor, as in
+    :func:`evaluate`; the model file's ``extra`` records them.
+    """
     from .model_io import save_model
 
+    factors = _check_factors(farther_factors)
     ds = training_dataset(dataset_dir, distance_mm)
     est = system_recognizer(method, hmm).set_params(subset=features, random_state=seed)
-    frames = extract_dataset(ds, (method,), workers=workers, progress=True)[method]
+    frames, copies = _extract_with_copies(ds, (method,), factors, range(len(ds)),
+                                          workers=workers, progress=True)
+    train, labels = _with_copies(frames[method], copies[method],
+                                 [r["sign"] for r in ds.rows], range(len(ds)))
     with fit_progress(f"training {method} ({features})"):
-        est.fit_features(frames, [r["sign"] for r in ds.rows])
-    return Path(save_model(out, est, manifest_hash=ds.manifest_hash(),
-                           extra={"dataset": str(ds.root), "distance_mm": distance_mm,
-                                  "n_sequences": len(ds)}))
+        est.fit_features(train, labels)
+    extra = {"dataset": str(ds.root), "distance_mm": distance_mm, "n_sequences": len(ds)}
+    if factors:
+        extra["farther_factors"] = list(factors)
+    return Path(save_model(out, est, manifest_hash=ds.manifest_hash(), extra=extra))

@@ -2,11 +2,21 @@
 
 from __future__ import annotations
 
-import numpy as np
+from pathlib import Path
 
+import numpy as np
+import pytest
+
+from jsl_synth import make_recording
+from jsl.cli import main
+from jsl.core.dataset import Dataset, write_manifest
+from jsl.core.recording import save_recording
+from jsl.recognizer.augment import farther
 from jsl.recognizer.config import HmmConfig
-from jsl.recognizer.experiment import _fit_groups, _fit_predict, system_recognizer
-from jsl.recognizer.features import FrameFeatures
+from jsl.recognizer.experiment import (ExperimentError, _fit_groups, _fit_predict, evaluate,
+                                       system_recognizer, train_model)
+from jsl.recognizer.features import FrameFeatures, extract_frames
+from jsl.recognizer.model_io import load_model, read_model_header
 
 FAST = HmmConfig(n_mix=2, n_iter=5)
 
@@ -46,3 +56,96 @@ def test_two_stream_fit_answers_the_arm_and_hand_ablations():
     assert shared["arm"] != shared["hand"]          # the comparison can tell them apart
     # without a second stream (the paper's pipeline) every subset is its own fit
     assert _fit_groups("proposed_paper", ("both", "arm")) == [("both",), ("arm",)]
+
+
+# ------------------------------------------------- training copies from farther away
+
+def _write_dataset(root: Path, *, with_depth: bool = True) -> Path:
+    """Two signs by two subjects at 2000 mm (two repetitions) and at 3000 mm (one)."""
+    rows = []
+    for s, subject in enumerate(("p1", "p2")):
+        for distance_mm, reps in ((2000.0, 2), (3000.0, 1)):
+            for rep in range(reps):
+                for kind in ("circle", "updown"):
+                    rec = make_recording(kind, 14, seed=10 * s + rep, sign=kind,
+                                         distance_m=distance_mm / 1000, with_depth=with_depth)
+                    file = f"sequences/{subject}_{kind}_{distance_mm:g}_{rep}.npz"
+                    save_recording(root / file, rec)
+                    rows.append({"file": file, "sign": kind, "subject": subject,
+                                 "distance_mm": distance_mm, "repetition": rep,
+                                 "n_frames": rec.n_frames})
+    write_manifest(root, rows, generator={"name": "test"}, config={})
+    return root
+
+
+@pytest.fixture(scope="module")
+def depth_dataset(tmp_path_factory) -> Path:
+    return _write_dataset(tmp_path_factory.mktemp("farther") / "data")
+
+
+def _case2_by_hand(ds: Dataset, factors: tuple[float, ...]) -> list[list[int]]:
+    """Case 2's confusion of the hand stream fitted on the 2000 mm recordings and their
+    :func:`farther` copies, built here without the experiment's bookkeeping."""
+    config = system_recognizer("proposed").features
+    near = [r for r in ds.rows if r["distance_mm"] == 2000.0]
+    recs = [ds.load(r) for r in near]
+    train = [extract_frames(r, config) for r in recs]
+    train += [extract_frames(farther(r, k), config) for k in factors for r in recs]
+    labels = [r["sign"] for r in near] * (1 + len(factors))
+    test = [extract_frames(ds.load(r), config) for r in ds.rows if r["distance_mm"] == 3000.0]
+    pred = _fit_predict(("proposed", "hand", FAST, train, labels, {"3000": test}, 0))["hand"]
+    truth = [r["sign"] for r in ds.rows if r["distance_mm"] == 3000.0]
+    classes = sorted({r["sign"] for r in ds.rows})
+    cm = np.zeros((2, 2), int)
+    for t, p in zip(truth, pred["3000"]):
+        cm[classes.index(t), classes.index(p)] += 1
+    return cm.tolist()
+
+
+def test_farther_copies_enter_every_fit_and_leave_the_tests_alone(depth_dataset):
+    """With one factor every fit trains on twice the sequences, the tests are the same,
+    Case 2 is the fit on the recordings plus their farther copies, and without factors
+    it is the fit on the recordings alone (today's behaviour)."""
+    runs = {}
+    for factors in ((), (1.5,)):
+        folds: list[dict] = []
+        res = evaluate(depth_dataset, methods=["proposed"], features=["hand"], hmm=FAST,
+                       progress=False, on_fold=folds.append, farther_factors=factors)
+        runs[factors] = (res, {(f["case"], f["fold"]): f for f in folds})
+    (plain, plain_folds), (more, more_folds) = runs[()], runs[(1.5,)]
+    assert plain_folds.keys() == more_folds.keys() and len(plain_folds) == 3
+    for key, fold in plain_folds.items():
+        assert more_folds[key]["n_train"] == 2 * fold["n_train"] > 0
+        assert more_folds[key]["n"] == fold["n"]
+    assert plain["settings"]["farther_factors"] == []
+    assert more["settings"]["farther_factors"] == [1.5]
+    ds = Dataset.open(depth_dataset)
+    for res, factors in ((plain, ()), (more, (1.5,))):
+        case2 = res["proposed"]["by_features"]["hand"]["case2"]
+        assert case2["per_distance_detail"]["3000"]["confusion"] == _case2_by_hand(ds, factors)
+
+
+def test_train_model_fits_on_the_copies_and_records_them(depth_dataset, tmp_path):
+    path = train_model(depth_dataset, tmp_path / "m.npz", features="hand", distance_mm=2000,
+                       hmm=FAST, farther_factors=(1.25, 1.5))
+    assert read_model_header(path)["extra"]["farther_factors"] == [1.25, 1.5]
+    ds = Dataset.open(depth_dataset).select(distance_mm=2000.0)
+    recs = [ds.load(r) for r in ds.rows]
+    est = system_recognizer("proposed", FAST).set_params(subset="hand", random_state=0)
+    frames = [extract_frames(r, est.features) for r in recs]
+    frames += [extract_frames(farther(r, k), est.features) for k in (1.25, 1.5) for r in recs]
+    est.fit_features(frames, [r["sign"] for r in ds.rows] * 3)
+    np.testing.assert_allclose(load_model(path).decision_function(recs[:2]),
+                               est.decision_function(recs[:2]))
+    with pytest.raises(ExperimentError, match="at least 1"):
+        train_model(depth_dataset, tmp_path / "n.npz", farther_factors=(0.8,))
+    assert not (tmp_path / "n.npz").exists()
+
+
+def test_farther_on_recordings_without_depth_is_one_line_naming_the_file(tmp_path, capsys):
+    data = _write_dataset(tmp_path / "skel", with_depth=False)
+    code = main(["evaluate", str(data), "--method", "proposed", "--features", "hand",
+                 "--workers", "1", "--farther", "1.5"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and err[-1].startswith("jsl: error: ")
+    assert str(data / "sequences") in err[-1] and "needs depth" in err[-1]
