@@ -42,6 +42,10 @@ def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentP
     (["train", "d", "--distance", "nan"], "--distance", "'nan'"),
     (["evaluate", "d", "--distance", "-5"], "--distance", "'-5'"),
     (["evaluate", "d", "--folds", ","], "--folds", "','"),
+    (["evaluate", "d", "--farther", "0.8"], "--farther", "'0.8'"),
+    (["evaluate", "d", "--farther", "1.25,nan"], "--farther", "'nan'"),
+    (["evaluate", "d", "--farther", ","], "--farther", "','"),
+    (["train", "d", "--farther", "1.5,x"], "--farther", "'x'"),
     (["ablate", "skeleton-noise", "--train-distance", "0"], "--train-distance", "0"),
     (["ablate", "skeleton-noise", "--seeds", ","], "--seeds", "','"),
 ])

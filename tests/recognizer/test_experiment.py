@@ -67,7 +67,7 @@ def _write_dataset(root: Path, *, with_depth: bool = True) -> Path:
         for distance_mm, reps in ((2000.0, 2), (3000.0, 1)):
             for rep in range(reps):
                 for kind in ("circle", "updown"):
-                    rec = make_recording(kind, 14, seed=10 * s + rep, sign=kind,
+                    rec = make_recording(kind, 10, seed=10 * s + rep, sign=kind,
                                          distance_m=distance_mm / 1000, with_depth=with_depth)
                     file = f"sequences/{subject}_{kind}_{distance_mm:g}_{rep}.npz"
                     save_recording(root / file, rec)
@@ -84,17 +84,19 @@ def depth_dataset(tmp_path_factory) -> Path:
 
 
 def _case2_by_hand(ds: Dataset, factors: tuple[float, ...]) -> list[list[int]]:
-    """Case 2's confusion of the hand stream fitted on the 2000 mm recordings and their
-    :func:`farther` copies, built here without the experiment's bookkeeping."""
+    """Case 2's confusion of the hand stream fitted on subject p1's 2000 mm recordings and
+    their :func:`farther` copies, tested on p2 at 3000 mm, built here without the
+    experiment's bookkeeping."""
     config = system_recognizer("proposed").features
-    near = [r for r in ds.rows if r["distance_mm"] == 2000.0]
+    near = [r for r in ds.rows if r["distance_mm"] == 2000.0 and r["subject"] == "p1"]
     recs = [ds.load(r) for r in near]
     train = [extract_frames(r, config) for r in recs]
     train += [extract_frames(farther(r, k), config) for k in factors for r in recs]
     labels = [r["sign"] for r in near] * (1 + len(factors))
-    test = [extract_frames(ds.load(r), config) for r in ds.rows if r["distance_mm"] == 3000.0]
+    far = [r for r in ds.rows if r["distance_mm"] == 3000.0 and r["subject"] == "p2"]
+    test = [extract_frames(ds.load(r), config) for r in far]
     pred = _fit_predict(("proposed", "hand", FAST, train, labels, {"3000": test}, 0))["hand"]
-    truth = [r["sign"] for r in ds.rows if r["distance_mm"] == 3000.0]
+    truth = [r["sign"] for r in far]
     classes = sorted({r["sign"] for r in ds.rows})
     cm = np.zeros((2, 2), int)
     for t, p in zip(truth, pred["3000"]):
@@ -103,17 +105,19 @@ def _case2_by_hand(ds: Dataset, factors: tuple[float, ...]) -> list[list[int]]:
 
 
 def test_farther_copies_enter_every_fit_and_leave_the_tests_alone(depth_dataset):
-    """With one factor every fit trains on twice the sequences, the tests are the same,
-    Case 2 is the fit on the recordings plus their farther copies, and without factors
-    it is the fit on the recordings alone (today's behaviour)."""
+    """With one factor every fit (Case 1 and Case 2, trained on subject p1) trains on
+    twice the sequences, the tests are the same, Case 2 is the fit on the recordings plus
+    their farther copies, and without factors the fit on the recordings alone (today's
+    behaviour)."""
     runs = {}
     for factors in ((), (1.5,)):
         folds: list[dict] = []
         res = evaluate(depth_dataset, methods=["proposed"], features=["hand"], hmm=FAST,
-                       progress=False, on_fold=folds.append, farther_factors=factors)
+                       progress=False, on_fold=folds.append, train_subjects=["p1"],
+                       farther_factors=factors)
         runs[factors] = (res, {(f["case"], f["fold"]): f for f in folds})
     (plain, plain_folds), (more, more_folds) = runs[()], runs[(1.5,)]
-    assert plain_folds.keys() == more_folds.keys() and len(plain_folds) == 3
+    assert plain_folds.keys() == more_folds.keys() and len(plain_folds) == 2
     for key, fold in plain_folds.items():
         assert more_folds[key]["n_train"] == 2 * fold["n_train"] > 0
         assert more_folds[key]["n"] == fold["n"]
@@ -149,3 +153,8 @@ def test_farther_on_recordings_without_depth_is_one_line_naming_the_file(tmp_pat
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and err[-1].startswith("jsl: error: ")
     assert str(data / "sequences") in err[-1] and "needs depth" in err[-1]
+    for argv in (["evaluate", str(data), "--features", "skeleton"],
+                 ["train", str(data), "--out", str(tmp_path / "m.npz"), "--features", "skeleton"]):
+        assert main([*argv, "--farther", "1.5"]) == 2
+        assert "--farther is for the depth recognizers" in capsys.readouterr().err
+    assert not (tmp_path / "m.npz").exists()
