@@ -1048,9 +1048,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "held-out subjects")
     p.add_argument("--distance", type=_positive, default=2000.0, help="training distance in mm")
     p.add_argument("--farther", type=_list_of(_farther_factor), metavar="K,...",
-                   help="also train on a copy of each training recording of every fit per factor K (>= 1), "
-                   "on the pixel grid of a sensor K times as far away, e.g. 1.25,1.5 "
-                   "test sets unchanged (default: none; needs depth frames)")
+                   help="also train every fit on a copy of each training recording per "
+                   "factor K (>= 1), on the pixel grid of a sensor K times as far away, e.g. "
+                   "1.25,1.5; test sets unchanged (default: none; needs depth frames)")
     p.add_argument("--plots", help="directory for confusion-matrix PNGs (default: none)")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
     p.add_argument("--workers", type=_workers, default="0", help="processes for feature "

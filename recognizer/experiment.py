@@ -9,7 +9,9 @@
 
 Accuracies are pooled over all test sequences (per-fold values are kept too).
 Features are extracted once per recording and method and reused by every fold and
-feature subset. Fits run in a ``spawn`` process pool when ``workers > 1``.
+feature subset. With ``farther_factors`` every fit also trains on copies of its training
+recordings as a sensor farther away would sample them (a departure; see :func:`evaluate`).
+Fits run in a ``spawn`` process pool when ``workers > 1``.
 """
 
 from __future__ import annotations
@@ -564,6 +566,9 @@ def format_table(results: dict[str, Any]) -> str:
                  f"Case 2: train at {s.get('train_distance_mm')} mm, test at "
                  f"{', '.join(f'{d:g}' for d in s.get('test_distances_mm', []))} mm; "
                  f"{s.get('n_sequences')} sequences.")
+    if s.get("farther_factors"):
+        lines.append("Every fit also trained on a copy of each training recording seen "
+                     f"{', '.join(f'{k:g}' for k in s['farther_factors'])} times as far.")
     return "\n".join(lines)
 
 
