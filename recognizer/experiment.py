@@ -178,10 +178,13 @@ def _check_factors(factors: Sequence[float]) -> tuple[float, ...]:
 
 def _with_copies(frames: list[FrameFeatures], copies: list[list[FrameFeatures | None]],
                  labels: Sequence[str], rows: Sequence[int]
-                 ) -> tuple[list[FrameFeatures], list[str]]:
-    """A training set: the rows' frames, then each factor's copies of them, same labels."""
+                 ) -> tuple[list[FrameFeatures], list[str], list[bool]]:
+    """A training set: the rows' frames, then each factor's copies of them, same labels,
+    and which items are copies (their arm features repeat the rows': hand-only items)."""
     train = [frames[i] for i in rows] + [c[i] for c in copies for i in rows]
-    return train, [labels[i] for i in rows] * (1 + len(copies))
+    n = len(rows)
+    return (train, [labels[i] for i in rows] * (1 + len(copies)),
+            [False] * n + [True] * (len(train) - n))
 
 
 # ---------------------------------------------------------------------------- fitting
@@ -193,10 +196,10 @@ def _fit_predict(task: tuple) -> dict[str, dict[str, Any]]:
     two-stream model's arm and hand streams are then also the arm-only and hand-only
     models (the same inputs, settings and seeds), so one fit answers all of them.
     """
-    name, features, hmm, train, train_labels, tests, seed = task
+    name, features, hmm, train, train_labels, hand_only, tests, seed = task
     subsets = (features,) if isinstance(features, str) else tuple(features)
     est = system_recognizer(name, hmm).set_params(subset=subsets[0], random_state=seed)
-    est.fit_features(train, train_labels)
+    est.fit_features(train, train_labels, hand_only=hand_only)
     out: dict[str, dict[str, Any]] = {f: {} for f in subsets}
     for test_name, frames in tests.items():
         seqs = est.transform_sequences(frames)
@@ -602,10 +605,10 @@ def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str]
     est = system_recognizer(method, hmm).set_params(subset=features, random_state=seed)
     frames, copies = _extract_with_copies(ds, (method,), factors, range(len(ds)),
                                           workers=workers, progress=True)
-    train, labels = _with_copies(frames[method], copies[method],
-                                 [r["sign"] for r in ds.rows], range(len(ds)))
+    train, labels, hand_only = _with_copies(frames[method], copies[method],
+                                            [r["sign"] for r in ds.rows], range(len(ds)))
     with fit_progress(f"training {method} ({features})"):
-        est.fit_features(train, labels)
+        est.fit_features(train, labels, hand_only=hand_only)
     extra = {"dataset": str(ds.root), "distance_mm": distance_mm, "n_sequences": len(ds)}
     if factors:
         extra["farther_factors"] = list(factors)

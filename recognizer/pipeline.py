@@ -231,8 +231,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         return seqs
 
     # ------------------------------------------------------------------ fit / predict
-    def fit(self, X: Sequence[Recording | FrameFeatures], labels: Sequence[Any] | None = None
-            ) -> SignRecognizer:
+    def fit(self, X: Sequence[Recording | FrameFeatures], labels: Sequence[Any] | None = None,
+            *, hand_only: Sequence[bool] | None = None) -> SignRecognizer:
         """Fit the hand reduction (training frames only) and one HMM per sign.
 
         Parameters
@@ -240,9 +240,27 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         X : list of Recording or FrameFeatures
         labels : sequence, optional
             One per item; default each recording's ``meta["sign"]``.
+        hand_only : sequence of bool, optional
+            One per item: True for an item that trains the hand reduction and the hand
+            stream only (a copy whose arm features repeat another item's, such as
+            :func:`jsl.recognizer.augment.farther`'s). With ``arm_weight`` set and
+            ``subset="both"`` the arm stream is fitted on the other items; with
+            ``subset="arm"`` these items are left out; otherwise they are used whole.
         """
         frames = self._frames(X)
         y = self._labels(frames, labels)
+        arm_items = np.ones(len(frames), bool)
+        if hand_only is not None:
+            flags = np.asarray(hand_only, bool)
+            if flags.shape != (len(frames),):
+                raise ValueError(f"hand_only must have one entry per recording ({len(frames)}), "
+                                 f"got shape {flags.shape}")
+            arm_items = ~flags
+            if self.subset == "arm":
+                frames = [f for f, keep in zip(frames, arm_items) if keep]
+                y, arm_items = y[arm_items], arm_items[arm_items]
+            if self.subset != "hand" and not arm_items.any():
+                raise ValueError("hand_only marks every recording; the arm needs some")
         self.pca_ = None
         if self.method == "proposed" and self._uses_hand():
             missing = [ff.source for ff in frames if ff.hand is None]
@@ -263,7 +281,10 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         scale = np.repeat([float(self.arm_covar_scale), float(self.hand_covar_scale)],
                           [k, self.n_features_ - k])        # per column of the vector
         scales = [scale[:k], scale[k:]] if self._two_streams() else [scale]
-        self.classifier_ = self._new_classifier(scales[0]).fit(streams[0], y)
+        if len(streams) == 2:        # the arm stream on the items that are not hand-only
+            streams[0] = [seq for seq, keep in zip(streams[0], arm_items) if keep]
+        self.classifier_ = self._new_classifier(scales[0]).fit(
+            streams[0], y[arm_items] if len(streams) == 2 else y)
         self.hand_classifier_ = (self._new_classifier(scales[1]).fit(streams[1], y)
                                  if len(streams) == 2 else None)
         self.classes_ = self.classifier_.classes_
@@ -340,10 +361,10 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         return float(accuracy_score(y, self.predict(frames), sample_weight=sample_weight))
 
     # explicit names for pre-extracted features (same behaviour as the methods above)
-    def fit_features(self, frames: Sequence[FrameFeatures], labels: Sequence[Any] | None = None
-                     ) -> SignRecognizer:
+    def fit_features(self, frames: Sequence[FrameFeatures], labels: Sequence[Any] | None = None,
+                     *, hand_only: Sequence[bool] | None = None) -> SignRecognizer:
         """:meth:`fit` on features from :func:`extract_features` (settings are checked)."""
-        return self.fit(frames, labels)
+        return self.fit(frames, labels, hand_only=hand_only)
 
     def predict_features(self, frames: Sequence[FrameFeatures]) -> NDArray[Any]:
         """:meth:`predict` on pre-extracted features."""

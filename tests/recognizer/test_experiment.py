@@ -49,9 +49,9 @@ def test_two_stream_fit_answers_the_arm_and_hand_ablations():
     test, _ = _frames(6, seed=1, hand_shift=1)
     groups = _fit_groups("proposed", ("both", "arm", "hand"))
     assert groups == [("both", "arm", "hand")]
-    shared = _fit_predict(("proposed", groups[0], FAST, train, y, {"test": test}, 0))
+    shared = _fit_predict(("proposed", groups[0], FAST, train, y, None, {"test": test}, 0))
     for f in ("both", "arm", "hand"):
-        alone = _fit_predict(("proposed", f, FAST, train, y, {"test": test}, 0))
+        alone = _fit_predict(("proposed", f, FAST, train, y, None, {"test": test}, 0))
         assert shared[f] == alone[f]
     assert shared["arm"] != shared["hand"]          # the comparison can tell them apart
     # without a second stream (the paper's pipeline) every subset is its own fit
@@ -95,7 +95,7 @@ def _case2_by_hand(ds: Dataset, factors: tuple[float, ...]) -> list[list[int]]:
     labels = [r["sign"] for r in near] * (1 + len(factors))
     far = [r for r in ds.rows if r["distance_mm"] == 3000.0 and r["subject"] == "p2"]
     test = [extract_frames(ds.load(r), config) for r in far]
-    pred = _fit_predict(("proposed", "hand", FAST, train, labels, {"3000": test}, 0))["hand"]
+    pred = _fit_predict(("proposed", "hand", FAST, train, labels, None, {"3000": test}, 0))["hand"]
     truth = [r["sign"] for r in far]
     classes = sorted({r["sign"] for r in ds.rows})
     cm = np.zeros((2, 2), int)

@@ -193,3 +193,39 @@ def test_unfitted_and_proba(data, proposed):
 def test_conventional_rejects_proposed_only_options():
     with pytest.raises(ValueError, match="hand_position"):
         FeatureConfig(method="conventional", hand_position=True)
+
+
+def test_hand_only_items_train_the_hand_stream_and_not_the_arm_stream(data):
+    """Two streams: the arm stream is the one fitted without the hand-only items, the
+    hand stream (and its reduction) the one fitted with all of them."""
+    train, test = data
+    extra = [make_recording(k, 16, seed=20 + s, hand_shape=h) for k, h in KINDS
+             for s in range(2)]
+    flags = [False] * len(train) + [True] * len(extra)
+
+    def two_streams():
+        return SignRecognizer.preset("proposed", hmm=FAST)
+
+    mixed = two_streams().fit(train + extra, hand_only=flags)
+    arm_alone = two_streams().fit(train)
+    everything = two_streams().fit(train + extra)
+
+    def streams(est):
+        return est._split_streams(est.transform_sequences(test))
+
+    np.testing.assert_allclose(mixed.classifier_.decision_function(streams(mixed)[0]),
+                               arm_alone.classifier_.decision_function(streams(arm_alone)[0]))
+    np.testing.assert_allclose(mixed.hand_classifier_.decision_function(streams(mixed)[1]),
+                               everything.hand_classifier_.decision_function(
+                                   streams(everything)[1]))
+    assert not np.allclose(everything.classifier_.decision_function(streams(everything)[0]),
+                           arm_alone.classifier_.decision_function(streams(arm_alone)[0]))
+    arm = SignRecognizer.preset("proposed", hmm=FAST, subset="arm")
+    np.testing.assert_allclose(
+        arm.fit(train + extra, hand_only=flags).decision_function(test),
+        SignRecognizer.preset("proposed", hmm=FAST, subset="arm").fit(train)
+        .decision_function(test))
+    with pytest.raises(ValueError, match="one entry per recording"):
+        two_streams().fit(train, hand_only=[True])
+    with pytest.raises(ValueError, match="the arm needs some"):
+        two_streams().fit(train, hand_only=[True] * len(train))
