@@ -16,7 +16,15 @@ import numpy as np
 
 from jsl.core.recording import Intrinsics, Recording
 
-__all__ = ["farther"]
+__all__ = ["farther", "check_factor"]
+
+
+def check_factor(factor: float) -> float:
+    """``factor`` as a float; ``ValueError`` unless it is finite and at least 1."""
+    k = float(factor)
+    if not (np.isfinite(k) and k >= 1.0):
+        raise ValueError(f"farther factors must be finite and at least 1, got {k:g}")
+    return k
 
 
 def farther(rec: Recording, factor: float) -> Recording:
@@ -29,8 +37,7 @@ def farther(rec: Recording, factor: float) -> Recording:
     the depth values, their noise and their quantisation stay those of the nearer
     distance, and the skeleton is unchanged.
     """
-    if not factor >= 1.0:
-        raise ValueError(f"factor must be at least 1, got {factor}")
+    factor = check_factor(factor)
     if rec.depth_mm is None or rec.user_mask is None or rec.intrinsics is None:
         raise ValueError(f"{rec.source}: needs depth frames, user masks and intrinsics")
     n, h, w = rec.depth_mm.shape

@@ -27,7 +27,7 @@ import numpy as np
 
 from jsl.core.dataset import Dataset, DatasetError
 from jsl.core.workers import process_pool
-from .augment import farther
+from .augment import check_factor, farther
 from .config import PROTOCOLS, SUBSETS, SYSTEMS, HmmConfig
 from .hmm import fit_progress
 from .features import extract_frames
@@ -169,11 +169,10 @@ def _extract_with_copies(ds: Dataset, methods: Sequence[str], factors: Sequence[
 def _check_factors(factors: Sequence[float]) -> tuple[float, ...]:
     """``factors`` as a tuple of floats; :class:`ExperimentError` unless each is finite
     and at least 1."""
-    out = tuple(float(k) for k in factors)
-    for k in out:
-        if not (np.isfinite(k) and k >= 1.0):
-            raise ExperimentError(f"farther factors must be finite and at least 1, got {k:g}")
-    return out
+    try:
+        return tuple(check_factor(k) for k in factors)
+    except ValueError as exc:
+        raise ExperimentError(str(exc)) from None
 
 
 def _with_copies(frames: list[FrameFeatures], copies: list[list[FrameFeatures | None]],
