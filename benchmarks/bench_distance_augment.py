@@ -10,10 +10,11 @@ Usage::
 DATASET is a dataset of the paper preset (``jsl reproduce`` writes one to
 ``OUT/data-paper``). The ``proposed`` system (``--subset``: ``hand``, ``arm`` or ``both``)
 is evaluated twice by :func:`jsl.recognizer.experiment.evaluate`, trained at the nearest
-distance: as ``jsl evaluate`` does, and with ``farther_factors`` (``jsl evaluate
---farther``: every fit also trains on a copy of each training recording per factor, as
-the sensor would sample it from that many times as far,
-:func:`jsl.recognizer.augment.farther`). Prints and writes (``--json``) ``{"plain": {...},
+distance: without copies (``jsl evaluate --farther none``), and with ``--factors``
+(every fit also trains its hand stream on a copy of each training recording per factor,
+as the sensor would sample it from that many times as far,
+:func:`jsl.recognizer.augment.farther`; 1.25 and 1.5 are the preset's default, what
+``jsl evaluate`` does). HMM seed 0. Prints and writes (``--json``) ``{"plain": {...},
 "augmented": {...}}``, each with ``case1``, ``case2`` and ``case2_per_distance`` (%), and
 ``n_train``, ``n_test``.
 

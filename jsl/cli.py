@@ -133,6 +133,11 @@ def _farther_factor(value: str) -> float:
     return x
 
 
+def _farther_factors(value: str) -> list[float]:
+    """``--farther``: distance factors separated by commas, or ``none`` (no copies)."""
+    return [] if value.strip().lower() == "none" else _list_of(_farther_factor)(value)
+
+
 def _names(value: str) -> str:
     """Comma-separated names, returned as given; a list without a name is refused."""
     _list_of(str)(value)
@@ -435,7 +440,7 @@ def _cmd_train(args: argparse.Namespace) -> None:
         raise CLIError("--classifier is for --features skeleton")
     path = train_model(args.dataset, args.out, method=args.method, features=args.features,
                        distance_mm=args.distance, seed=args.seed,
-                       farther_factors=args.farther or ())
+                       farther_factors=args.farther)
     print(f"wrote {path}")
 
 
@@ -498,7 +503,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> None:
                            protocol=args.protocol, train_distance_mm=args.distance,
                            seed=args.seed, plots_dir=args.plots, workers=args.workers,
                            held_out=_csv(args.folds) if args.folds else None, on_fold=report,
-                           farther_factors=args.farther or ())
+                           farther_factors=args.farther)
     except KeyboardInterrupt:
         if partial is not None and finished:
             print(f"jsl: kept the {len(finished)} finished folds in {partial}", file=sys.stderr)
@@ -1006,10 +1011,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "out-of-vocabulary movements, for continuous recognition; repeatable")
     p.add_argument("--no-garbage", action="store_true",
                    help="with --context: no garbage model")
-    p.add_argument("--farther", type=_list_of(_farther_factor), metavar="K,...",
-                   help="also train on a copy of each training recording per factor K (>= 1), "
-                   "on the pixel grid of a sensor K times as far away, e.g. 1.25,1.5 "
-                   "(default: none; needs depth frames)")
+    p.add_argument("--farther", type=_farther_factors, metavar="K,...|none",
+                   help="also train the hand stream on a copy of each training recording per "
+                   "factor K (>= 1), on the pixel grid of a sensor K times as far away; none: "
+                   "no copies (default: the method's own, 1.25,1.5 for proposed)")
     p.set_defaults(func=_cmd_train)
 
     p = command("evaluate", "Case 1 (cross-validation) and Case 2 (distance); skeleton-only "
@@ -1047,10 +1052,11 @@ def build_parser() -> argparse.ArgumentParser:
                    "2 (default: every fold and Case 2); with --features skeleton: the "
                    "held-out subjects")
     p.add_argument("--distance", type=_positive, default=2000.0, help="training distance in mm")
-    p.add_argument("--farther", type=_list_of(_farther_factor), metavar="K,...",
-                   help="also train every fit on a copy of each training recording per "
-                   "factor K (>= 1), on the pixel grid of a sensor K times as far away, e.g. "
-                   "1.25,1.5; test sets unchanged (default: none; needs depth frames)")
+    p.add_argument("--farther", type=_farther_factors, metavar="K,...|none",
+                   help="also train every fit's hand stream on a copy of each training "
+                   "recording per factor K (>= 1), on the pixel grid of a sensor K times as "
+                   "far away; test sets unchanged; none: no copies (default: each method's "
+                   "own, 1.25,1.5 for proposed, none for the others)")
     p.add_argument("--plots", help="directory for confusion-matrix PNGs (default: none)")
     p.add_argument("--seed", type=_non_negative_int, default=0, help="HMM initialisation seed")
     p.add_argument("--workers", type=_workers, default="0", help="processes for feature "

@@ -30,7 +30,7 @@ def check_factor(factor: float) -> float:
 def farther(rec: Recording, factor: float) -> Recording:
     """``rec`` on the pixel grid of a sensor ``factor`` (>= 1) times as far away.
 
-    Every depth frame and user mask is resized to ``1 / factor`` of its width and height
+    Every depth frame and user mask (where the recording has them) is resized to ``1 / factor`` of its width and height
     with the nearest pixel (a depth camera samples the scene, it does not average it),
     and the intrinsics with them: the focal lengths by the size ratio, the principal
     point by the same ratio about the pixel grid's outer corner. Only the grid moves:
@@ -38,19 +38,20 @@ def farther(rec: Recording, factor: float) -> Recording:
     distance, and the skeleton is unchanged.
     """
     factor = check_factor(factor)
-    if rec.depth_mm is None or rec.user_mask is None or rec.intrinsics is None:
-        raise ValueError(f"{rec.source}: needs depth frames, user masks and intrinsics")
+    if rec.depth_mm is None or rec.intrinsics is None:
+        raise ValueError(f"{rec.source}: needs depth frames and intrinsics")
     n, h, w = rec.depth_mm.shape
     size = (max(1, round(w / factor)), max(1, round(h / factor)))
     depth = np.empty((n, size[1], size[0]), rec.depth_mm.dtype)
-    mask = np.empty((n, size[1], size[0]), np.uint8)
+    mask = None if rec.user_mask is None else np.empty((n, size[1], size[0]), np.uint8)
     for t in range(n):
         cv2.resize(rec.depth_mm[t], size, dst=depth[t], interpolation=cv2.INTER_NEAREST)
-        cv2.resize(rec.user_mask[t].view(np.uint8), size, dst=mask[t],
-                   interpolation=cv2.INTER_NEAREST)
+        if mask is not None:
+            cv2.resize(rec.user_mask[t].view(np.uint8), size, dst=mask[t],
+                       interpolation=cv2.INTER_NEAREST)
     i = rec.intrinsics
     sx, sy = size[0] / w, size[1] / h
     intrinsics = Intrinsics(size[0], size[1], i.fx * sx, i.fy * sy,
                             (i.cx + 0.5) * sx - 0.5, (i.cy + 0.5) * sy - 0.5)
-    return dataclasses.replace(rec, depth_mm=depth, user_mask=mask.view(bool),
-                               intrinsics=intrinsics)
+    return dataclasses.replace(rec, depth_mm=depth, intrinsics=intrinsics,
+                               user_mask=None if mask is None else mask.view(bool))

@@ -24,6 +24,7 @@ from .crop import HAND_SIZE_MM
 from jsl.core.recording import INFERRED
 
 __all__ = ["FeatureConfig", "HmmConfig", "PRESETS", "PROPOSED_FEATURES", "HAND_BLOCKS_SETTINGS",
+           "FARTHER_FACTORS",
            "SYSTEMS", "PROTOCOLS", "METHODS", "SUBSETS", "ARM_VARIANTS", "FILLS", "DESCRIPTORS",
            "Subset"]
 
@@ -317,6 +318,11 @@ HAND_BLOCKS_SETTINGS: dict[str, Any] = {
     "features": replace(PROPOSED_FEATURES, descriptor="blocks", n_bins=8, patch_sigma_px=1.5),
     "reduction": "pca", "n_pca": 16}
 
+#: The ``"proposed"`` preset's training copies from farther away
+#: (:func:`jsl.recognizer.augment.farther`): the paper's test distances, 2500 and
+#: 3000 mm, over its training distance, 2000 mm. Not tuned.
+FARTHER_FACTORS: tuple[float, ...] = (1.25, 1.5)
+
 #: Named recognizer settings: every constructor parameter of
 #: :class:`~jsl.recognizer.pipeline.SignRecognizer` but ``subset`` and ``random_state``.
 #: ``"proposed"`` adds to :data:`PROPOSED_FEATURES` a PCA of each hand's descriptor to
@@ -324,17 +330,20 @@ HAND_BLOCKS_SETTINGS: dict[str, Any] = {
 #: 13 values per hand (``reduction="pca-lda"``), and separate arm and hand HMM streams
 #: whose log-likelihoods are summed with the arm weighted 0.35, its Gaussians widened
 #: 3x for scoring (chosen on the paper's dataset preset, seeds 0 and 1, checked on seeds
-#: 2 and 3). HMM topology, states and mixtures stay the paper's in every preset.
+#: 2 and 3), and hand-only training copies of every recording as a sensor 1.25 and 1.5
+#: times as far away would see it (:data:`FARTHER_FACTORS`). HMM topology, states and
+#: mixtures stay the paper's in every preset.
 PRESETS: dict[str, dict[str, Any]] = {
     "proposed": {"features": PROPOSED_FEATURES, "hmm": HmmConfig(), "n_pca": 13,
                  "pca_shared": False, "reduction": "pca-lda", "arm_weight": 0.35,
-                 "arm_covar_scale": 3.0, "hand_covar_scale": 1.0},
+                 "arm_covar_scale": 3.0, "hand_covar_scale": 1.0,
+                 "farther_factors": FARTHER_FACTORS},
     "paper": {"features": FeatureConfig(), "hmm": HmmConfig(), "n_pca": 8,
               "pca_shared": False, "reduction": "pca", "arm_weight": None,
-              "arm_covar_scale": 1.0, "hand_covar_scale": 1.0},
+              "arm_covar_scale": 1.0, "hand_covar_scale": 1.0, "farther_factors": ()},
     "conventional": {"features": FeatureConfig(method="conventional"), "hmm": HmmConfig(),
                      "n_pca": 8, "pca_shared": False, "reduction": "pca", "arm_weight": None,
-                     "arm_covar_scale": 1.0, "hand_covar_scale": 1.0},
+                     "arm_covar_scale": 1.0, "hand_covar_scale": 1.0, "farther_factors": ()},
 }
 
 #: Case 1 cross-validation protocols of the experiment: leave one subject out, or leave

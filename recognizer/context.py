@@ -141,7 +141,9 @@ def train_in_context(dataset_dir: str | os.PathLike[str],
         raise ContextError(f"training in context is for the proposed method (streaming), "
                            f"not {method!r}")
     ds = training_dataset(dataset_dir, distance_mm)
-    est = system_recognizer(method).set_params(subset=features, random_state=seed)
+    # no copies from farther away: the continuous recognizer's settings were chosen without
+    est = system_recognizer(method, farther_factors=()).set_params(subset=features,
+                                                                   random_state=seed)
     labels = [str(r["sign"]) for r in ds.rows]
     extra_frames, extra_labels = context_features(sentence_dirs, est.features, garbage=garbage)
     unknown = sorted(set(extra_labels) - set(labels) - {GARBAGE})

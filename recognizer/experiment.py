@@ -9,8 +9,9 @@
 
 Accuracies are pooled over all test sequences (per-fold values are kept too).
 Features are extracted once per recording and method and reused by every fold and
-feature subset. With ``farther_factors`` every fit also trains on copies of its training
-recordings as a sensor farther away would sample them (a departure; see :func:`evaluate`).
+feature subset. The ``proposed`` system's fits also train on copies of their training
+recordings as a sensor farther away would sample them (its ``farther_factors``, a
+departure; see :func:`evaluate`).
 Fits run in a ``spawn`` process pool when ``workers > 1``.
 """
 
@@ -67,30 +68,40 @@ def open_dataset(path: str | os.PathLike[str]) -> Dataset:
 
 # ---------------------------------------------------------------------------- features
 
-def system_recognizer(name: str, hmm: HmmConfig | None = None) -> SignRecognizer:
+def system_recognizer(name: str, hmm: HmmConfig | None = None,
+                      farther_factors: Sequence[float] | None = None) -> SignRecognizer:
     """The (unfitted) recognizer of a system of :data:`SYSTEMS`: its preset, with ``hmm``
-    replacing the preset's HMM training settings when given."""
+    replacing the preset's HMM training settings and ``farther_factors`` its training
+    copies' factors when given."""
     if name not in SYSTEMS:
         raise ExperimentError(f"unknown method {name!r}; choose from {', '.join(SYSTEMS)}")
     est = SignRecognizer.preset(SYSTEMS[name])
-    return est if hmm is None else est.set_params(hmm=hmm)
+    if hmm is not None:
+        est.set_params(hmm=hmm)
+    if farther_factors is not None:
+        est.set_params(farther_factors=_check_factors(farther_factors))
+    return est
 
 
-def _extract_row(args: tuple[str, dict[str, Any], tuple[str, ...], tuple[float, ...]]
-                 ) -> tuple[dict[str, FrameFeatures], list[dict[str, FrameFeatures]]]:
+def _extract_row(args: tuple[str, dict[str, Any], dict[str, tuple[float, ...]]]
+                 ) -> tuple[dict[str, FrameFeatures], dict[str, list[FrameFeatures]]]:
     """One row's features per system, and those of its :func:`farther` copy per factor
-    (none for an empty ``factors``): the file is read once."""
-    root, row, systems, factors = args
+    of the system (``factors``: system -> factors, empty for none; none either for a
+    recording without depth, which has no hand features): the file is read once, and
+    each copy made once."""
+    root, row, factors = args
     ds = Dataset(Path(root), (row,), {}, {})
     rec = ds.load(row)
-    try:                              # before extracting: a recording without depth fails fast
-        far = [farther(rec, factor) for factor in factors]
+    if rec.depth_mm is None:
+        factors = {name: () for name in factors}
+    try:                              # before extracting: depth without intrinsics fails fast
+        far = {k: farther(rec, k) for k in sorted({k for ks in factors.values() for k in ks})}
     except ValueError as exc:         # names the file
         raise ExperimentError(f"{exc} to be copied from farther away") from None
-    configs = {name: system_recognizer(name).features for name in systems}
+    configs = {name: system_recognizer(name).features for name in factors}
     plain = {name: extract_frames(rec, config) for name, config in configs.items()}
-    copies = [{name: extract_frames(r, config) for name, config in configs.items()}
-              for r in far]
+    copies = {name: [extract_frames(far[k], configs[name]) for k in ks]
+              for name, ks in factors.items()}
     return plain, copies
 
 
@@ -143,26 +154,28 @@ def extract_dataset(ds: Dataset, methods: Sequence[str], *, workers: int = 1,
                     ) -> dict[str, list[FrameFeatures]]:
     """Per-frame features of every row of ``ds`` for each system of :data:`SYSTEMS`
     (one file read per row)."""
-    return _extract_with_copies(ds, methods, workers=workers, progress=progress,
-                                mapper=mapper)[0]
+    return _extract_with_copies(ds, {m: () for m in methods}, workers=workers,
+                                progress=progress, mapper=mapper)[0]
 
 
-def _extract_with_copies(ds: Dataset, methods: Sequence[str], factors: Sequence[float] = (),
+def _extract_with_copies(ds: Dataset, factors: dict[str, tuple[float, ...]],
                          copy_rows: Collection[int] = (), *, workers: int = 1,
                          progress: bool = True, mapper: Mapper | None = None
                          ) -> tuple[dict[str, list[FrameFeatures]],
                                     dict[str, list[list[FrameFeatures | None]]]]:
-    """:func:`extract_dataset`, and the features of a :func:`farther` copy per factor of
-    the rows ``copy_rows``: ``copies[method][j][i]`` is row ``i`` seen ``factors[j]``
+    """:func:`extract_dataset` for the systems ``factors`` names, and the features of a
+    :func:`farther` copy per factor of each system (``factors[method]``) of the rows
+    ``copy_rows``: ``copies[method][j][i]`` is row ``i`` seen ``factors[method][j]``
     times as far (None for a row not in ``copy_rows``). Each file is read once."""
     wanted = set(copy_rows)
-    items = [(str(ds.root), row, tuple(methods), tuple(factors) if i in wanted else ())
+    none = {m: () for m in factors}
+    items = [(str(ds.root), row, factors if i in wanted else none)
              for i, row in enumerate(ds.rows)]
     per_row = _pool_map(_extract_row, items, workers, desc="features", progress=progress,
                         mapper=mapper)
-    frames = {m: [plain[m] for plain, _ in per_row] for m in methods}
-    copies = {m: [[c[j][m] if c else None for _, c in per_row] for j in range(len(factors))]
-              for m in methods}
+    frames = {m: [plain[m] for plain, _ in per_row] for m in factors}
+    copies = {m: [[c[m][j] if c[m] else None for _, c in per_row]
+                  for j in range(len(factors[m]))] for m in factors}
     return frames, copies
 
 
@@ -178,12 +191,13 @@ def _check_factors(factors: Sequence[float]) -> tuple[float, ...]:
 def _with_copies(frames: list[FrameFeatures], copies: list[list[FrameFeatures | None]],
                  labels: Sequence[str], rows: Sequence[int]
                  ) -> tuple[list[FrameFeatures], list[str], list[bool]]:
-    """A training set: the rows' frames, then each factor's copies of them, same labels,
-    and which items are copies (their arm features repeat the rows': hand-only items)."""
-    train = [frames[i] for i in rows] + [c[i] for c in copies for i in rows]
-    n = len(rows)
-    return (train, [labels[i] for i in rows] * (1 + len(copies)),
-            [False] * n + [True] * (len(train) - n))
+    """A training set: the rows' frames, then each factor's copies of them (where the
+    row has one), same labels, and which items are copies (their arm features repeat
+    the rows': hand-only items)."""
+    extra = [(c[i], labels[i]) for c in copies for i in rows if c[i] is not None]
+    return ([frames[i] for i in rows] + [f for f, _ in extra],
+            [labels[i] for i in rows] + [label for _, label in extra],
+            [False] * len(rows) + [True] * len(extra))
 
 
 # ---------------------------------------------------------------------------- fitting
@@ -309,7 +323,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
              train_subjects: Sequence[str] | None = None,
              held_out: Sequence[str] | None = None,
              on_fold: Callable[[dict[str, Any]], None] | None = None,
-             farther_factors: Sequence[float] = ()) -> dict[str, Any]:
+             farther_factors: Sequence[float] | None = None) -> dict[str, Any]:
     """Case 1 and Case 2 for each method and feature subset; a JSON-ready dict.
 
     ``features`` is one list for every system, or a dict system -> list. ``hmm``
@@ -326,11 +340,15 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     called as each fold (and each Case 2 training) finishes, with ``method``,
     ``features``, ``case``, ``fold``, ``accuracy``, ``n`` (test sequences) and
     ``n_train`` (training sequences, copies included).
-    ``farther_factors``: every fit also trains on a copy of each of its training
-    recordings per factor ``k``, on the pixel grid of a sensor ``k`` times as far away
+    ``farther_factors``: every fit of a system whose features include the hand also
+    trains its hand stream on a copy of each of its training recordings per factor
+    ``k``, on the pixel grid of a sensor ``k`` times as far away
     (:func:`jsl.recognizer.augment.farther`, a departure from the paper), with the same
-    label; the test sets are unchanged. Needs depth frames. Extraction costs one more
-    feature pass per factor over the rows that are ever trained on.
+    label; the test sets are unchanged. None (default): each system's own
+    (``SignRecognizer.farther_factors``: 1.25 and 1.5 for ``proposed``, none for the
+    others); a sequence replaces every system's, ``()`` turns them off. Needs depth
+    frames. Extraction costs one more feature pass per factor over the rows that are
+    ever trained on.
     """
     methods = tuple(methods or METHODS)
     if features is None:
@@ -345,7 +363,10 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                                       f"{', '.join(FEATURES)}")
     if protocol not in PROTOCOLS:
         raise ExperimentError(f"unknown protocol {protocol!r}; choose {' or '.join(PROTOCOLS)}")
-    factors = _check_factors(farther_factors)
+    if farther_factors is not None:
+        _check_factors(farther_factors)
+    factors = {m: system_recognizer(m, hmm, farther_factors).farther_factors
+               if {"both", "hand"} & set(features.get(m, ())) else () for m in methods}
     ds = open_dataset(dataset_dir)
     distances = sorted({r["distance_mm"] for r in ds.rows if r.get("distance_mm") is not None})
     if train_distance_mm is not None and distances:
@@ -375,7 +396,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
 
     trained = {train_idx[i] for _, fit, _ in folds for i in fit}
     trained.update(case2_fit if case2_idx else ())
-    frames, copies = _extract_with_copies(ds, methods, factors, trained,
+    frames, copies = _extract_with_copies(ds, factors, trained,
                                           workers=workers, progress=progress, mapper=mapper)
     labels = [r["sign"] for r in ds.rows]
     subjects = [r.get("subject") for r in ds.rows]
@@ -385,7 +406,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
     for m in methods:
         for group in _fit_groups(m, features[m]):
             fm = _strip(frames[m], group[0])
-            cm = [_strip(c, group[0]) for c in copies[m]]
+            cm = [_strip(c, group[0]) for c in copies[m]] if group[0] != "arm" else []
             task_f = group[0] if len(group) == 1 else group
             for name, fit, test in folds:
                 fit_rows = [train_idx[i] for i in fit]
@@ -464,10 +485,11 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                            "train_subjects": None if train_subjects is None else list(train_subjects),
                            "held_out": None if held_out is None else [str(g) for g in held_out],
                            "test_distances_mm": test_distances, "seed": seed,
-                           "farther_factors": list(factors),
+                           "farther_factors": {m: list(factors[m]) for m in methods},
                            "methods": list(methods),
                            "features": {m: list(features[m]) for m in methods},
-                           "params": {m: system_recognizer(m, hmm).to_json() for m in methods},
+                           "params": {m: system_recognizer(m, hmm, farther_factors).to_json()
+                                      for m in methods},
                            "n_sequences": len(ds),
                            "manifest_sha256": ds.manifest_hash(),
                            "dataset": str(ds.root.resolve())}
@@ -568,9 +590,11 @@ def format_table(results: dict[str, Any]) -> str:
                  f"Case 2: train at {s.get('train_distance_mm')} mm, test at "
                  f"{', '.join(f'{d:g}' for d in s.get('test_distances_mm', []))} mm; "
                  f"{s.get('n_sequences')} sequences.")
-    if s.get("farther_factors"):
-        lines.append("Every fit also trained on a copy of each training recording seen "
-                     f"{', '.join(f'{k:g}' for k in s['farther_factors'])} times as far.")
+    for m, ks in (s.get("farther_factors") or {}).items():
+        if ks:
+            times = " and ".join(f"{k:g}" for k in ks)
+            lines.append(f"{m}: the hand stream also trained on each training recording as "
+                         f"seen {times} times as far.")
     return "\n".join(lines)
 
 
@@ -591,24 +615,23 @@ def train_model(dataset_dir: str | os.PathLike[str], out: str | os.PathLike[str]
                 method: str = "proposed", features: str = "both",
                 distance_mm: float | None = None, seed: int = 0,
                 hmm: HmmConfig | None = None, workers: int = 1,
-                farther_factors: Sequence[float] = ()) -> Path:
+                farther_factors: Sequence[float] | None = None) -> Path:
     """Fit one recognizer on a dataset (optionally one distance) and save it.
 
-    ``farther_factors``: also train on a copy of every recording per factor, as in
-    :func:`evaluate`; the model file's ``extra`` records them.
+    ``farther_factors``: the training copies from farther away, as in :func:`evaluate`
+    (None: the method's own); the model's parameters record them.
     """
     from .model_io import save_model
 
-    factors = _check_factors(farther_factors)
     ds = training_dataset(dataset_dir, distance_mm)
-    est = system_recognizer(method, hmm).set_params(subset=features, random_state=seed)
-    frames, copies = _extract_with_copies(ds, (method,), factors, range(len(ds)),
+    est = system_recognizer(method, hmm, farther_factors).set_params(subset=features,
+                                                                    random_state=seed)
+    factors = est.farther_factors if features != "arm" else ()
+    frames, copies = _extract_with_copies(ds, {method: factors}, range(len(ds)),
                                           workers=workers, progress=True)
     train, labels, hand_only = _with_copies(frames[method], copies[method],
                                             [r["sign"] for r in ds.rows], range(len(ds)))
     with fit_progress(f"training {method} ({features})"):
         est.fit_features(train, labels, hand_only=hand_only)
     extra = {"dataset": str(ds.root), "distance_mm": distance_mm, "n_sequences": len(ds)}
-    if factors:
-        extra["farther_factors"] = list(factors)
     return Path(save_model(out, est, manifest_hash=ds.manifest_hash(), extra=extra))

@@ -607,6 +607,13 @@ def _recognizer(src: str, params: Any) -> SignRecognizer:
             check_number(src, f"params.{name}", p[name], positive=True)
     if p.get("random_state") is not None:
         check_whole(src, "params.random_state", p["random_state"], 0, 2**32 - 1)
+    factors = p.get("farther_factors", [])        # files written before the option: none
+    if not isinstance(factors, list):
+        raise ModelFileError(f"{src}: params.farther_factors must be a list, got "
+                             f"{type(factors).__name__}")
+    for i, k in enumerate(factors):
+        check_number(src, f"params.farther_factors[{i}]", k, 1.0)
+    p["farther_factors"] = tuple(float(k) for k in factors)
     rec = SignRecognizer(**p)
     try:
         rec._validate_params()

@@ -38,6 +38,7 @@ from sklearn.metrics import accuracy_score
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted
 
+from .augment import check_factor, farther
 from .config import PRESETS, SUBSETS, FeatureConfig, HmmConfig
 from .features import extract_features
 from .frames import FrameFeatures
@@ -90,6 +91,15 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         of the hand features widened by these factors (``covar_scale`` of
         :class:`~jsl.recognizer.hmm.HmmSignClassifier`, per column, so also in the one HMM
         on both).
+    farther_factors : tuple of float, default (1.25, 1.5)
+        Departure (``()`` = off, the paper): :meth:`fit` also trains the hand reduction
+        and the hand stream on a copy of each training recording per factor ``k``, on
+        the pixel grid of a sensor ``k`` times as far away
+        (:func:`jsl.recognizer.augment.farther`), so the coarser hands of a farther
+        sensor are in the training data; 1.25 and 1.5 are the paper's test distances
+        over its training distance. Copies are made of :class:`Recording` items only;
+        pre-extracted features are used as given (:mod:`jsl.recognizer.experiment`
+        extracts the copies' features itself and passes them with ``hand_only``).
     random_state : int or None, default 0
         Seeds the HMM training.
 
@@ -131,6 +141,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         "arm_weight": [Interval(Real, 0, None, closed="left"), None],
         "arm_covar_scale": [Interval(Real, 0, None, closed="neither")],
         "hand_covar_scale": [Interval(Real, 0, None, closed="neither")],
+        "farther_factors": [tuple],
         "random_state": ["random_state"],
     }
 
@@ -141,6 +152,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  arm_weight: float | None = _DEFAULT["arm_weight"],
                  arm_covar_scale: float = _DEFAULT["arm_covar_scale"],
                  hand_covar_scale: float = _DEFAULT["hand_covar_scale"],
+                 farther_factors: tuple[float, ...] = _DEFAULT["farther_factors"],
                  random_state: int | None = 0):
         self.features = features
         self.subset = subset
@@ -151,6 +163,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         self.arm_weight = arm_weight
         self.arm_covar_scale = arm_covar_scale
         self.hand_covar_scale = hand_covar_scale
+        self.farther_factors = farther_factors
         self.random_state = random_state
 
     @classmethod
@@ -176,7 +189,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     def from_json(cls, params: dict[str, Any]) -> SignRecognizer:
         """The recognizer whose :meth:`to_json` is ``params``."""
         p = dict(params)
-        p.setdefault("reduction", "pca")        # model files written before the option
+        p.setdefault("reduction", "pca")        # model files written before the options
+        p["farther_factors"] = tuple(p.get("farther_factors", ()))
         return cls(**{**p, "features": FeatureConfig(**p["features"]),
                       "hmm": HmmConfig(**p["hmm"])})
 
@@ -187,6 +201,8 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
 
     def _frames(self, X: Sequence[Recording | FrameFeatures]) -> list[FrameFeatures]:
         self._validate_params()
+        for k in self.farther_factors:
+            check_factor(k)
         if isinstance(X, (Recording, FrameFeatures)):
             raise ValueError("expected a list of recordings or FrameFeatures, got a single one")
         X = list(X)
@@ -216,17 +232,21 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         return self.subset in ("both", "hand")
 
     def _sequences(self, frames: list[FrameFeatures]) -> list[NDArray[np.float64]]:
+        hands: list[NDArray[np.float64]] = []
+        if self._uses_hand():
+            missing = [ff.source for ff in frames if ff.hand is None]
+            if missing:
+                raise ValueError(f"{missing[0]}: recording has no depth, so no hand features;"
+                                 " use subset='arm'")
+            hand = np.concatenate([ff.hand.reshape(ff.n_frames, -1) for ff in frames])
+            hand = (self.pca_.transform(hand) if self.pca_ is not None
+                    else hand.astype(np.float64))         # one reduction for all frames
+            hands = np.split(hand, np.cumsum([ff.n_frames for ff in frames])[:-1])
         seqs = []
-        for ff in frames:
-            parts = []
-            if self.subset in ("both", "arm"):
-                parts.append(ff.arm)
-            if self._uses_hand():
-                if ff.hand is None:
-                    raise ValueError(f"{ff.source}: recording has no depth, so no hand features;"
-                                     " use subset='arm'")
-                hand = ff.hand.reshape(ff.n_frames, -1).astype(np.float64)
-                parts.append(self.pca_.transform(hand) if self.pca_ is not None else hand)
+        for i, ff in enumerate(frames):
+            parts = [ff.arm] if self.subset in ("both", "arm") else []
+            if hands:
+                parts.append(hands[i])
             seqs.append(np.concatenate(parts, axis=1))
         return seqs
 
@@ -246,21 +266,30 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             :func:`jsl.recognizer.augment.farther`'s). With ``arm_weight`` set and
             ``subset="both"`` the arm stream is fitted on the other items; with
             ``subset="arm"`` these items are left out; otherwise they are used whole.
+            The copies of ``farther_factors`` are added as such items.
         """
+        if not isinstance(X, (Recording, FrameFeatures)):
+            X = list(X)
         frames = self._frames(X)
         y = self._labels(frames, labels)
-        arm_items = np.ones(len(frames), bool)
-        if hand_only is not None:
-            flags = np.asarray(hand_only, bool)
-            if flags.shape != (len(frames),):
-                raise ValueError(f"hand_only must have one entry per recording ({len(frames)}), "
-                                 f"got shape {flags.shape}")
-            arm_items = ~flags
-            if self.subset == "arm":
-                frames = [f for f, keep in zip(frames, arm_items) if keep]
-                y, arm_items = y[arm_items], arm_items[arm_items]
-            if self.subset != "hand" and not arm_items.any():
-                raise ValueError("hand_only marks every recording; the arm needs some")
+        flags = np.zeros(len(frames), bool) if hand_only is None else np.asarray(hand_only, bool)
+        if flags.shape != (len(frames),):
+            raise ValueError(f"hand_only must have one entry per recording ({len(frames)}), "
+                             f"got shape {flags.shape}")
+        copies = [(farther(x, k), label) for k in self.farther_factors
+                  for x, label in zip(X, y)
+                  if isinstance(x, Recording) and x.depth_mm is not None
+                  ] if self._uses_hand() else []
+        if copies:
+            frames += self._frames([rec for rec, _ in copies])
+            y = np.concatenate([y, [label for _, label in copies]])
+            flags = np.concatenate([flags, np.ones(len(copies), bool)])
+        arm_items = ~flags
+        if self.subset == "arm":
+            frames = [f for f, keep in zip(frames, arm_items) if keep]
+            y, arm_items = y[arm_items], arm_items[arm_items]
+        if self.subset != "hand" and not arm_items.any():
+            raise ValueError("hand_only marks every recording; the arm needs some")
         self.pca_ = None
         if self.method == "proposed" and self._uses_hand():
             missing = [ff.source for ff in frames if ff.hand is None]

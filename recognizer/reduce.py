@@ -91,8 +91,11 @@ class HandPCA(TransformerMixin, BaseEstimator):
         self.shared = shared
         self.method = method
 
-    def _split(self, X: NDArray) -> NDArray:
-        X = np.asarray(X, dtype=np.float64)
+    def _split(self, X: NDArray, keep_float32: bool = False) -> NDArray:
+        """``X`` as (n_frames, n_hands, D), float64 (or float32 kept with ``keep_float32``)."""
+        X = np.asarray(X)
+        if not (keep_float32 and X.dtype == np.float32):
+            X = X.astype(np.float64, copy=False)
         if X.ndim != 2 or X.shape[1] % self.n_hands:
             raise ValueError(f"X must have shape (n_frames, n_hands * D) with n_hands="
                              f"{self.n_hands}, got {X.shape}")
@@ -102,11 +105,12 @@ class HandPCA(TransformerMixin, BaseEstimator):
 
     def fit(self, X: NDArray, y: Any = None, valid: NDArray[np.bool_] | None = None) -> HandPCA:
         """Fit on the valid frames of ``X``; ``y`` (n_frames,): frame labels, needed for
-        ``method="lda"`` and ignored by the PCA."""
+        ``method="lda"`` and ignored by the PCA. Float32 descriptors (the extractor's)
+        stay float32 for the discriminant's large products (:func:`_principal_directions`)."""
         if self.method not in REDUCTIONS:
             raise ValueError(f"method must be one of {', '.join(REDUCTIONS)}, got "
                              f"{self.method!r}")
-        Xh = self._split(X)
+        Xh = self._split(X, keep_float32=True)
         n, nh, d = Xh.shape
         valid = np.ones((n, nh), bool) if valid is None else np.asarray(valid, bool)
         if valid.shape != (n, nh):
@@ -131,7 +135,8 @@ class HandPCA(TransformerMixin, BaseEstimator):
                 self.pcas_.append(_lda_projection(rows, labels, self.n_components, prior))
             else:
                 k = max(1, min(self.n_components, rows.shape[0], d))
-                self.pcas_.append(PCA(n_components=k, svd_solver="full").fit(rows))
+                self.pcas_.append(PCA(n_components=k, svd_solver="full").fit(
+                    rows.astype(np.float64, copy=False)))
         self.n_features_in_ = nh * d
         return self
 
@@ -171,11 +176,13 @@ def _lda_projection(rows: NDArray[np.float64], labels: NDArray[Any], n_component
     """
     if n_prior is not None and min(n_prior, rows.shape[0] - 1) < rows.shape[1]:
         mean, directions = _principal_directions(rows, max(1, min(n_prior, rows.shape[0] - 1)))
-        proj = _lda_projection((rows - mean) @ directions.T, labels, n_components)
+        scores = (rows - mean.astype(rows.dtype)) @ directions.T.astype(rows.dtype)
+        proj = _lda_projection(scores.astype(np.float64, copy=False), labels, n_components)
         proj.components_ = proj.components_ @ directions
         proj.mean_ = mean
         proj.n_features_in_ = rows.shape[1]
         return proj
+    rows = rows.astype(np.float64, copy=False)
     mean = rows.mean(axis=0)
     scale = rows.std(axis=0)
     used = scale > 1e-9 * max(float(scale.max()), 1e-300)
@@ -215,14 +222,18 @@ def _principal_directions(rows: NDArray[np.float64], k: int
 
     With at least as many frames as values, only the top ``k`` eigenvectors of the
     covariance are computed (2-4x cheaper than an SVD of the frames, and than all D
-    eigenvectors); with fewer, the SVD.
+    eigenvectors); with fewer, the SVD. Float32 rows (descriptors, whose own precision
+    is a few digits) give the covariance's product in float32, twice as fast; the mean
+    and the eigenvectors are float64 either way.
     """
-    mean = rows.mean(axis=0)
-    centred = rows - mean
+    mean = rows.mean(axis=0, dtype=np.float64)
+    centred = rows - mean.astype(rows.dtype)
     n, d = rows.shape
     if n >= d:
-        _, vectors = eigh(centred.T @ centred, subset_by_index=[d - k, d - 1], driver="evr")
+        scatter = (centred.T @ centred).astype(np.float64, copy=False)
+        _, vectors = eigh(scatter, subset_by_index=[d - k, d - 1], driver="evr")
         return mean, np.ascontiguousarray(vectors[:, ::-1].T)
+    centred = centred.astype(np.float64, copy=False)
     return mean, np.linalg.svd(centred, full_matrices=False)[2][:k]
 
 

@@ -48,7 +48,10 @@ def aiko_model(tmp_path_factory):
     config = preset_config("quick", signs=WORDS, subjects=("aiko",), distances_mm=(2000.0,),
                            repetitions=6, seed=2, noise="kinect_v1", skeleton_noise=1.0)
     data = generate(root / "signs", config, workers=1, progress=False)
-    path = train_model(data, root / "model.npz")
+    # Without the training copies from farther away, as `jsl train --context` trains: the
+    # stream's boundary search was tuned on such models (with the copies, this small
+    # model splits the sentence's *heavy* in two).
+    path = train_model(data, root / "model.npz", farther_factors=())
     return path, data
 
 

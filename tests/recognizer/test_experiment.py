@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from sklearn.base import clone
 
 from jsl_synth import make_recording
 from jsl.cli import main
@@ -121,38 +122,53 @@ def test_farther_copies_enter_every_fit_and_leave_the_tests_alone(depth_dataset)
     for key, fold in plain_folds.items():
         assert more_folds[key]["n_train"] == 2 * fold["n_train"] > 0
         assert more_folds[key]["n"] == fold["n"]
-    assert plain["settings"]["farther_factors"] == []
-    assert more["settings"]["farther_factors"] == [1.5]
+    assert plain["settings"]["farther_factors"] == {"proposed": []}
+    assert more["settings"]["farther_factors"] == {"proposed": [1.5]}
     ds = Dataset.open(depth_dataset)
     for res, factors in ((plain, ()), (more, (1.5,))):
         case2 = res["proposed"]["by_features"]["hand"]["case2"]
         assert case2["per_distance_detail"]["3000"]["confusion"] == _case2_by_hand(ds, factors)
 
 
-def test_train_model_fits_on_the_copies_and_records_them(depth_dataset, tmp_path):
+def test_the_proposed_defaults_train_on_the_copies_and_record_them(depth_dataset, tmp_path):
+    """``jsl train``'s default (the preset's 1.25 and 1.5), ``SignRecognizer.fit`` on the
+    recordings, and ``fit_features`` on the recordings' and copies' features given by
+    hand are one model; the model file records the factors."""
     path = train_model(depth_dataset, tmp_path / "m.npz", features="hand", distance_mm=2000,
-                       hmm=FAST, farther_factors=(1.25, 1.5))
-    assert read_model_header(path)["extra"]["farther_factors"] == [1.25, 1.5]
+                       hmm=FAST)
+    assert read_model_header(path)["params"]["farther_factors"] == [1.25, 1.5]
+    assert load_model(path).farther_factors == (1.25, 1.5)
     ds = Dataset.open(depth_dataset).select(distance_mm=2000.0)
     recs = [ds.load(r) for r in ds.rows]
     est = system_recognizer("proposed", FAST).set_params(subset="hand", random_state=0)
+    by_hand = clone(est).set_params(farther_factors=())
     frames = [extract_frames(r, est.features) for r in recs]
     frames += [extract_frames(farther(r, k), est.features) for k in (1.25, 1.5) for r in recs]
-    est.fit_features(frames, [r["sign"] for r in ds.rows] * 3)
-    np.testing.assert_allclose(load_model(path).decision_function(recs[:2]),
-                               est.decision_function(recs[:2]))
+    signs = [r["sign"] for r in ds.rows]
+    by_hand.fit_features(frames, signs * 3,
+                         hand_only=[False] * len(recs) + [True] * 2 * len(recs))
+    est.fit(recs)
+    for other in (by_hand, load_model(path)):
+        np.testing.assert_allclose(other.decision_function(recs[:2]),
+                                   est.decision_function(recs[:2]))
+    plain = train_model(depth_dataset, tmp_path / "p.npz", features="hand", distance_mm=2000,
+                        hmm=FAST, farther_factors=())
+    assert read_model_header(plain)["params"]["farther_factors"] == []
+    assert not np.allclose(load_model(plain).decision_function(recs[:2]),
+                           est.decision_function(recs[:2]))
     with pytest.raises(ExperimentError, match="at least 1"):
         train_model(depth_dataset, tmp_path / "n.npz", farther_factors=(0.8,))
     assert not (tmp_path / "n.npz").exists()
 
 
 def test_farther_on_recordings_without_depth_is_one_line_naming_the_file(tmp_path, capsys):
+    """Recordings without depth get no copies; the hand stream then names the file."""
     data = _write_dataset(tmp_path / "skel", with_depth=False)
     code = main(["evaluate", str(data), "--method", "proposed", "--features", "hand",
                  "--workers", "1", "--farther", "1.5"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and err[-1].startswith("jsl: error: ")
-    assert str(data / "sequences") in err[-1] and "needs depth" in err[-1]
+    assert str(data / "sequences") in err[-1] and "no depth" in err[-1]
     for argv in (["evaluate", str(data), "--features", "skeleton"],
                  ["train", str(data), "--out", str(tmp_path / "m.npz"), "--features", "skeleton"]):
         assert main([*argv, "--farther", "1.5"]) == 2

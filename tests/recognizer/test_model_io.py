@@ -234,6 +234,9 @@ def _refused(path: Path, *fragments: str) -> str:
 def test_a_valid_file_passes_every_check(tmp_path, good_arrays):
     model = load_model(_edited(tmp_path, good_arrays))
     assert model.model_header_["format_version"] == 3 and model.n_arm_features_ == 28
+    assert model.farther_factors == ()          # written before the copies: none
+    edited = load_model(_edited(tmp_path, good_arrays, {"params.farther_factors": [1.25, 2]}))
+    assert edited.farther_factors == (1.25, 2.0)
 
 
 @pytest.mark.parametrize("version", [None, "3", 2.5, True, [3], 0])
@@ -271,6 +274,10 @@ def test_params_features_must_match_the_stored_streams(tmp_path, good_arrays, ed
     ({"params.arm_weight": float("nan")}, ("params.arm_weight must be a finite number",)),
     ({"params.arm_weight": float("inf")}, ("params.arm_weight",)),
     ({"params.arm_covar_scale": 0}, ("params.arm_covar_scale must be a positive",)),
+    ({"params.farther_factors": [1.25, 0.8]},
+     ("params.farther_factors[1] must be a finite number in 1-inf", "0.8")),
+    ({"params.farther_factors": ["1.5"]}, ("params.farther_factors[0]",)),
+    ({"params.farther_factors": 1.5}, ("params.farther_factors must be a list",)),
     ({"params": [1, 2]}, ("params must be an object",)),
     ({"n_states": [2, 2, 2]}, ("n_states must list one state count per class (2)",)),
     ({"n_states": [2, 10 ** 9]}, ("n_states must be a whole number in 1-100",)),

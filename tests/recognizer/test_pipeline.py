@@ -168,8 +168,8 @@ def test_configs_are_parameters_not_copies(proposed):
     on the nested configs; a preset is the same recognizer as its parameters."""
     params = proposed.get_params()
     assert set(params) == {"features", "subset", "hmm", "n_pca", "pca_shared", "reduction",
-                           "arm_weight",
-                           "arm_covar_scale", "hand_covar_scale", "random_state"}
+                           "arm_weight", "arm_covar_scale", "hand_covar_scale",
+                           "farther_factors", "random_state"}
     other = clone(proposed).set_params(features=FeatureConfig(min_hand_px=50))
     assert other.features.min_hand_px == 50 and proposed.features.min_hand_px == 10
     assert SignRecognizer().get_params() == SignRecognizer.preset("proposed").get_params()
@@ -204,7 +204,7 @@ def test_hand_only_items_train_the_hand_stream_and_not_the_arm_stream(data):
     flags = [False] * len(train) + [True] * len(extra)
 
     def two_streams():
-        return SignRecognizer.preset("proposed", hmm=FAST)
+        return SignRecognizer.preset("proposed", hmm=FAST, farther_factors=())
 
     mixed = two_streams().fit(train + extra, hand_only=flags)
     arm_alone = two_streams().fit(train)
@@ -220,12 +220,36 @@ def test_hand_only_items_train_the_hand_stream_and_not_the_arm_stream(data):
                                    streams(everything)[1]))
     assert not np.allclose(everything.classifier_.decision_function(streams(everything)[0]),
                            arm_alone.classifier_.decision_function(streams(arm_alone)[0]))
-    arm = SignRecognizer.preset("proposed", hmm=FAST, subset="arm")
+    arm = SignRecognizer.preset("proposed", hmm=FAST, subset="arm", farther_factors=())
     np.testing.assert_allclose(
         arm.fit(train + extra, hand_only=flags).decision_function(test),
-        SignRecognizer.preset("proposed", hmm=FAST, subset="arm").fit(train)
-        .decision_function(test))
+        clone(arm).fit(train).decision_function(test))
     with pytest.raises(ValueError, match="one entry per recording"):
         two_streams().fit(train, hand_only=[True])
     with pytest.raises(ValueError, match="the arm needs some"):
         two_streams().fit(train, hand_only=[True] * len(train))
+
+
+def test_fit_adds_the_farther_copies_of_recordings_as_hand_only_items(data):
+    """``farther_factors``: fitting recordings is fitting them plus their
+    :func:`~jsl.recognizer.augment.farther` copies (factor by factor, in order) flagged
+    hand-only; an arm-only model makes none, and pre-extracted features get none."""
+    from jsl.recognizer.augment import farther
+    train, test = data
+    factors = (1.25, 1.5)
+    auto = SignRecognizer.preset("proposed", hmm=FAST, farther_factors=factors).fit(train)
+    copies = [farther(r, k) for k in factors for r in train]
+    by_hand = SignRecognizer.preset("proposed", hmm=FAST, farther_factors=()).fit(
+        train + copies, hand_only=[False] * len(train) + [True] * len(copies))
+    np.testing.assert_allclose(auto.decision_function(test), by_hand.decision_function(test))
+    plain = SignRecognizer.preset("proposed", hmm=FAST, farther_factors=()).fit(train)
+    assert not np.allclose(auto.decision_function(test), plain.decision_function(test))
+    features = auto.extract(train)
+    np.testing.assert_allclose(clone(auto).fit_features(features).decision_function(test),
+                               plain.decision_function(test))
+    arm = SignRecognizer.preset("proposed", hmm=FAST, subset="arm")
+    np.testing.assert_allclose(arm.fit(train).decision_function(test),
+                               clone(arm).set_params(farther_factors=()).fit(train)
+                               .decision_function(test))
+    with pytest.raises(ValueError, match="at least 1"):
+        clone(auto).set_params(farther_factors=(0.5,)).fit(train)
