@@ -7,6 +7,8 @@ Usage::
         [--out-size N] [--cells C] [--bins B] [--unsigned] [--sigma-px S]
         [--gradient-on {hand,all}] [--min-gap-mm G]
     python benchmarks/bench_handshape.py FOLDER --simulate --json OUT [--seed N]
+    python benchmarks/bench_handshape.py FOLDER --train-on SIMFOLDER --label-map MAP.yaml
+        --json OUT [--train-focal-px F]
 
 FOLDER holds one subfolder per handshape class with 16-bit depth PNG crops in
 millimetres (0 = no reading); 8-bit or colour images beside them are ignored. Per class,
@@ -38,6 +40,16 @@ held in front of the chest, palm to the sensor, by the four built-in subjects at
 and 3 m with the default sensor and noise models, the dominant hand cropped where the
 recognizer crops it (its measured keypoint). File names start with the subject, so the
 first half of each class is two subjects and the second half the other two.
+
+``--train-on SIMFOLDER`` trains on crops of another folder (one made by ``--simulate``)
+and tests on FOLDER: every crop of SIMFOLDER's classes named in ``--label-map`` (a YAML
+or JSON mapping of SIMFOLDER's class names to FOLDER's), each also mirrored left to
+right (a depth crop of a right hand, mirrored, is the left hand's; whether FOLDER's
+camera mirrors its images is not known), trains the same descriptors, reductions and
+classifier, and the test half of FOLDER's mapped classes tests them. ``real_trained``
+holds the same accuracies trained on FOLDER's own training half of those classes.
+``--train-focal-px`` is SIMFOLDER's focal length (default the simulator's Kinect v1 at
+320 x 240).
 
 Writes ``{"accuracy", "hog_accuracy", "n_train", "n_test", ...}`` to ``--json``.
 """
@@ -126,6 +138,41 @@ def load_split(folder: Path) -> Split:
     return Split(tuple(classes), train, np.array(train_y), test, np.array(test_y))
 
 
+def transfer_split(sim_folder: Path, real: Split, mapping: dict[str, str]
+                   ) -> tuple[Split, Split]:
+    """(every crop of ``sim_folder``'s mapped classes and its mirror image to train, the
+    test half of ``real``'s mapped classes to test; ``real`` restricted to those classes)
+    with the classes of ``real`` that ``mapping`` names, in ``real``'s order."""
+    if not sim_folder.is_dir():
+        raise HandshapeDataError(f"{sim_folder}: not a folder")
+    unknown = sorted(set(mapping.values()) - set(real.classes))
+    if unknown:
+        raise HandshapeDataError(f"--label-map: {unknown[0]!r} is not a class of the test "
+                                 f"folder ({', '.join(real.classes)})")
+    classes = tuple(c for c in real.classes if c in set(mapping.values()))
+    if len(classes) < 2:
+        raise HandshapeDataError("--label-map: needs at least two test classes")
+    train, train_y = [], []
+    for sim_class, real_class in sorted(mapping.items()):
+        sub = sim_folder / sim_class
+        crops = [cv2.imread(str(f), cv2.IMREAD_UNCHANGED) for f in sorted(sub.glob("*.png"))]
+        crops = [c for c in crops if c is not None and c.ndim == 2 and c.dtype == np.uint16]
+        if not crops:
+            raise HandshapeDataError(f"{sub}: no 16-bit depth PNG crops")
+        train += crops + [np.ascontiguousarray(c[:, ::-1]) for c in crops]
+        train_y += [classes.index(real_class)] * (2 * len(crops))
+    old = {k: classes.index(c) for k, c in enumerate(real.classes) if c in classes}
+
+    def keep(crops: list, ys: NDArray) -> tuple[list, NDArray]:
+        chosen = [i for i, y in enumerate(ys) if int(y) in old]
+        return [crops[i] for i in chosen], np.array([old[int(ys[i])] for i in chosen])
+
+    test, test_y = keep(real.test, real.test_y)
+    own_train, own_train_y = keep(real.train, real.train_y)
+    return (Split(classes, train, np.array(train_y), test, test_y),
+            Split(classes, own_train, own_train_y, test, test_y))
+
+
 def crop_mask(crop_mm: NDArray[np.uint16], cfg: FeatureConfig) -> NDArray[np.bool_]:
     """Stage 2 on a crop without a skeleton: Otsu with ``cfg``'s gates, measured from the
     crop's 5th-percentile depth, and (``component="nearest"``) the part at the centre."""
@@ -187,13 +234,15 @@ def svm_accuracy(train: NDArray, train_y: NDArray, test: NDArray, test_y: NDArra
 def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
              descriptor: str | None = None, reduction: str | None = None,
              n_pca: int | None = None, min_gap_mm: float | None = None,
-             **features: object) -> dict[str, object]:
+             train_focal_px: float | None = None, **features: object) -> dict[str, object]:
     """The benchmark's accuracies on one split (see the module docstring); ``descriptor``,
     ``reduction``, ``n_pca`` and ``features`` (:class:`FeatureConfig` fields: ``out_size``,
     ``n_blocks``, ``n_bins``, ``signed_bins``, ...) override the preset's hand settings;
     ``min_gap_mm`` sets the segmentation's single-object rule
     (:func:`~jsl.recognizer.segment.segment_hand`) for every descriptor, the HOG
-    baseline's included."""
+    baseline's included; ``train_focal_px``: the training crops' focal length, where it
+    is not the test crops' ``focal_px``."""
+    train_focal_px = focal_px if train_focal_px is None else train_focal_px
     out: dict[str, object] = {"n_train": len(split.train), "n_test": len(split.test),
                               "n_classes": len(split.classes), "classes": list(split.classes),
                               "preset": preset, "focal_px": focal_px}
@@ -208,7 +257,8 @@ def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
     for p, key in ((chosen, "accuracy"), (PRESETS["paper"], "paper_accuracy")):
         cfg = replace(p["features"], **gap)
         t0 = time.perf_counter()
-        tr = np.array([crop_descriptor(c, cfg, focal_px) for c in split.train], np.float64)
+        tr = np.array([crop_descriptor(c, cfg, train_focal_px) for c in split.train],
+                      np.float64)
         te = np.array([crop_descriptor(c, cfg, focal_px) for c in split.test], np.float64)
         out[f"{key.replace('accuracy', '')}descriptor_us"] = (
             1e6 * (time.perf_counter() - t0) / (len(tr) + len(te)))
@@ -283,6 +333,21 @@ def simulate_crops(folder: Path, *, seed: int, subjects: str = "4",
     return focal
 
 
+def _label_map(path: Path | None) -> dict[str, str]:
+    """``--label-map``: a YAML (or JSON) mapping of class names to class names."""
+    import yaml
+    if path is None:
+        raise HandshapeDataError("--train-on needs --label-map")
+    try:
+        mapping = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise HandshapeDataError(f"{path}: {' '.join(str(exc).split())}") from None
+    if not isinstance(mapping, dict) or not mapping or not all(
+            isinstance(k, str) and isinstance(v, str) for k, v in mapping.items()):
+        raise HandshapeDataError(f"{path}: expected a mapping of class names to class names")
+    return mapping
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("folder", type=Path)
@@ -314,6 +379,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="--simulate's dataset seed")
     parser.add_argument("--subjects", default="4",
                         help="--simulate: built-in subjects, a count or random:K (default 4)")
+    parser.add_argument("--train-on", type=Path, metavar="SIMFOLDER",
+                        help="train on this folder's crops, test on FOLDER's (see above)")
+    parser.add_argument("--label-map", type=Path,
+                        help="--train-on: YAML/JSON mapping SIMFOLDER's classes to FOLDER's")
+    parser.add_argument("--train-focal-px", type=float, default=SENSOR_FOCAL["kinect_v1"][1],
+                        help="--train-on: SIMFOLDER's focal length (default: the "
+                             "simulator's Kinect v1 at 320x240)")
     parser.add_argument("--distances", default="1000,2000,3000",
                         help="--simulate: distances in mm (default 1000,2000,3000)")
     args = parser.parse_args(argv)
@@ -329,9 +401,20 @@ def main(argv: list[str] | None = None) -> int:
                                       ("gradient_on", args.gradient_on)) if v is not None}
         if args.unsigned:
             features["signed_bins"] = False
-        out = evaluate(load_split(args.folder), focal, args.preset, descriptor=args.descriptor,
-                       reduction=args.reduction, n_pca=args.n_pca, min_gap_mm=args.min_gap_mm,
-                       **features)
+        settings = dict(descriptor=args.descriptor, reduction=args.reduction, n_pca=args.n_pca,
+                        min_gap_mm=args.min_gap_mm, **features)
+        split = load_split(args.folder)
+        if args.train_on is not None:
+            split, own = transfer_split(args.train_on, split, _label_map(args.label_map))
+            out = evaluate(split, focal, args.preset, train_focal_px=args.train_focal_px,
+                           **settings)
+            real = evaluate(own, focal, args.preset, **settings)
+            out.update(train_source=args.train_on.name, label_map=str(args.label_map),
+                       real_trained={k: real[k] for k in ("accuracy", "descriptor_accuracy",
+                                                          "paper_accuracy", "hog_accuracy",
+                                                          "n_train", "n_test")})
+        else:
+            out = evaluate(split, focal, args.preset, **settings)
     except ValueError as exc:            # HandshapeDataError, bad --simulate settings
         print(f"bench_handshape: error: {exc}", file=sys.stderr)
         return 2

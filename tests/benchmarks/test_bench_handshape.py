@@ -114,3 +114,44 @@ def test_min_gap_keeps_a_hand_alone_whole():
     cfg = PRESETS["proposed"]["features"]
     assert bench.crop_mask(crop, cfg).sum() < 0.8 * hand.sum()
     np.testing.assert_array_equal(bench.crop_mask(crop, replace(cfg, min_gap_mm=80.0)), hand)
+
+
+def test_train_on_another_folder_tests_on_the_mapped_classes(folder: Path, tmp_path: Path,
+                                                             capsys):
+    """``--train-on``: crops of another folder at another focal length (here half the
+    pixels, as a coarser sensor would see them), mapped to the test folder's class names,
+    mirrored too, train; the mapped classes' test half tests; an unmapped test class is
+    left out; ``real_trained`` is the same on the test folder's own training half."""
+    rng = np.random.default_rng(11)
+    sim = tmp_path / "sim"
+    for name, shape in (("DISC", "fist"), ("BAR", "flat")):
+        (sim / name).mkdir(parents=True)
+        for k in range(6):
+            crop = cv2.resize(_crop(shape, k, rng), (24, 24), interpolation=cv2.INTER_NEAREST)
+            cv2.imwrite(str(sim / name / f"{k:03d}.png"), crop)
+    other = folder / "other"
+    other.mkdir()
+    for k in range(8):
+        cv2.imwrite(str(other / f"{k:03d}.png"), _crop("fist", k, rng))
+    labels = tmp_path / "map.yaml"
+    labels.write_text("DISC: fist\nBAR: flat\n")
+    target = tmp_path / "out.json"
+    argv = [str(folder), "--json", str(target), "--focal-px", str(FOCAL_PX), "--train-on",
+            str(sim), "--train-focal-px", str(FOCAL_PX / 2), "--descriptor", "hog-box",
+            "--n-pca", "1"]
+    assert bench.main([*argv, "--label-map", str(labels)]) == 0
+    out = json.loads(target.read_text())
+    assert out["classes"] == ["fist", "flat"]
+    assert out["n_train"] == 2 * 2 * 6 and out["n_test"] == 4       # mirrored; 2 + 2 tested
+    assert out["accuracy"] == 1.0 and out["real_trained"]["accuracy"] == 1.0
+    assert out["real_trained"]["n_train"] == out["real_trained"]["n_test"] == 4
+    split, own = bench.transfer_split(sim, bench.load_split(folder), {"DISC": "fist",
+                                                                      "BAR": "flat"})
+    np.testing.assert_array_equal(split.train[6], split.train[0][:, ::-1])
+    assert [len(s.test) for s in (split, own)] == [4, 4]
+    labels.write_text("DISC: fist\nBAR: palm\n")
+    capsys.readouterr()
+    assert bench.main([*argv, "--label-map", str(labels)]) == 2
+    assert "'palm' is not a class of the test folder" in capsys.readouterr().err
+    assert bench.main(argv) == 2
+    assert "--train-on needs --label-map" in capsys.readouterr().err
