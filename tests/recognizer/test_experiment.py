@@ -130,6 +130,22 @@ def test_farther_copies_enter_every_fit_and_leave_the_tests_alone(depth_dataset)
         assert case2["per_distance_detail"]["3000"]["confusion"] == _case2_by_hand(ds, factors)
 
 
+def test_each_system_has_its_own_copies_by_default(depth_dataset):
+    """``farther_factors=None``: the proposed system trains on its preset's copies (1.25
+    and 1.5), the paper's pipeline on none; ``--farther none`` parses to no copies."""
+    from jsl.cli import _farther_factors
+    folds: list[dict] = []
+    res = evaluate(depth_dataset, methods=["proposed", "proposed_paper"], features=["hand"],
+                   hmm=FAST, progress=False, on_fold=folds.append, train_subjects=["p1"])
+    assert res["settings"]["farther_factors"] == {"proposed": [1.25, 1.5], "proposed_paper": []}
+    n_train = {(f["method"], f["case"]): f["n_train"] for f in folds}
+    for case in ("case1", "case2"):
+        assert n_train["proposed", case] == 3 * n_train["proposed_paper", case] > 0
+    assert res["settings"]["params"]["proposed"]["farther_factors"] == (1.25, 1.5)
+    assert _farther_factors("none") == _farther_factors(" None ") == []
+    assert _farther_factors("1.25,2") == [1.25, 2.0]
+
+
 def test_the_proposed_defaults_train_on_the_copies_and_record_them(depth_dataset, tmp_path):
     """``jsl train``'s default (the preset's 1.25 and 1.5), ``SignRecognizer.fit`` on the
     recordings, and ``fit_features`` on the recordings' and copies' features given by
