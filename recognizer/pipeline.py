@@ -231,14 +231,19 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
     def _uses_hand(self) -> bool:
         return self.subset in ("both", "hand")
 
+    @staticmethod
+    def _stacked_hands(frames: list[FrameFeatures]) -> NDArray[np.float32]:
+        """Every frame's hand descriptors, one row per frame (both hands side by side)."""
+        missing = [ff.source for ff in frames if ff.hand is None]
+        if missing:
+            raise ValueError(f"{missing[0]}: recording has no depth, so no hand features; "
+                             "use subset='arm'")
+        return np.concatenate([ff.hand.reshape(ff.n_frames, -1) for ff in frames])
+
     def _sequences(self, frames: list[FrameFeatures]) -> list[NDArray[np.float64]]:
         hands: list[NDArray[np.float64]] = []
         if self._uses_hand():
-            missing = [ff.source for ff in frames if ff.hand is None]
-            if missing:
-                raise ValueError(f"{missing[0]}: recording has no depth, so no hand features;"
-                                 " use subset='arm'")
-            hand = np.concatenate([ff.hand.reshape(ff.n_frames, -1) for ff in frames])
+            hand = self._stacked_hands(frames)
             hand = (self.pca_.transform(hand) if self.pca_ is not None
                     else hand.astype(np.float64))         # one reduction for all frames
             hands = np.split(hand, np.cumsum([ff.n_frames for ff in frames])[:-1])
@@ -292,11 +297,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             raise ValueError("hand_only marks every recording; the arm needs some")
         self.pca_ = None
         if self.method == "proposed" and self._uses_hand():
-            missing = [ff.source for ff in frames if ff.hand is None]
-            if missing:
-                raise ValueError(f"{missing[0]}: recording has no depth, so no hand features; "
-                                 "use subset='arm'")
-            hand = np.concatenate([ff.hand.reshape(ff.n_frames, -1) for ff in frames])
+            hand = self._stacked_hands(frames)
             valid = np.concatenate([ff.hand_valid for ff in frames])
             frame_y = np.repeat(y, [ff.n_frames for ff in frames])
             self.pca_ = HandPCA(n_components=self.n_pca, n_hands=frames[0].hand.shape[1],
