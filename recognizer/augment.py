@@ -30,10 +30,11 @@ def check_factor(factor: float) -> float:
 def farther(rec: Recording, factor: float) -> Recording:
     """``rec`` on the pixel grid of a sensor ``factor`` (>= 1) times as far away.
 
-    Every depth frame and user mask (where the recording has them) is resized to ``1 / factor`` of its width and height
-    with the nearest pixel (a depth camera samples the scene, it does not average it),
-    and the intrinsics with them: the focal lengths by the size ratio, the principal
-    point by the same ratio about the pixel grid's outer corner. Only the grid moves:
+    Every depth frame and user mask (a recording may have none) is resized to
+    ``1 / factor`` of its width and height with the nearest pixel (a depth camera samples
+    the scene, it does not average it), and the intrinsics with them: the focal lengths
+    by the size ratio, the principal point by the same ratio about the pixel grid's
+    outer corner. Only the grid moves:
     the depth values, their noise and their quantisation stay those of the nearer
     distance, and the skeleton is unchanged.
     """

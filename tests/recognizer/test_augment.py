@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -36,3 +38,6 @@ def test_farther_moves_the_pixel_grid_and_keeps_the_depths():
         farther(rec, 0.5)
     with pytest.raises(ValueError, match="needs depth"):
         farther(make_recording("circle", 4, with_depth=False), 1.5)
+    unmasked = farther(dataclasses.replace(rec, user_mask=None), 1.5)
+    assert unmasked.user_mask is None
+    np.testing.assert_array_equal(unmasked.depth_mm, far.depth_mm)
