@@ -91,7 +91,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         of the hand features widened by these factors (``covar_scale`` of
         :class:`~jsl.recognizer.hmm.HmmSignClassifier`, per column, so also in the one HMM
         on both).
-    farther_factors : tuple of float, default (1.25, 1.5)
+    farther_factors : tuple (or list) of float, default (1.25, 1.5)
         Departure (``()`` = off, the paper): :meth:`fit` also trains the hand reduction
         and the hand stream on a copy of each training recording per factor ``k``, on
         the pixel grid of a sensor ``k`` times as far away
@@ -141,7 +141,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
         "arm_weight": [Interval(Real, 0, None, closed="left"), None],
         "arm_covar_scale": [Interval(Real, 0, None, closed="neither")],
         "hand_covar_scale": [Interval(Real, 0, None, closed="neither")],
-        "farther_factors": [tuple],
+        "farther_factors": [tuple, list],
         "random_state": ["random_state"],
     }
 
@@ -152,7 +152,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                  arm_weight: float | None = _DEFAULT["arm_weight"],
                  arm_covar_scale: float = _DEFAULT["arm_covar_scale"],
                  hand_covar_scale: float = _DEFAULT["hand_covar_scale"],
-                 farther_factors: tuple[float, ...] = _DEFAULT["farther_factors"],
+                 farther_factors: Sequence[float] = _DEFAULT["farther_factors"],
                  random_state: int | None = 0):
         self.features = features
         self.subset = subset

@@ -251,5 +251,8 @@ def test_fit_adds_the_farther_copies_of_recordings_as_hand_only_items(data):
     np.testing.assert_allclose(arm.fit(train).decision_function(test),
                                clone(arm).set_params(farther_factors=()).fit(train)
                                .decision_function(test))
+    listed = SignRecognizer.preset("proposed", hmm=FAST, farther_factors=list(factors))
+    np.testing.assert_allclose(listed.fit(train).decision_function(test),
+                               auto.decision_function(test))
     with pytest.raises(ValueError, match="at least 1"):
         clone(auto).set_params(farther_factors=(0.5,)).fit(train)
