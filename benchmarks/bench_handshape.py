@@ -107,20 +107,25 @@ class Split:
     test_y: NDArray[np.int64]
 
 
+def _depth_crops(sub: Path) -> list[NDArray[np.uint16]]:
+    """The 16-bit PNGs of one class folder in name order (8-bit or colour ones skipped)."""
+    crops = []
+    for f in sorted(sub.glob("*.png")):
+        img = cv2.imread(str(f), cv2.IMREAD_UNCHANGED)
+        if img is None:
+            raise HandshapeDataError(f"{f}: not a readable PNG")
+        if img.ndim == 2 and img.dtype == np.uint16:
+            crops.append(img)
+    return crops
+
+
 def load_split(folder: Path) -> Split:
     """Every 2nd 16-bit PNG of each class subfolder in name order; first half trains."""
     if not folder.is_dir():
         raise HandshapeDataError(f"{folder}: not a folder")
     classes, train, train_y, test, test_y = [], [], [], [], []
     for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
-        crops = []
-        for f in sorted(sub.glob("*.png")):
-            img = cv2.imread(str(f), cv2.IMREAD_UNCHANGED)
-            if img is None:
-                raise HandshapeDataError(f"{f}: not a readable PNG")
-            if img.ndim == 2 and img.dtype == np.uint16:
-                crops.append(img)
-        crops = crops[::2]
+        crops = _depth_crops(sub)[::2]
         if not crops:
             continue
         if len(crops) < 2:
@@ -155,8 +160,7 @@ def transfer_split(sim_folder: Path, real: Split, mapping: dict[str, str]
     train, train_y = [], []
     for sim_class, real_class in sorted(mapping.items()):
         sub = sim_folder / sim_class
-        crops = [cv2.imread(str(f), cv2.IMREAD_UNCHANGED) for f in sorted(sub.glob("*.png"))]
-        crops = [c for c in crops if c is not None and c.ndim == 2 and c.dtype == np.uint16]
+        crops = _depth_crops(sub)
         if not crops:
             raise HandshapeDataError(f"{sub}: no 16-bit depth PNG crops")
         train += crops + [np.ascontiguousarray(c[:, ::-1]) for c in crops]

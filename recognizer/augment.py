@@ -34,9 +34,8 @@ def farther(rec: Recording, factor: float) -> Recording:
     ``1 / factor`` of its width and height with the nearest pixel (a depth camera samples
     the scene, it does not average it), and the intrinsics with them: the focal lengths
     by the size ratio, the principal point by the same ratio about the pixel grid's
-    outer corner. Only the grid moves:
-    the depth values, their noise and their quantisation stay those of the nearer
-    distance, and the skeleton is unchanged.
+    outer corner. Only the grid moves: the depth values, their noise and their
+    quantisation stay those of the nearer distance, and the skeleton is unchanged.
     """
     factor = check_factor(factor)
     if rec.depth_mm is None or rec.intrinsics is None:

@@ -355,17 +355,15 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
         features = {m: DEFAULT_FEATURES[m] for m in methods if m in DEFAULT_FEATURES}
     elif not isinstance(features, dict):
         features = {m: tuple(features) for m in methods}
+    recognizers = {m: system_recognizer(m, hmm, farther_factors) for m in methods}
     for m in methods:
-        system_recognizer(m)
         for f in features.get(m, ()):
             if f not in FEATURES:
                 raise ExperimentError(f"unknown features {f!r}; choose from "
                                       f"{', '.join(FEATURES)}")
     if protocol not in PROTOCOLS:
         raise ExperimentError(f"unknown protocol {protocol!r}; choose {' or '.join(PROTOCOLS)}")
-    if farther_factors is not None:
-        _check_factors(farther_factors)
-    factors = {m: system_recognizer(m, hmm, farther_factors).farther_factors
+    factors = {m: recognizers[m].farther_factors
                if {"both", "hand"} & set(features.get(m, ())) else () for m in methods}
     ds = open_dataset(dataset_dir)
     distances = sorted({r["distance_mm"] for r in ds.rows if r.get("distance_mm") is not None})
@@ -488,8 +486,7 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                            "farther_factors": {m: list(factors[m]) for m in methods},
                            "methods": list(methods),
                            "features": {m: list(features[m]) for m in methods},
-                           "params": {m: system_recognizer(m, hmm, farther_factors).to_json()
-                                      for m in methods},
+                           "params": {m: est.to_json() for m, est in recognizers.items()},
                            "n_sequences": len(ds),
                            "manifest_sha256": ds.manifest_hash(),
                            "dataset": str(ds.root.resolve())}

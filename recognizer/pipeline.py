@@ -240,10 +240,13 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
                              "use subset='arm'")
         return np.concatenate([ff.hand.reshape(ff.n_frames, -1) for ff in frames])
 
-    def _sequences(self, frames: list[FrameFeatures]) -> list[NDArray[np.float64]]:
+    def _sequences(self, frames: list[FrameFeatures], stacked: NDArray[np.float32] | None = None
+                   ) -> list[NDArray[np.float64]]:
+        """Each item's HMM input; ``stacked``: :meth:`_stacked_hands` of ``frames`` if
+        already made."""
         hands: list[NDArray[np.float64]] = []
         if self._uses_hand():
-            hand = self._stacked_hands(frames)
+            hand = self._stacked_hands(frames) if stacked is None else stacked
             hand = (self.pca_.transform(hand) if self.pca_ is not None
                     else hand.astype(np.float64))         # one reduction for all frames
             hands = np.split(hand, np.cumsum([ff.n_frames for ff in frames])[:-1])
@@ -295,7 +298,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             y, arm_items = y[arm_items], arm_items[arm_items]
         if self.subset != "hand" and not arm_items.any():
             raise ValueError("hand_only marks every recording; the arm needs some")
-        self.pca_ = None
+        self.pca_ = hand = None
         if self.method == "proposed" and self._uses_hand():
             hand = self._stacked_hands(frames)
             valid = np.concatenate([ff.hand_valid for ff in frames])
@@ -303,7 +306,7 @@ class SignRecognizer(ClassifierMixin, BaseEstimator):
             self.pca_ = HandPCA(n_components=self.n_pca, n_hands=frames[0].hand.shape[1],
                                 shared=self.pca_shared, method=self.reduction
                                 ).fit(hand, frame_y, valid=valid)
-        seqs = self._sequences(frames)
+        seqs = self._sequences(frames, hand)
         self.n_features_ = int(seqs[0].shape[1])
         self.n_arm_features_ = int(frames[0].arm.shape[1]) if self.subset != "hand" else 0
         streams = self._split_streams(seqs)
