@@ -51,7 +51,10 @@ holds the same accuracies trained on FOLDER's own training half of those classes
 ``--train-focal-px`` is SIMFOLDER's focal length (default the simulator's Kinect v1 at
 320 x 240).
 
-Writes ``{"accuracy", "hog_accuracy", "n_train", "n_test", ...}`` to ``--json``.
+Writes ``{"accuracy", "hog_accuracy", "n_train", "n_test", ...}`` to ``--json``, with
+``hull_hole_fraction``: per class, the share of pixels without a reading inside the
+convex hull of the segmented hand, for the training and the test crops (what the sensor,
+real or simulated, loses of a hand).
 """
 
 from __future__ import annotations
@@ -193,6 +196,23 @@ def crop_mask(crop_mm: NDArray[np.uint16], cfg: FeatureConfig) -> NDArray[np.boo
     return mask
 
 
+def hull_hole_fraction(crops: list[NDArray[np.uint16]], ys: NDArray[np.int64],
+                       classes: tuple[str, ...], cfg: FeatureConfig) -> dict[str, float]:
+    """Per class, the mean share of pixels without a reading inside the convex hull of
+    each crop's segmented hand (:func:`crop_mask`; hands under 20 pixels skipped): what
+    the sensor loses of a hand, comparable between real and simulated crops at similar
+    pixels per hand (``docs/fidelity-depth.md``, "Hands")."""
+    shares: dict[int, list[float]] = {}
+    for crop, y in zip(crops, ys):
+        mask = crop_mask(crop, cfg)
+        if mask.sum() < 20:
+            continue
+        hull = np.zeros(mask.shape, np.uint8)
+        cv2.fillConvexPoly(hull, cv2.convexHull(cv2.findNonZero(mask.astype(np.uint8))), 1)
+        shares.setdefault(int(y), []).append(float(np.mean(crop[hull.view(bool)] == 0)))
+    return {classes[k]: round(float(np.mean(v)), 4) for k, v in sorted(shares.items())}
+
+
 def crop_descriptor(crop_mm: NDArray[np.uint16], cfg: FeatureConfig, focal_px: float
                     ) -> NDArray[np.float32]:
     """Stage 4 of one crop with ``cfg``: the 250 mm window at the hand's median depth
@@ -282,11 +302,15 @@ def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
     tr = np.array([crop_hog(c, cfg) for c in split.train])
     te = np.array([crop_hog(c, cfg) for c in split.test])
     out["hog_accuracy"] = svm_accuracy(tr, split.train_y, te, split.test_y)
+    out["hull_hole_fraction"] = {
+        "train": hull_hole_fraction(split.train, split.train_y, split.classes, cfg),
+        "test": hull_hole_fraction(split.test, split.test_y, split.classes, cfg)}
     return out
 
 
 def simulate_crops(folder: Path, *, seed: int, subjects: str = "4",
-                   distances_mm: tuple[float, ...] = (1000.0, 2000.0, 3000.0)) -> float:
+                   distances_mm: tuple[float, ...] = (1000.0, 2000.0, 3000.0),
+                   resolution: str | None = None) -> float:
     """Render the vocabulary's handshapes into ``folder`` (see the module docstring);
     returns the crops' focal length in pixels."""
     from jsl.core.dataset import Dataset
@@ -313,7 +337,7 @@ def simulate_crops(folder: Path, *, seed: int, subjects: str = "4",
         root = Path(tmp) / "data"
         cfg = preset_config("quick", signs=tuple(f"hs_{h.lower()}" for h in shapes),
                             subjects=subjects, distances_mm=distances_mm, seed=seed,
-                            vocabulary=str(scripts))
+                            vocabulary=str(scripts), resolution=resolution)
         generate(root, cfg)
         ds = Dataset.open(root)
         feat = PRESETS["proposed"]["features"]
@@ -392,13 +416,15 @@ def main(argv: list[str] | None = None) -> int:
                              "simulator's Kinect v1 at 320x240)")
     parser.add_argument("--distances", default="1000,2000,3000",
                         help="--simulate: distances in mm (default 1000,2000,3000)")
+    parser.add_argument("--resolution", help="--simulate: the sensor's image size, e.g. "
+                                             "640x480 (default: the dataset default)")
     args = parser.parse_args(argv)
     try:
         focal = args.focal_px
         if args.simulate:
             distances = tuple(float(d) for d in args.distances.split(","))
             focal = simulate_crops(args.folder, seed=args.seed, subjects=args.subjects,
-                                   distances_mm=distances)
+                                   distances_mm=distances, resolution=args.resolution)
         t0 = time.perf_counter()
         features = {k: v for k, v in (("out_size", args.out_size), ("n_blocks", args.cells),
                                       ("n_bins", args.bins), ("patch_sigma_px", args.sigma_px),

@@ -22,8 +22,9 @@ Sources: ``shared/reference/kinect_models.md`` (cited below as "§n"):
 
 Defaults marked [E] in the reference are engineering choices, not measurements.
 
-Kinect v1 chain (``noise_preset("kinect_v1")``), in order: ProjectorShadow
-(geometry, so on the clean depth), LateralNoise (at depth edges only),
+Kinect v1 chain (``noise_preset("kinect_v1")``), in order: WindowFill (gaps
+narrower than the correlation window closed, on the rendered geometry),
+ProjectorShadow (geometry, so on the clean depth), LateralNoise (at depth edges only),
 EdgeDropout (on noise-free values, so disparity noise cannot fake edges),
 GrazingDropout, DisparityNoise (spatially correlated, with Nguyen's incidence
 term), RandomHoles, RangeLimit (the device's range gate acts on the reported
@@ -76,6 +77,7 @@ __all__ = [
     "NoiseStep",
     "LateralNoise",
     "DisparityNoise",
+    "WindowFill",
     "ProjectorShadow",
     "EdgeDropout",
     "GrazingDropout",
@@ -776,6 +778,68 @@ class DisparityNoise:
 
 
 @dataclass(frozen=True, slots=True)
+class WindowFill:
+    """The correlation window's fill: gaps narrower than the window read as the
+    surface around them (§2.3 step 3, §2.4 step 4, §2.5.2: "the window fill dilates
+    valid regions by about 3 px").
+
+    The Kinect matches a 9x9 window of speckle and fills every pixel within r <= 3
+    native pixels of a matched one (simkinect; BlenSor's fill radius 3.1 px). A gap
+    a few pixels wide, between two fingers of a fist or two fingers held together,
+    is never matched on its own: the window around it is dominated by the nearer
+    surface on both sides, so the sensor reports that surface and the gap is closed.
+    A render has no window, so a simulated hand shows every gap between its finger
+    capsules, and :class:`EdgeDropout` then empties them; without this step a
+    simulated fist at 1 m has 1.6x the real share of missing pixels inside its
+    outline (``docs/fidelity-depth.md``, "Hands").
+
+    Model: a grey closing of the disparity (1/z; no reading = 0), which is an
+    opening of the depth, with a square of side ``window_native_px`` native pixels, scaled to the output width (640 px is
+    native) and rounded down to an odd size: 7x7 at 640x480, 3x3 at 320x240, so
+    gaps up to 6 native pixels wide are filled with the nearer depth around them.
+    A closing leaves straight edges and convex outlines where they are and only
+    fills concave notches and gaps: no surface grows, none is thinned. Under 3
+    output pixels it does nothing. Deterministic; it goes first in the chain, on
+    the rendered geometry.
+
+    Departures: the device's fill also spreads into small holes the other steps
+    make; here it acts on the geometry only, so that the calibrated holes
+    (projector shadows, edge and grazing dropouts) are untouched.
+
+    Parameters
+    ----------
+    window_native_px
+        Side of the filled square at 640 px width: 2 x the fill radius of 3 native
+        pixels, plus one.
+    """
+
+    window_native_px: int = 7
+
+    def __post_init__(self) -> None:
+        _check_window("window_native_px", self.window_native_px)
+
+    def side_px(self, width_px: int) -> int:
+        """The square's side in output pixels for an image ``width_px`` wide (odd;
+        1 = nothing to fill)."""
+        return 2 * int(self.window_native_px * width_px / 1280.0) + 1
+
+    def apply(self, depth_m: NDArray[np.float32], *, sensor: DepthSensor,
+              rng: np.random.Generator) -> NDArray[np.float32]:
+        """Close gaps narrower than the window; ``rng`` is unused (deterministic step)."""
+        d = _as_depth(depth_m, sensor)
+        side = self.side_px(d.shape[1])
+        if side < 3:
+            return d.copy()
+        # A closing of 1/z is an opening of z (1/z falls as z grows): each pixel takes
+        # one of the depths around it, bit for bit.
+        return cv2.morphologyEx(d, cv2.MORPH_OPEN, np.ones((side, side), np.uint8))
+
+    def scaled(self, factor: float) -> WindowFill:
+        _check_factor(factor)
+        return self
+
+
+@dataclass(frozen=True, slots=True)
 class ProjectorShadow:
     """Invalidates pixels the IR projector cannot light (§2.4 step 2, §2.5.1).
 
@@ -1220,8 +1284,8 @@ class FlyingPixels:
 # --------------------------------------------------------------------------- chains
 
 _STEP_TYPES: dict[str, type] = {cls.__name__: cls for cls in (
-    LateralNoise, DisparityNoise, ProjectorShadow, EdgeDropout, GrazingDropout, RandomHoles,
-    RangeLimit, ToFNoise, FlyingPixels)}
+    WindowFill, LateralNoise, DisparityNoise, ProjectorShadow, EdgeDropout, GrazingDropout,
+    RandomHoles, RangeLimit, ToFNoise, FlyingPixels)}
 
 
 @dataclass(frozen=True, slots=True)
@@ -1270,6 +1334,21 @@ class DepthNoise:
         if out is None:                                  # no steps
             return _as_depth(depth_m, sensor).copy()
         return out.copy() if out is depth_m else out
+
+    def seen_depth(self, depth_m: NDArray[np.floating], *, sensor: DepthSensor
+                   ) -> NDArray[np.float32]:
+        """``depth_m`` as the sensor's matching sees the scene, before any noise: the
+        chain's leading :class:`WindowFill` applied (``depth_m`` itself, as float32,
+        for a chain without one). The simulator labels the user (player) pixels on
+        it, as the SDK labels them on its depth image, so that a gap the sensor fills
+        with a hand's depth is the user's too.
+        """
+        out = _as_depth(depth_m, sensor)
+        for step in self.steps:
+            if not isinstance(step, WindowFill):
+                break
+            out = step.apply(out, sensor=sensor, rng=None)
+        return out
 
     def stages(self, depth_m: NDArray[np.floating], *, sensor: DepthSensor,
                rng: np.random.Generator) -> Iterator[tuple[NoiseStep, NDArray[np.float32]]]:
@@ -1333,9 +1412,9 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
     if name == "ideal":
         return (RangeLimit(),)
     if name == "kinect_v1":
-        return (ProjectorShadow(),
+        return (WindowFill(), ProjectorShadow(),
                 LateralNoise(sigma_px=0.5, coherence_px=2.0, edge_jump_disparity_px=0.5),
-                EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=3.0,
+                EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=1.5,
                             planar=True),
                 GrazingDropout(),
                 DisparityNoise(sigma_raw=0.4, correlated_fraction=1.0, correlation_px=1.5,
@@ -1355,9 +1434,10 @@ def noise_preset(name: str = "kinect_v1") -> DepthNoise:
     """A named noise chain.
 
     - ``"ideal"``: RangeLimit only (clean depth, range-gated).
-    - ``"kinect_v1"`` (default; calibrated on real Kinect v1 frames): ProjectorShadow,
+    - ``"kinect_v1"`` (default; calibrated on real Kinect v1 frames): WindowFill
+      (gaps under 6 native px closed), ProjectorShadow,
       LateralNoise(0.5 px, coherent over 2 px, at edges only), EdgeDropout(0.5 px
-      jump by the planarity test, p = 0.5, coherent over 3 px), GrazingDropout(70-88
+      jump by the planarity test, p = 0.5, coherent over 1.5 px), GrazingDropout(70-88
       deg), DisparityNoise(0.4 raw, 1/8 px, all of it correlated over 1.5 px,
       Nguyen's incidence term), RandomHoles(2 per frame, radius 1-4 px, lone
       pixels 1.3e-4), RangeLimit.

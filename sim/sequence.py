@@ -42,7 +42,7 @@ __all__ = [
 ]
 
 #: Bumped whenever the output for the same spec changes (see the README's changelog).
-GENERATOR_VERSION = "1.3.0"
+GENERATOR_VERSION = "1.4.0"
 
 #: Background pixels nearer than this to the signer-less render count as the user.
 _USER_MARGIN_M = 0.02
@@ -176,7 +176,7 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
         clean = renderer.render_m(data)
         clean_m[k] = clean
         depth_mm[k] = to_depth_mm(spec.noise.apply(clean, sensor=sensor, rng=rng_depth))
-        np.less(clean, user_below_m, out=user[k])
+        np.less(spec.noise.seen_depth(clean, sensor=sensor), user_below_m, out=user[k])
         user[k] &= depth_mm[k] > 0
         joints_world[k] = data.site_xpos[sm.joint_sites]
 

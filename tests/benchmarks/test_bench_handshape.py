@@ -155,3 +155,22 @@ def test_train_on_another_folder_tests_on_the_mapped_classes(folder: Path, tmp_p
     assert "'palm' is not a class of the test folder" in capsys.readouterr().err
     assert bench.main(argv) == 2
     assert "--train-on needs --label-map" in capsys.readouterr().err
+
+
+def test_hull_hole_fraction_counts_the_holes_inside_the_hand():
+    """A flat hand whose fingers have a missing column between two of them, and a solid
+    fist: the share of pixels without a reading inside the hand's convex hull."""
+    from jsl.recognizer.config import PRESETS
+    rng = np.random.default_rng(0)
+    flat, fist = _crop("flat", 0, np.random.default_rng(1)), _crop("fist", 0, rng)
+    holed = flat.copy()
+    holed[6:22, 23:26] = 0                                   # a gap between two fingers
+    cfg = PRESETS["proposed"]["features"]
+    got = bench.hull_hole_fraction([flat, holed, fist], np.array([0, 1, 2]),
+                                   ("flat", "holed", "fist"), cfg)
+    assert got["fist"] == 0.0 and got["flat"] == 0.0
+    hull = np.zeros(flat.shape, np.uint8)
+    mask = bench.crop_mask(holed, cfg)
+    cv2.fillConvexPoly(hull, cv2.convexHull(cv2.findNonZero(mask.astype(np.uint8))), 1)
+    assert got["holed"] == pytest.approx(48 / hull.sum(), abs=1e-4)
+    assert 0.05 < got["holed"] < 0.2

@@ -26,6 +26,7 @@ from jsl.sim.noise import (
     RandomHoles,
     RangeLimit,
     ToFNoise,
+    WindowFill,
     noise_preset,
     to_depth_mm,
 )
@@ -224,6 +225,49 @@ def test_steps_never_create_readings(step) -> None:
     assert np.array_equal(clean, before)  # input untouched
 
 
+@pytest.mark.parametrize(("width", "closed_px"), [(320, 2), (640, 6)])
+def test_window_fill_closes_gaps_narrower_than_the_window(width: int, closed_px: int) -> None:
+    """Gaps up to 6 native pixels (2 px at 320x240) between two nearer surfaces take
+    one of their depths; a wider gap, straight edges, convex outlines and a thin
+    finger in front of a far background are left exactly as they were."""
+    sensor = SENSOR.at_resolution(width, width * 3 // 4)
+    d = np.full((sensor.height, sensor.width), np.inf, np.float32)   # nothing behind
+    d[20:80, 20:40] = 1.00
+    d[20:80, 40 + closed_px:60] = 1.02                 # a gap the window cannot see
+    d[20:80, 60 + closed_px + 1:80] = 1.01              # one pixel wider: it stays
+    d[100:160, 30] = 0.9                                # a one-pixel finger
+    d[100:160, 60:90] = 2.0                             # a palm, with a far slot ...
+    d[120:124, 70:80] = 3.0                             # ... 4 px high: closed at 640 only
+    out = WindowFill().apply(d, sensor=sensor, rng=np.random.default_rng(0))
+    assert np.isin(out[np.isfinite(out)], d[np.isfinite(d)]).all()   # depths copied
+    gap = out[20:80, 40:40 + closed_px]
+    assert np.isin(gap, np.float32([1.00, 1.02])).all()
+    assert np.isinf(out[20:80, 60:60 + closed_px + 1]).all()
+    changed = out != d
+    changed[20:80, 40:40 + closed_px] = False
+    changed[120:124, 70:80] = False
+    assert not changed.any()
+    assert (out[120:124, 70:80] == (2.0 if width == 640 else 3.0)).all()
+    # Too coarse an image for a 3x3 square: nothing to fill.
+    coarse = SENSOR.at_resolution(160, 120)
+    small = d[:120, :160]
+    np.testing.assert_array_equal(WindowFill().apply(small, sensor=coarse, rng=None), small)
+    assert [WindowFill().side_px(w) for w in (160, 320, 640)] == [1, 3, 7]
+
+
+def test_seen_depth_is_the_chains_window_fill() -> None:
+    """What the user mask is labelled on: the render after the chain's leading
+    WindowFill, and the render itself for a chain without one."""
+    clean = synthetic_depth()
+    clean[60:90, 100:102] = np.inf                     # a 2-px slot the window fills
+    seen = noise_preset("kinect_v1").seen_depth(clean, sensor=SENSOR)
+    np.testing.assert_array_equal(seen, WindowFill().apply(clean, sensor=SENSOR, rng=None))
+    assert np.isfinite(seen[60:90, 100:102]).all()
+    for name in ("ideal", "kinect_v1_legacy"):
+        np.testing.assert_array_equal(noise_preset(name).seen_depth(clean, sensor=SENSOR),
+                                      clean)
+
+
 def test_lateral_noise_only_moves_existing_depths() -> None:
     clean = synthetic_depth()
     before = clean.copy()
@@ -274,7 +318,7 @@ def test_scaled_zero_keeps_only_deterministic_parts() -> None:
     b = v1.apply(clean, sensor=SENSOR, rng=np.random.default_rng(2))
     assert np.array_equal(a, b)
     expected = clean
-    for step in (ProjectorShadow(), DisparityNoise(sigma_raw=0.0), RangeLimit()):
+    for step in (WindowFill(), ProjectorShadow(), DisparityNoise(sigma_raw=0.0), RangeLimit()):
         expected = step.apply(expected, sensor=SENSOR, rng=np.random.default_rng(0))
     assert np.array_equal(a, expected)
     assert v1.name == "kinect_v1@0"
@@ -299,7 +343,7 @@ def test_scaled_multiplies_stochastic_magnitudes() -> None:
     assert by_type[GrazingDropout].strength == 0.5
     assert by_type[DisparityNoise].incidence_scale == 0.5
     assert by_type[DisparityNoise].correlation_px == 1.5   # lengths are not magnitudes
-    assert by_type[EdgeDropout].coherence_px == 3.0
+    assert by_type[EdgeDropout].coherence_px == 1.5
     assert EdgeDropout(probability=0.5).scaled(5.0).probability == 1.0
     assert ToFNoise().scaled(2.0).sigma_m(2.0) == pytest.approx(2 * ToFNoise().sigma_m(2.0))
     assert noise_preset("kinect_v1").scaled(1.0) == noise_preset("kinect_v1")
@@ -380,7 +424,7 @@ def test_presets_and_errors() -> None:
     assert NOISE_PRESETS == ("ideal", "kinect_v1", "kinect_v1_legacy", "kinect_v2")
     assert noise_preset() == noise_preset("kinect_v1")
     assert [type(s) for s in noise_preset("kinect_v1").steps] == [
-        ProjectorShadow, LateralNoise, EdgeDropout, GrazingDropout, DisparityNoise,
+        WindowFill, ProjectorShadow, LateralNoise, EdgeDropout, GrazingDropout, DisparityNoise,
         RandomHoles, RangeLimit]
     # The legacy chain is the defaults of every step, as before calibration.
     assert noise_preset("kinect_v1_legacy").steps == (
@@ -400,6 +444,8 @@ def test_presets_and_errors() -> None:
         noise.apply(bad, sensor=SENSOR, rng=rng)
     with pytest.raises(ValueError):
         EdgeDropout(probability=1.5)
+    with pytest.raises(ValueError, match="odd"):
+        WindowFill(window_native_px=6)
     with pytest.raises(ValueError):
         LateralNoise(sigma_px=-1.0)
     with pytest.raises(TypeError):

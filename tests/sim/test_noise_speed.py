@@ -2,7 +2,7 @@
 what each step would compute on its own, the random fields keep their statistics, and
 the chain's output is pinned by digests.
 
-The digests below are SHA-256 of the outputs of the generator-1.3.0 chain on a
+The digests below are SHA-256 of the outputs of the generator-1.4.0 chain on a
 synthetic scene with everything the steps react to: a floor seen at grazing angles, a
 wall, a torso and a hand in front of it (depth steps, projector shadows) and holes.
 A deliberate change of a step's model changes its digest: regenerate them with
@@ -44,9 +44,9 @@ def scene_depth_m() -> np.ndarray:
 def kinect_v1_steps(noise_module=N):
     """The steps of ``noise_preset("kinect_v1")`` as calibrated, one by one."""
     m = noise_module
-    return (m.ProjectorShadow(),
+    return (m.WindowFill(), m.ProjectorShadow(),
             m.LateralNoise(sigma_px=0.5, coherence_px=2.0, edge_jump_disparity_px=0.5),
-            m.EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=3.0,
+            m.EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=1.5,
                           planar=True),
             m.GrazingDropout(),
             m.DisparityNoise(sigma_raw=0.4, correlated_fraction=1.0, correlation_px=1.5,
@@ -76,14 +76,15 @@ def digest(a: np.ndarray) -> str:
 
 
 REFERENCE = {
+    'WindowFill': '1924a9f9b9eb8593b8c18149',
     'ProjectorShadow': '89c35097154460adb44e5c92',
     'LateralNoise': 'a10a223b7bb8bdef38ca4a16',
-    'EdgeDropout': '633b762499bb7953ff9770a6',
+    'EdgeDropout': 'ee95dfb9f290793a5bfb4073',
     'GrazingDropout': 'dbc966e22f7257c19b8adf54',
     'DisparityNoise': '2522b90845a60430d1330825',
     'RandomHoles': '385319fec491a1bcf21a55e6',
     'RangeLimit': '26f6ed29fe5fd3e3b2904a2f',
-    'chain seed 2': '26d05d84824b111572063731',
+    'chain seed 2': 'fa1e2e557498823d4c85cca6',
     'chain seed 3': '7282960915c2477ccf15cbd2',
 }
 
