@@ -251,7 +251,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     from jsl.core.recording import Recording, save_recording
     from jsl.sim.build import build_model
     from jsl.sim.dataset import spec_from_row
-    from jsl.sim.noise import to_depth_mm
+    from jsl.sim.noise import DepthNoise, to_depth_mm
     from jsl.sim.perform import perform
     from jsl.sim.render import DepthRenderer
     from jsl.sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, frame_buffers, place_camera, simulate
@@ -310,7 +310,8 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
             t4 = pc()
             depth_mm[k] = to_depth_mm(out)
             t5 = pc()
-            user[k] = (clean < background_m - _USER_MARGIN_M) & (depth_mm[k] > 0)
+            user[k] = ((chain.seen_depth(clean, sensor=sensor) < background_m - _USER_MARGIN_M)
+                       & (depth_mm[k] > 0))
             joints_world[k] = data.site_xpos[sm.joint_sites]
             t6 = pc()
             T["kinematics"] += t1 - t0
@@ -370,6 +371,9 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         baseline_chain = mod.noise_preset(config.noise)
         if config.noise_scale != 1.0:
             baseline_chain = baseline_chain.scaled(config.noise_scale)
+        # Its steps in this version's chain, which labels the user image as simulate()
+        # does (a chain without a window fill labels it on the render itself).
+        baseline_chain = DepthNoise(baseline_chain.name, baseline_chain.steps)
         baseline_spec = dataclasses.replace(spec, noise=baseline_chain)
     warm: dict[str, float] = defaultdict(float)
     t = pc()

@@ -8,7 +8,7 @@ Usage::
         [--gradient-on {hand,all}] [--min-gap-mm G]
     python benchmarks/bench_handshape.py FOLDER --simulate --json OUT [--seed N]
     python benchmarks/bench_handshape.py FOLDER --train-on SIMFOLDER --label-map MAP.yaml
-        --json OUT [--train-focal-px F]
+        --json OUT [--train-focal-px F] [--figure PNG]
 
 FOLDER holds one subfolder per handshape class with 16-bit depth PNG crops in
 millimetres (0 = no reading); 8-bit or colour images beside them are ignored. Per class,
@@ -49,7 +49,8 @@ camera mirrors its images is not known), trains the same descriptors, reductions
 classifier, and the test half of FOLDER's mapped classes tests them. ``real_trained``
 holds the same accuracies trained on FOLDER's own training half of those classes.
 ``--train-focal-px`` is SIMFOLDER's focal length (default the simulator's Kinect v1 at
-320 x 240).
+320 x 240). ``--figure PNG`` writes three simulated and three real crops of each mapped
+class side by side (nearer is brighter, black is no reading).
 
 Writes ``{"accuracy", "hog_accuracy", "n_train", "n_test", ...}`` to ``--json``, with
 ``hull_hole_fraction``: per class, the share of pixels without a reading inside the
@@ -361,6 +362,38 @@ def simulate_crops(folder: Path, *, seed: int, subjects: str = "4",
     return focal
 
 
+def _relief(crop_mm: NDArray[np.uint16], side_px: int) -> NDArray[np.uint8]:
+    """A crop as an 8-bit image for the eye: nearer is brighter (the nearest tenth of the
+    readings' range white), no reading black, resized to ``side_px`` (nearest pixel)."""
+    valid = crop_mm > 0
+    img = np.zeros(crop_mm.shape, np.uint8)
+    if valid.any():
+        lo, hi = np.percentile(crop_mm[valid], (1, 60))
+        hi += 60.0
+        img[valid] = np.clip(55 + 200 * (hi - crop_mm[valid]) / max(hi - lo, 1.0), 55, 255)
+    return cv2.resize(img, (side_px, side_px), interpolation=cv2.INTER_NEAREST)
+
+
+def contact_sheet(path: Path, sim_folder: Path, real: Split, mapping: dict[str, str], *,
+                  per_side: int = 3, side_px: int = 128) -> None:
+    """``--figure``: per mapped class a row of ``per_side`` simulated crops (evenly spaced
+    through ``sim_folder``'s class) and as many real test crops, side by side."""
+    from jsl.core.atomic import atomic_path
+
+    if path.suffix.lower() != ".png":
+        raise HandshapeDataError(f"{path}: --figure writes a .png file")
+    rows = []
+    for sim_class, real_class in sorted(mapping.items()):
+        sims = _depth_crops(sim_folder / sim_class)
+        reals = [c for c, y in zip(real.test, real.test_y) if real.classes[y] == real_class]
+        picks = [crops[int(i)] for crops in (sims, reals)
+                 for i in np.linspace(0, len(crops) - 1, per_side).round()]
+        rows.append(np.hstack([_relief(c, side_px) for c in picks]))
+    with atomic_path(path) as tmp:
+        if not cv2.imwrite(str(tmp), np.vstack(rows)):
+            raise HandshapeDataError(f"{path}: cannot write the figure")
+
+
 def _label_map(path: Path | None) -> dict[str, str]:
     """``--label-map``: a YAML (or JSON) mapping of class names to class names."""
     import yaml
@@ -411,6 +444,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="train on this folder's crops, test on FOLDER's (see above)")
     parser.add_argument("--label-map", type=Path,
                         help="--train-on: YAML/JSON mapping SIMFOLDER's classes to FOLDER's")
+    parser.add_argument("--figure", type=Path, metavar="PNG",
+                        help="--train-on: write simulated and real crops of each mapped "
+                             "class side by side to this PNG")
     parser.add_argument("--train-focal-px", type=float, default=SENSOR_FOCAL["kinect_v1"][1],
                         help="--train-on: SIMFOLDER's focal length (default: the "
                              "simulator's Kinect v1 at 320x240)")
@@ -435,7 +471,10 @@ def main(argv: list[str] | None = None) -> int:
                         min_gap_mm=args.min_gap_mm, **features)
         split = load_split(args.folder)
         if args.train_on is not None:
-            split, own = transfer_split(args.train_on, split, _label_map(args.label_map))
+            mapping = _label_map(args.label_map)
+            if args.figure is not None:
+                contact_sheet(args.figure, args.train_on, split, mapping)
+            split, own = transfer_split(args.train_on, split, mapping)
             out = evaluate(split, focal, args.preset, train_focal_px=args.train_focal_px,
                            **settings)
             real = evaluate(own, focal, args.preset, **settings)
@@ -445,7 +484,7 @@ def main(argv: list[str] | None = None) -> int:
                                                           "n_train", "n_test")})
         else:
             out = evaluate(split, focal, args.preset, **settings)
-    except ValueError as exc:            # HandshapeDataError, bad --simulate settings
+    except (ValueError, OSError) as exc:   # HandshapeDataError, bad settings, unwritable
         print(f"bench_handshape: error: {exc}", file=sys.stderr)
         return 2
     out.update(source=args.folder.name, simulated=bool(args.simulate),

@@ -139,7 +139,15 @@ def test_train_on_another_folder_tests_on_the_mapped_classes(folder: Path, tmp_p
     argv = [str(folder), "--json", str(target), "--focal-px", str(FOCAL_PX), "--train-on",
             str(sim), "--train-focal-px", str(FOCAL_PX / 2), "--descriptor", "hog-box",
             "--n-pca", "1"]
-    assert bench.main([*argv, "--label-map", str(labels)]) == 0
+    figure = tmp_path / "side_by_side.png"
+    assert bench.main([*argv, "--label-map", str(labels), "--figure", str(figure)]) == 0
+    sheet = cv2.imread(str(figure), cv2.IMREAD_GRAYSCALE)
+    assert sheet.shape == (2 * 128, 6 * 128)          # BAR and DISC rows, 3 sim + 3 real
+    first_bar = cv2.imread(str(sim / "BAR" / "000.png"), cv2.IMREAD_UNCHANGED)
+    np.testing.assert_array_equal(sheet[:128, :128], bench._relief(first_bar, 128))
+    first_flat_test = bench.load_split(folder).test[2]               # fist 2, then flat
+    np.testing.assert_array_equal(sheet[:128, 3 * 128:4 * 128],
+                                  bench._relief(first_flat_test, 128))
     out = json.loads(target.read_text())
     assert out["classes"] == ["fist", "flat"]
     assert out["n_train"] == 2 * 2 * 6 and out["n_test"] == 4       # mirrored; 2 + 2 tested
@@ -155,6 +163,10 @@ def test_train_on_another_folder_tests_on_the_mapped_classes(folder: Path, tmp_p
     assert "'palm' is not a class of the test folder" in capsys.readouterr().err
     assert bench.main(argv) == 2
     assert "--train-on needs --label-map" in capsys.readouterr().err
+    labels.write_text("DISC: fist\nBAR: flat\n")
+    assert bench.main([*argv, "--label-map", str(labels), "--figure",
+                       str(tmp_path / "sheet.jpg")]) == 2
+    assert "--figure writes a .png file" in capsys.readouterr().err
 
 
 def test_hull_hole_fraction_counts_the_holes_inside_the_hand():
