@@ -35,7 +35,9 @@ Calibration. The v1 chain is fitted to real Kinect v1 (PrimeSense) depth frames
 of a person: spatially coherent edge dropout (connected runs, no salt-and-pepper
 fringe), lone one-pixel holes at the real rate, lag-1 noise correlation and
 sigma against incidence angle (flat to 60 deg, Nguyen et al. 2012); see
-``docs/fidelity-depth.md`` and ``benchmarks/fidelity_depth.py``. The chain used
+``docs/fidelity-depth.md`` and ``benchmarks/fidelity_depth.py``. Generator 1.4.0
+added the window fill, checked against real hand crops (the share of a hand's
+outline without a reading), and re-tuned the edge dropout's coherence for it. The chain used
 before that calibration is ``noise_preset("kinect_v1_legacy")`` (every step at
 its defaults): independent edge drops, lateral jitter everywhere, white noise.
 
@@ -790,17 +792,18 @@ class WindowFill:
     surface on both sides, so the sensor reports that surface and the gap is closed.
     A render has no window, so a simulated hand shows every gap between its finger
     capsules, and :class:`EdgeDropout` then empties them; without this step a
-    simulated fist at 1 m has 1.6x the real share of missing pixels inside its
+    simulated fist at 1 m has 1.5x the real share of missing pixels inside its
     outline (``docs/fidelity-depth.md``, "Hands").
 
     Model: a grey closing of the disparity (1/z; no reading = 0), which is an
-    opening of the depth, with a square of side ``window_native_px`` native pixels, scaled to the output width (640 px is
-    native) and rounded down to an odd size: 7x7 at 640x480, 3x3 at 320x240, so
-    gaps up to 6 native pixels wide are filled with the nearer depth around them.
-    A closing leaves straight edges and convex outlines where they are and only
-    fills concave notches and gaps: no surface grows, none is thinned. Under 3
-    output pixels it does nothing. Deterministic; it goes first in the chain, on
-    the rendered geometry.
+    opening of the depth, with a square of side ``window_native_px`` native pixels
+    scaled to the output width (640 px is native) and rounded down to an odd size:
+    7x7 at 640x480, 3x3 at 320x240, so that a gap up to 6 native pixels wide between
+    nearer surfaces takes one of their depths. A closing leaves straight edges and
+    convex outlines where they are and only fills concave notches and gaps: no
+    surface grows, none is thinned. Under 3 output pixels it does nothing.
+    Deterministic; it goes first in the chain, on the rendered geometry
+    (:meth:`DepthNoise.seen_depth`, on which the simulator labels the user image).
 
     Departures: the device's fill also spreads into small holes the other steps
     make; here it acts on the geometry only, so that the calibrated holes
