@@ -53,7 +53,8 @@ holds the same accuracies trained on FOLDER's own training half of those classes
 class side by side (nearer is brighter, black is no reading).
 
 Writes ``{"accuracy", "hog_accuracy", "n_train", "n_test", ...}`` to ``--json``, with
-``hull_hole_fraction``: per class, the share of pixels without a reading inside the
+``confusion`` (of ``accuracy``: rows the true classes in ``classes``' order, columns the
+predicted ones) and ``hull_hole_fraction``: per class, the share of pixels without a reading inside the
 convex hull of the segmented hand, for the training and the test crops (what the sensor,
 real or simulated, loses of a hand).
 """
@@ -92,7 +93,7 @@ from jsl.recognizer.segment import nearest_component, segment_hand  # noqa: E402
 KINECT_V1_FOCAL_640_PX = SENSOR_FOCAL["kinect_v1"][1] * 640 / SENSOR_FOCAL["kinect_v1"][0]
 
 
-#: Descriptor sizes above which :func:`svm_accuracy` solves the LinearSVC in the dual.
+#: Descriptor sizes above which :func:`svm_predict` solves the LinearSVC in the dual.
 DUAL_ABOVE = 256
 
 
@@ -243,8 +244,8 @@ def crop_hog(crop_mm: NDArray[np.uint16], cfg: FeatureConfig) -> NDArray[np.floa
     return gradient_histograms(small, n_cells=8, n_bins=9, signed=False).ravel()
 
 
-def svm_accuracy(train: NDArray, train_y: NDArray, test: NDArray, test_y: NDArray) -> float:
-    """Test accuracy of StandardScaler + LinearSVC fitted on the training rows.
+def svm_predict(train: NDArray, train_y: NDArray, test: NDArray) -> NDArray[np.int64]:
+    """The test rows' classes by StandardScaler + LinearSVC fitted on the training rows.
 
     The LinearSVC is solved in the dual (liblinear's coordinate descent) for rows of
     more than :data:`DUAL_ABOVE` values: the same fit, which the primal solver that
@@ -253,7 +254,12 @@ def svm_accuracy(train: NDArray, train_y: NDArray, test: NDArray, test_y: NDArra
     dual = train.shape[1] > DUAL_ABOVE
     clf = make_pipeline(StandardScaler(), LinearSVC(max_iter=5000, random_state=0, dual=dual))
     clf.fit(train, train_y)
-    return float(np.mean(clf.predict(test) == test_y))
+    return clf.predict(test)
+
+
+def svm_accuracy(train: NDArray, train_y: NDArray, test: NDArray, test_y: NDArray) -> float:
+    """Test accuracy of :func:`svm_predict`."""
+    return float(np.mean(svm_predict(train, train_y, test) == test_y))
 
 
 def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
@@ -289,7 +295,12 @@ def evaluate(split: Split, focal_px: float, preset: str = "proposed", *,
             1e6 * (time.perf_counter() - t0) / (len(tr) + len(te)))
         red = HandPCA(n_components=p["n_pca"], n_hands=1, method=p["reduction"])
         red.fit(tr, split.train_y)
-        out[key] = svm_accuracy(red.transform(tr), split.train_y, red.transform(te), split.test_y)
+        pred = svm_predict(red.transform(tr), split.train_y, red.transform(te))
+        out[key] = float(np.mean(pred == split.test_y))
+        if key == "accuracy":        # rows: true class, columns: predicted, test crops
+            confusion = np.zeros((len(split.classes),) * 2, np.int64)
+            np.add.at(confusion, (split.test_y, pred), 1)
+            out["confusion"] = confusion.tolist()
         if key == "accuracy":
             out["descriptor_accuracy"] = svm_accuracy(tr, split.train_y, te, split.test_y)
             out["n_descriptor"] = int(tr.shape[1])

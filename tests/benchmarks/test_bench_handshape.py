@@ -63,6 +63,7 @@ def test_evaluate_separates_two_clear_shapes(folder: Path):
                          reduction="lda", n_pca=12, n_bins=8)
     assert out["n_train"] == out["n_test"] == 4
     assert out["accuracy"] == out["hog_accuracy"] == out["descriptor_accuracy"] == 1.0
+    assert out["confusion"] == [[2, 0], [0, 2]]
     assert out["n_descriptor"] == 49 * 32 and out["reduction"] == "lda"
 
 
