@@ -230,18 +230,6 @@ def _stage_order(names: list[str]) -> list[str]:
     return [n for n in fixed + steps + tail if n in names]
 
 
-def _noise_stages(chain: Any, clean: Any, sensor: Any, rng: Any):
-    """(step, output) after each step of ``chain`` (``DepthNoise.stages``; for a chain
-    without it, its steps applied one after the other)."""
-    if hasattr(chain, "stages"):
-        yield from chain.stages(clean, sensor=sensor, rng=rng)
-        return
-    out = clean
-    for step in chain.steps:
-        out = step.apply(out, sensor=sensor, rng=rng)
-        yield step, out
-
-
 def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     """Per-frame stage costs of one sequence, replicating jsl.sim.sequence.simulate with timers."""
     import jsl.sim  # noqa: F401  (first: it picks MUJOCO_GL, which mujoco reads at import)
@@ -251,7 +239,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
     from jsl.core.recording import Recording, save_recording
     from jsl.sim.build import build_model
     from jsl.sim.dataset import spec_from_row
-    from jsl.sim.noise import DepthNoise, to_depth_mm
+    from jsl.sim.noise import DepthNoise, WindowFill, to_depth_mm
     from jsl.sim.perform import perform
     from jsl.sim.render import DepthRenderer
     from jsl.sim.sequence import _USER_MARGIN_M, GENERATOR_VERSION, frame_buffers, place_camera, simulate
@@ -301,17 +289,20 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
             clean = renderer.render_m(data)
             clean_m[k] = clean
             t2 = pc()
-            # DepthNoise.apply step by step (the input check falls in the first step).
-            out, ts = None, t2
-            for step, out in _noise_stages(chain, clean, sensor, rng_depth):
+            # simulate()'s depth path step by step: the seen depth (the window fill),
+            # then the rest of the chain (the input check falls in its first step).
+            seen = chain.seen_depth(clean, sensor=sensor)
+            ts = pc()
+            if chain.steps and isinstance(chain.steps[0], WindowFill):
+                T["noise: WindowFill"] += ts - t2
+            out = seen
+            for step, out in chain.stages(seen, sensor=sensor, rng=rng_depth, from_seen=True):
                 T[f"noise: {type(step).__name__}"] += pc() - ts
                 ts = pc()
-            out = np.array(clean, dtype=np.float32) if out is None else out
             t4 = pc()
             depth_mm[k] = to_depth_mm(out)
             t5 = pc()
-            user[k] = ((chain.seen_depth(clean, sensor=sensor) < background_m - _USER_MARGIN_M)
-                       & (depth_mm[k] > 0))
+            user[k] = (seen < background_m - _USER_MARGIN_M) & (depth_mm[k] > 0)
             joints_world[k] = data.site_xpos[sm.joint_sites]
             t6 = pc()
             T["kinematics"] += t1 - t0

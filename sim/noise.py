@@ -1313,7 +1313,7 @@ class DepthNoise:
                 raise TypeError(f"{step!r} is not a noise step (needs apply() and scaled())")
 
     def apply(self, depth_m: NDArray[np.floating], *, sensor: DepthSensor,
-              rng: np.random.Generator) -> NDArray[np.float32]:
+              rng: np.random.Generator, from_seen: bool = False) -> NDArray[np.float32]:
         """Run every step on a copy of ``depth_m``.
 
         Parameters
@@ -1325,6 +1325,9 @@ class DepthNoise:
             The sensor that recorded it (focal lengths, baseline, range).
         rng
             Source of all randomness.
+        from_seen
+            ``depth_m`` is :meth:`seen_depth`'s output: the steps it ran are skipped
+            (the same result as the whole chain on the render, without filling twice).
 
         Returns
         -------
@@ -1332,7 +1335,7 @@ class DepthNoise:
             New float32 (H, W) depth map, inf = no reading.
         """
         out = None
-        for _, out in self.stages(depth_m, sensor=sensor, rng=rng):
+        for _, out in self.stages(depth_m, sensor=sensor, rng=rng, from_seen=from_seen):
             pass
         if out is None:                                  # no steps
             return _as_depth(depth_m, sensor).copy()
@@ -1347,16 +1350,23 @@ class DepthNoise:
         with a hand's depth is the user's too.
         """
         out = _as_depth(depth_m, sensor)
-        for step in self.steps:
-            if not isinstance(step, WindowFill):
-                break
+        for step in self.steps[:self._n_seen()]:
             out = step.apply(out, sensor=sensor, rng=None)
         return out
 
+    def _n_seen(self) -> int:
+        """How many leading steps :meth:`seen_depth` runs (the window fills)."""
+        n = 0
+        while n < len(self.steps) and isinstance(self.steps[n], WindowFill):
+            n += 1
+        return n
+
     def stages(self, depth_m: NDArray[np.floating], *, sensor: DepthSensor,
-               rng: np.random.Generator) -> Iterator[tuple[NoiseStep, NDArray[np.float32]]]:
+               rng: np.random.Generator, from_seen: bool = False
+               ) -> Iterator[tuple[NoiseStep, NDArray[np.float32]]]:
         """Run the chain step by step: yields each step and its output, in order (the
-        last output is what :meth:`apply` returns). Same arguments as :meth:`apply`.
+        last output is what :meth:`apply` returns). Same arguments as :meth:`apply`
+        (with ``from_seen`` the steps of :meth:`seen_depth` are neither run nor yielded).
 
         The steps of one frame share the maps they derive from the depth (the
         planarity test, the incidence angle): each is computed once and carried
@@ -1368,7 +1378,7 @@ class DepthNoise:
             raise ValueError("depth_m must be positive metres or inf (found NaN, 0 or < 0)")
         frame = _Frame()
         out = d
-        for step in self.steps:  # every step returns a new array
+        for step in self.steps[self._n_seen() if from_seen else 0:]:  # each returns a new array
             run = getattr(step, "_run", None)
             out = (run(_as_depth(out, sensor), sensor, rng, frame) if run is not None
                    else step.apply(out, sensor=sensor, rng=rng))

@@ -175,8 +175,10 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
         mujoco.mj_camlight(m, data)
         clean = renderer.render_m(data)
         clean_m[k] = clean
-        depth_mm[k] = to_depth_mm(spec.noise.apply(clean, sensor=sensor, rng=rng_depth))
-        np.less(spec.noise.seen_depth(clean, sensor=sensor), user_below_m, out=user[k])
+        seen = spec.noise.seen_depth(clean, sensor=sensor)   # the user image is labelled on it
+        depth_mm[k] = to_depth_mm(spec.noise.apply(seen, sensor=sensor, rng=rng_depth,
+                                                   from_seen=True))
+        np.less(seen, user_below_m, out=user[k])
         user[k] &= depth_mm[k] > 0
         joints_world[k] = data.site_xpos[sm.joint_sites]
 

@@ -268,6 +268,20 @@ def test_seen_depth_is_the_chains_window_fill() -> None:
                                       clean)
 
 
+def test_apply_from_seen_depth_is_the_whole_chain() -> None:
+    """The simulator fills once: the chain from seen_depth's output with ``from_seen``
+    gives the bits of the whole chain on the render."""
+    clean = synthetic_depth()
+    clean[60:90, 100:102] = np.inf
+    chain = noise_preset("kinect_v1")
+    whole = chain.apply(clean, sensor=SENSOR, rng=np.random.default_rng(4))
+    seen = chain.seen_depth(clean, sensor=SENSOR)
+    np.testing.assert_array_equal(
+        chain.apply(seen, sensor=SENSOR, rng=np.random.default_rng(4), from_seen=True), whole)
+    assert [type(s) for s, _ in chain.stages(seen, sensor=SENSOR, rng=np.random.default_rng(4),
+                                             from_seen=True)] == [type(s) for s in chain.steps[1:]]
+
+
 def test_lateral_noise_only_moves_existing_depths() -> None:
     clean = synthetic_depth()
     before = clean.copy()
