@@ -12,8 +12,9 @@ Usage (from the repository root)::
 ``*.npy``); see ``docs/fidelity-depth.md`` for where the committed ones came from.
 The simulated side renders the signer (``jsl.fidelity.depth.simulated_depth_statistics``)
 with the calibrated ``kinect_v1`` chain and with ``kinect_v1_legacy``, on ``--seed``
-(default 2; the chain was tuned on seed 1). It also times the noise chains on one
-320x240 frame (frames/s of the noise step alone, median of ``--repeat`` runs).
+(default 2; the chain was tuned on seed 1), ``--frames`` frames spread over the sign.
+It also times the noise chains on one 320x240 frame (frames/s of the noise step alone,
+median of ``--repeat`` runs).
 """
 
 from __future__ import annotations
@@ -119,6 +120,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--derive", action="store_true",
                     help="rewrite assets/fidelity/kinect_v1_depth.json from --real")
     ap.add_argument("--seed", type=int, default=2)
+    ap.add_argument("--frames", type=int, default=24,
+                    help="simulated frames, spread over the sign (default 24: a frame "
+                         "holds one or two of the lone one-pixel holes)")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--json", type=Path, help="write every number here")
     args = ap.parse_args(argv)
@@ -136,7 +140,10 @@ def main(argv: list[str] | None = None) -> int:
     else:
         real = json.loads(ASSET.read_text())
 
-    sim = {name: simulated_depth_statistics(args.seed, noise=name, distance_mm=900.0)
+    if args.frames < 1:
+        ap.error("--frames must be at least 1")
+    sim = {name: simulated_depth_statistics(args.seed, noise=name, distance_mm=900.0,
+                                            frames=args.frames)
            for name in ("kinect_v1", "kinect_v1_legacy")}
     cal, old = sim["kinect_v1"], sim["kinect_v1_legacy"]
 

@@ -11,8 +11,9 @@ Sources: ``shared/reference/kinect_models.md`` (cited below as "§n"):
 
 - §1.3 disparity <-> depth and the 1/8-px raw disparity grid (depth step
   Δz = z² / (8·b·f) = 11.6 mm at 2 m, with f = 575.8 px, b = 0.075 m);
-- §2.1-2.2 Khoshelham & Oude Elberink 2012 and Nguyen et al. 2012: σz ≈
-  1.425e-3·z² m, reproduced by σ = 0.4 raw units of disparity noise plus rounding;
+- §2.1-2.2 Khoshelham & Oude Elberink 2012 (σz ≈ 1.425e-3·z² m, reproduced by
+  σ = 0.4 raw units of disparity noise plus rounding) and Nguyen et al. 2012
+  (σz = 0.0012 + 0.0019·(z − 0.4)² m, the calibrated chain's law);
 - §2.3 simkinect (Handa): Gaussian pixel shifts of σ = 0.5 px (lateral noise);
 - §2.4-2.5 BlenSor / render_kinect: projector shadow, correlation-window failure
   at depth edges, random dropouts, range gate;
@@ -37,7 +38,11 @@ fringe), lone one-pixel holes at the real rate, lag-1 noise correlation and
 sigma against incidence angle (flat to 60 deg, Nguyen et al. 2012); see
 ``docs/fidelity-depth.md`` and ``benchmarks/fidelity_depth.py``. Generator 1.4.0
 added the window fill, checked against real hand crops (the share of a hand's
-outline without a reading), and re-tuned the edge dropout's coherence for it. The chain used
+outline without a reading), and re-tuned the edge dropout's coherence for it.
+Generator 1.5.0 gave the disparity noise Nguyen's depth law (more noise in raw
+units near the sensor, as the real frames show) and a correlation length of 1 px
+instead of 1.5, which brought the noise on smooth patches from 0.69x to 0.92x of
+the real and its lag-1 correlation from 0.75x to 0.95x. The chain used
 before that calibration is ``noise_preset("kinect_v1_legacy")`` (every step at
 its defaults): independent edge drops, lateral jitter everywhere, white noise.
 
@@ -662,21 +667,29 @@ class DisparityNoise:
     of 1/``subpixel`` px, f = ``sensor.disparity_focal_px`` of the native 640x480
     sensor, b = ``sensor.baseline_m``); then ``r' = round(r + N(0, sigma_raw))`` and
     ``z' = subpixel·b·f / r'``. One raw unit is a depth step
-    Δz = z² / (subpixel·b·f): 2.9 mm at 1 m, 11.6 mm at 2 m, 26 mm at 3 m. The
-    total disparity error is sqrt(sigma_raw² + 1/12) ≈ 0.49 units, which gives
-    σz ≈ 1.42e-3·z² m: Khoshelham & Oude Elberink's 1.425e-3·z² and, within 10 %,
-    Nguyen et al.'s 0.0012 + 0.0019·(z − 0.4)² (the "disparity-domain equivalent"
-    of §2.2). The grid sits on whole raw units; the device's offset d_off only
+    Δz = z² / (subpixel·b·f): 2.9 mm at 1 m, 11.6 mm at 2 m, 26 mm at 3 m. With the
+    default, constant law the total disparity error is sqrt(sigma_raw² + 1/12) ≈ 0.49
+    units, which gives σz ≈ 1.42e-3·z² m: Khoshelham & Oude Elberink's 1.425e-3·z² and,
+    within 10 % at 2-3 m, Nguyen et al.'s 0.0012 + 0.0019·(z − 0.4)² (the
+    "disparity-domain equivalent" of §2.2). The grid sits on whole raw units; the device's offset d_off only
     shifts its phase, which is not observable.
 
     Passes the depth through unchanged for a sensor without a baseline (ToF).
 
-    Two refinements, off by default (the legacy model) and on in
+    Three refinements, off by default (the legacy model) and on in
     ``noise_preset("kinect_v1")``:
 
+    - Depth law (``depth_law="nguyen"``). Nguyen et al.'s axial σ_z = 0.0012 +
+      0.0019·(z − 0.4)² m is not proportional to z²: in raw units it is 0.52 at
+      2-3 m but 0.61 at 1.1 m and 0.82 at 0.8 m, and real frames of a person at
+      1.1 m show 0.52 units of noise on smooth patches alone, more than the
+      constant model's whole error. With this law the noise before rounding at
+      depth z is sigma_raw·h(z)/h(2 m), where h(z) = sqrt((σ_z(z)/Δz)² − 1/12)
+      is Nguyen's σ in raw units less the rounding; sigma_raw = 0.44 gives
+      Nguyen's σ_z at every depth (6.06 mm at 2 m).
     - Spatial correlation. The correlation window makes neighbouring pixels share
       most of their dots, so their errors are correlated (real Kinect v1 frames:
-      lag-1 correlation 0.39 at 320x240). A share ``correlated_fraction`` of the
+      lag-1 correlation 0.40 at 320x240). A share ``correlated_fraction`` of the
       noise variance comes from a smooth field (:func:`_smooth_normal`, correlation
       length ``correlation_px``), the rest is white; the total stays ``sigma_raw``.
     - Incidence angle (Nguyen et al. 2012, §2.2): axial σ is flat up to 60 deg and
@@ -690,7 +703,7 @@ class DisparityNoise:
     ----------
     sigma_raw
         Standard deviation of the disparity noise before rounding, in raw units
-        (1/``subpixel`` px). [D/E, §2.2]
+        (1/``subpixel`` px); with ``depth_law="nguyen"``, its value at 2 m. [D/E, §2.2]
     subpixel
         Sub-pixel interpolation factor of the disparity (8 for Kinect v1, §1.1).
     correlated_fraction
@@ -699,6 +712,9 @@ class DisparityNoise:
         Correlation length of that share, in output pixels. [E]
     incidence_scale
         Multiplier of Nguyen's grazing-angle term; 0 = off.
+    depth_law
+        ``"constant"`` (σ_z ∝ z², Khoshelham & Oude Elberink) or ``"nguyen"``
+        (Nguyen et al.'s axial law, above). [D, §2.2]
     """
 
     sigma_raw: float = 0.4
@@ -706,11 +722,15 @@ class DisparityNoise:
     correlated_fraction: float = 0.0
     correlation_px: float = 1.0
     incidence_scale: float = 0.0
+    depth_law: str = "constant"
 
     def __post_init__(self) -> None:
         _check_non_negative("sigma_raw", self.sigma_raw)
         if self.subpixel < 1:
             raise ValueError(f"subpixel must be a positive integer, got {self.subpixel}")
+        if self.depth_law not in _DEPTH_LAWS:
+            raise ValueError(f"depth_law must be one of {', '.join(_DEPTH_LAWS)}, "
+                             f"got {self.depth_law!r}")
         _check_probability("correlated_fraction", self.correlated_fraction)
         if not self.correlation_px > 0:
             raise ValueError(f"correlation_px must be > 0, got {self.correlation_px}")
@@ -731,16 +751,19 @@ class DisparityNoise:
              frame: _Frame) -> NDArray[np.float32]:
         if sensor.baseline_m == 0:
             return d.copy()
-        k = np.float32(self.subpixel * sensor.baseline_m * sensor.disparity_focal_px)
+        k = self._raw_per_inverse_m(sensor)
         raw = k / d  # inf (no reading) -> 0
         if self.sigma_raw > 0:
+            scale, shape = self._sigma_at(raw, k)    # sigma = scale (x shape, per pixel)
             f = self.correlated_fraction
-            if f > 0:
-                raw += _smooth_normal(rng, d.shape, self.correlation_px,
-                                      scale=self.sigma_raw * math.sqrt(f))
+            noise = (_smooth_normal(rng, d.shape, self.correlation_px,
+                                    scale=scale * math.sqrt(f)) if f > 0 else None)
             if f < 1:
-                raw += np.float32(self.sigma_raw * math.sqrt(1 - f)) * _standard_normal(
-                    rng, d.shape)
+                white = np.float32(scale * math.sqrt(1 - f)) * _standard_normal(rng, d.shape)
+                noise = white if noise is None else np.add(noise, white, out=noise)
+            if shape is not None:
+                noise *= shape
+            raw += noise
         if self.incidence_scale > 0:
             idx, sigma = self._incidence_sigma_raw(d, frame.cos(d, sensor), sensor)
             if idx.size:
@@ -767,16 +790,52 @@ class DisparityNoise:
         # raw = k/z, so σ_raw = σ_z·k/z². Nguyen adds the term to σ, so an independent
         # term x on top of the base b = sqrt(sigma_raw² + 1/12) is sqrt(x² + 2·b·x):
         # then sqrt(b² + that²) = b + x.
-        k = np.float32(self.subpixel * sensor.baseline_m * sensor.disparity_focal_px)
+        k = self._raw_per_inverse_m(sensor)
         x = np.float32(self.incidence_scale) * sigma_m * k / (z * z)
-        b = np.float32(np.sqrt(self.sigma_raw ** 2 + 1 / 12))
+        scale, shape = self._sigma_at(k / z, k)
+        sigma = np.float32(scale) if shape is None else np.float32(scale) * shape
+        b = np.sqrt(sigma * sigma + np.float32(1 / 12))
         return idx, _per_pixel(np.sqrt(x * x + 2 * b * x).astype(np.float32), keep)
+
+    def _raw_per_inverse_m(self, sensor: DepthSensor) -> np.float32:
+        """k of raw = k / z: subpixel·b·f, in raw units times metres."""
+        return np.float32(self.subpixel * sensor.baseline_m * sensor.disparity_focal_px)
+
+    def _sigma_at(self, raw: NDArray[np.float32], k: np.float32
+                  ) -> tuple[float, NDArray[np.float32] | None]:
+        """The noise before rounding at raw disparities ``raw`` (0 = no reading), in raw
+        units, as ``(scale, shape)``: sigma = scale x shape, pixel by pixel.
+
+        The constant law is ``(sigma_raw, None)``; Nguyen's is shape = h(z) at each pixel
+        (:func:`_nguyen_shape`) and scale = sigma_raw / h(2 m)."""
+        if self.depth_law == "constant":
+            return self.sigma_raw, None
+        at_2m = float(_nguyen_shape(np.array([k / np.float32(2.0)]), k)[0])
+        return self.sigma_raw / at_2m, _nguyen_shape(raw, k)
 
     def scaled(self, factor: float) -> DisparityNoise:
         """sigma_raw and incidence_scale times ``factor``."""
         factor = _check_factor(factor)
         return dataclasses.replace(self, sigma_raw=self.sigma_raw * factor,
                                    incidence_scale=self.incidence_scale * factor)
+
+
+_DEPTH_LAWS = ("constant", "nguyen")
+
+
+def _nguyen_shape(raw: NDArray[np.float32], k: np.float32) -> NDArray[np.float32]:
+    """h = sqrt(t² − 1/12) at raw disparities ``raw``, where t is Nguyen's axial σ_z in
+    raw units: σ_z(z)·k/z² with z = k/r, the quadratic (0.0012·r² + 0.0019·(k − 0.4·r)²)/k
+    in r (finite at r = 0, no reading). One new array, computed in place."""
+    k = float(k)
+    h = raw * np.float32((0.0012 + 0.0019 * 0.4 ** 2) / k)
+    h -= np.float32(2 * 0.0019 * 0.4)
+    h *= raw
+    h += np.float32(0.0019 * k)
+    np.square(h, out=h)
+    h -= np.float32(1 / 12)
+    np.maximum(h, 0, out=h)
+    return np.sqrt(h, out=h)
 
 
 @dataclass(frozen=True, slots=True)
@@ -1430,8 +1489,8 @@ def _preset_steps(name: str) -> tuple[NoiseStep, ...]:
                 EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=1.5,
                             planar=True),
                 GrazingDropout(),
-                DisparityNoise(sigma_raw=0.4, correlated_fraction=1.0, correlation_px=1.5,
-                               incidence_scale=1.0),
+                DisparityNoise(sigma_raw=0.44, depth_law="nguyen", correlated_fraction=1.0,
+                               correlation_px=1.0, incidence_scale=1.0),
                 RandomHoles(pixel_rate=1.3e-4), RangeLimit())
     if name == "kinect_v1_legacy":
         return (ProjectorShadow(), LateralNoise(), EdgeDropout(), DisparityNoise(),
@@ -1451,8 +1510,8 @@ def noise_preset(name: str = "kinect_v1") -> DepthNoise:
       (gaps under 6 native px closed), ProjectorShadow,
       LateralNoise(0.5 px, coherent over 2 px, at edges only), EdgeDropout(0.5 px
       jump by the planarity test, p = 0.5, coherent over 1.5 px), GrazingDropout(70-88
-      deg), DisparityNoise(0.4 raw, 1/8 px, all of it correlated over 1.5 px,
-      Nguyen's incidence term), RandomHoles(2 per frame, radius 1-4 px, lone
+      deg), DisparityNoise(Nguyen's axial law, 0.44 raw at 2 m, 1/8 px, all of it
+      correlated over 1 px, Nguyen's incidence term), RandomHoles(2 per frame, radius 1-4 px, lone
       pixels 1.3e-4), RangeLimit.
     - ``"kinect_v1_legacy"``: the chain before calibration, every step at its
       defaults: ProjectorShadow, LateralNoise(0.5 px), EdgeDropout(0.5 px jump,

@@ -42,7 +42,7 @@ __all__ = [
 ]
 
 #: Bumped whenever the output for the same spec changes (see the README's changelog).
-GENERATOR_VERSION = "1.4.0"
+GENERATOR_VERSION = "1.5.0"
 
 #: Background pixels nearer than this to the signer-less render count as the user.
 _USER_MARGIN_M = 0.02

@@ -139,13 +139,16 @@ def test_reader_rejects_bad_files(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_simulated_statistics_hit_the_committed_real_ones() -> None:
     """The calibrated chain on a rendered signer: edge zero fraction, isolated-hole
-    rate and the share of holes on the person within 2x of the real frames (seed 3:
-    neither the tuning seed 1 nor the reported seed 2)."""
+    rate and the share of holes on the person within 2x of the real frames, the noise
+    on smooth patches and its lag-1 correlation within 20 % (seed 3: neither the tuning
+    seed 1 nor the reported seed 2; the chain before Nguyen's depth law read 0.70x and
+    0.75x)."""
     real = json.loads(ASSET.read_text())
     sim = simulated_depth_statistics(3, distance_mm=900.0, frames=4)
     for key in ("edge_zero_fraction", "isolated_hole_rate", "interior_holes_on_body"):
         assert 0.5 <= sim[key] / real[key] <= 2.0, (key, sim[key], real[key])
-    assert sim["noise"]["lag1_correlation"] > 0.2
+    for key in ("sigma_raw", "lag1_correlation"):
+        assert 0.8 <= sim["noise"][key] / real["noise"][key] <= 1.2, (key, sim["noise"])
     # the rest of the holes is background seen between the limbs, present without noise
     total = sim["interior_holes_on_body"] + sim["enclosed_background"]
     assert total == pytest.approx(sim["interior_hole_fraction"])

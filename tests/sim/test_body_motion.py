@@ -194,7 +194,7 @@ def test_jsl_signs_render_bit_identically_to_the_arm_only_simulator():
     """A JSL sign (no body: keys) renders exactly what the simulator rendered before the
     legs had joints (digests recorded from that version, same machine type). The skeleton
     noise's pose-dependent arm error came later; it is off here, so the digests still
-    compare the body alone. The depth digest is that of generator 1.4.0's noise chain
+    compare the body alone. The depth digest is that of generator 1.5.0's noise chain
     (re-recorded when the chain changed; the skeleton digests are still the first
     ones)."""
     from jsl.sim.noise import noise_preset

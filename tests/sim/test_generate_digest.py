@@ -2,7 +2,7 @@
 every sequence file and the manifest's rows.
 
 The digests below are SHA-256 of the arrays of a small dataset (one signer, two signs, one
-distance) made by generator 1.4.0. They depend on the software that
+distance) made by generator 1.5.0. They depend on the software that
 renders and computes (MuJoCo, Mesa's rasteriser, NumPy, OpenCV): on another stack the
 last bits of a render may differ, so the test runs only with the versions it was recorded
 with. A deliberate change of the output changes the digests (and the generator version):
@@ -60,27 +60,27 @@ def generate_tiny(root: Path, workers: int = 1) -> Path:
 
 RECORDED_WITH = {'numpy': '2.4.6', 'mujoco': '4.1.0', 'opencv': '5.1.0'}
 REFERENCE: dict[str, str] = {
-    'manifest': 'da8f170d95f1e5a50563eeb1',
-    'meet_aiko_2500mm_r0:depth_mm': 'a5ba16f521ba232c517b4e12',
+    'manifest': '5855cdd296db33f2ce514157',
+    'meet_aiko_2500mm_r0:depth_mm': '2039986b42cdf99a46aa74c7',
     'meet_aiko_2500mm_r0:fps': 'a6eb657cf3aab7d4083b6f0e',
     'meet_aiko_2500mm_r0:intrinsics': '7696663dfd60f7a07dd76957',
-    'meet_aiko_2500mm_r0:meta': '49edbc3ebe37a9589c1ad9c8',
+    'meet_aiko_2500mm_r0:meta': '6d7eab2be5f61936fb67cedc',
     'meet_aiko_2500mm_r0:skeleton_clean_m': 'bbd5060d4d2b471f3149685c',
     'meet_aiko_2500mm_r0:skeleton_clean_px': 'de4a71cba259a4d12eefa28d',
     'meet_aiko_2500mm_r0:skeleton_m': '6a432e29fb1e5acd05a95069',
     'meet_aiko_2500mm_r0:skeleton_px': 'e1e11bd49198d2b628620bdf',
     'meet_aiko_2500mm_r0:tracking_state': 'ca2283540fc011c7982163b0',
-    'meet_aiko_2500mm_r0:user_mask': '35e855fa9eca8d2104c1eb1a',
-    'size_aiko_2500mm_r0:depth_mm': 'ec9850abaea13d0b14d20a06',
+    'meet_aiko_2500mm_r0:user_mask': '2566a394e657f247aa9e5beb',
+    'size_aiko_2500mm_r0:depth_mm': '41552c3ebd085ef03c87223a',
     'size_aiko_2500mm_r0:fps': 'a6eb657cf3aab7d4083b6f0e',
     'size_aiko_2500mm_r0:intrinsics': '7696663dfd60f7a07dd76957',
-    'size_aiko_2500mm_r0:meta': '5ade6f8391d42fbc0d9cda77',
+    'size_aiko_2500mm_r0:meta': '522e5a7c655b68a14d52dc26',
     'size_aiko_2500mm_r0:skeleton_clean_m': '27aa69f424abd4309492de05',
     'size_aiko_2500mm_r0:skeleton_clean_px': '396b4288c9325bf3c0ea7bd8',
     'size_aiko_2500mm_r0:skeleton_m': 'd48da4019b9e8409a29c2ef4',
     'size_aiko_2500mm_r0:skeleton_px': '3b0bfe1ccfc2bd368ade6893',
     'size_aiko_2500mm_r0:tracking_state': '2155a3fbdd0012cb3b804d28',
-    'size_aiko_2500mm_r0:user_mask': 'b54279e78fd60b4bdaa4ba6b',
+    'size_aiko_2500mm_r0:user_mask': 'c4be8ee1845d2a92f21f24a0',
 }
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from collections.abc import Iterator
 
 import jsl.sim  # noqa: F401  (chooses MUJOCO_GL before mujoco is imported)
@@ -128,19 +129,50 @@ def test_disparity_quantization_step(scene: WallScene, wall_m: float) -> None:
     np.testing.assert_allclose(raw, np.rint(raw), atol=1e-3)
 
 
+def _nguyen_sigma_m(z_m: float) -> float:
+    return 0.0012 + 0.0019 * (z_m - 0.4) ** 2
+
+
 @pytest.mark.render
 @pytest.mark.parametrize("wall_m", [1.0, 2.0, 3.0])
 @pytest.mark.parametrize("preset", [None, "kinect_v1"])
-def test_depth_noise_matches_khoshelham(scene: WallScene, wall_m: float,
-                                        preset: str | None) -> None:
-    """σz = 1.425e-3·z² m (Khoshelham & Oude Elberink 2012, §2.1), within 20 %."""
+def test_depth_noise_matches_its_axial_law(scene: WallScene, wall_m: float,
+                                           preset: str | None) -> None:
+    """The constant law gives σz = 1.425e-3·z² m (Khoshelham & Oude Elberink 2012, §2.1),
+    the calibrated chain Nguyen et al.'s 0.0012 + 0.0019·(z − 0.4)² m (§2.2), within
+    10 %; the two differ by 32 % at 1 m, so each test tells them apart."""
     clean = scene.render(wall_m)
     noise = DisparityNoise() if preset is None else noise_preset(preset)
     noisy = noise.apply(clean, sensor=SENSOR, rng=np.random.default_rng(1))
     valid = noisy[np.isfinite(noisy)].astype(np.float64)
     assert valid.size > 0.95 * noisy.size
-    assert valid.std() == pytest.approx(1.425e-3 * wall_m ** 2, rel=0.2)
+    law = 1.425e-3 * wall_m ** 2 if preset is None else _nguyen_sigma_m(wall_m)
+    assert valid.std() == pytest.approx(law, rel=0.1)
     assert valid.mean() == pytest.approx(wall_m, abs=valid.std())  # no bias to speak of
+
+
+@pytest.mark.parametrize("z_m", [0.8, 1.1, 2.0, 3.0, 4.0])
+def test_nguyen_law_sets_sigma_per_pixel_from_its_depth(z_m: float) -> None:
+    """With depth_law="nguyen", white noise on a wall has Nguyen's σz at the wall's depth
+    (sigma_raw = 0.44 is its value at 2 m), and sigma_raw scales it everywhere. The wall
+    leans by 1 % of its depth across the image, so that rounding meets every phase of
+    the raw grid."""
+    lean = np.linspace(-0.005, 0.005, 320, dtype=np.float32)
+    wall = np.broadcast_to(np.float32(z_m) * (1 + lean), (240, 320))
+    rng = np.random.default_rng(3)
+    step = DisparityNoise(sigma_raw=0.44, depth_law="nguyen")
+    sigma_m = (step.apply(wall, sensor=SENSOR, rng=rng) - wall).std(dtype=np.float64)
+    assert sigma_m == pytest.approx(_nguyen_sigma_m(z_m), rel=0.05)
+    half = (step.scaled(0.5).apply(wall, sensor=SENSOR, rng=rng) - wall).std(dtype=np.float64)
+    # half the noise before rounding: sqrt(s²/4 + 1/12) raw units instead of sqrt(s² + 1/12)
+    raw_m = z_m ** 2 / K_RAW_M
+    s_raw = math.sqrt((sigma_m / raw_m) ** 2 - 1 / 12)
+    assert half / raw_m == pytest.approx(math.sqrt(s_raw ** 2 / 4 + 1 / 12), rel=0.05)
+
+
+def test_depth_law_must_be_known() -> None:
+    with pytest.raises(ValueError, match="depth_law"):
+        DisparityNoise(depth_law="khoshelham")
 
 
 def _box_columns(clean: np.ndarray, box_m: float) -> tuple[np.ndarray, int, int]:
@@ -347,7 +379,7 @@ def test_scaled_multiplies_stochastic_magnitudes() -> None:
     half = noise_preset("kinect_v1").scaled(0.5)
     by_type = {type(s): s for s in half.steps}
     assert by_type[LateralNoise].sigma_px == 0.25
-    assert by_type[DisparityNoise].sigma_raw == 0.2
+    assert by_type[DisparityNoise].sigma_raw == 0.22
     assert by_type[DisparityNoise].subpixel == 8
     assert by_type[EdgeDropout].probability == 0.25
     assert by_type[EdgeDropout].min_jump_disparity_px == EdgeDropout().min_jump_disparity_px
@@ -356,7 +388,8 @@ def test_scaled_multiplies_stochastic_magnitudes() -> None:
     assert by_type[RandomHoles].pixel_rate == pytest.approx(0.65e-4)
     assert by_type[GrazingDropout].strength == 0.5
     assert by_type[DisparityNoise].incidence_scale == 0.5
-    assert by_type[DisparityNoise].correlation_px == 1.5   # lengths are not magnitudes
+    assert by_type[DisparityNoise].correlation_px == 1.0   # lengths are not magnitudes
+    assert by_type[DisparityNoise].depth_law == "nguyen"
     assert by_type[EdgeDropout].coherence_px == 1.5
     assert EdgeDropout(probability=0.5).scaled(5.0).probability == 1.0
     assert ToFNoise().scaled(2.0).sigma_m(2.0) == pytest.approx(2 * ToFNoise().sigma_m(2.0))

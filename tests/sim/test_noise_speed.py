@@ -2,7 +2,7 @@
 what each step would compute on its own, the random fields keep their statistics, and
 the chain's output is pinned by digests.
 
-The digests below are SHA-256 of the outputs of the generator-1.4.0 chain on a
+The digests below are SHA-256 of the outputs of the generator-1.5.0 chain on a
 synthetic scene with everything the steps react to: a floor seen at grazing angles, a
 wall, a torso and a hand in front of it (depth steps, projector shadows) and holes.
 A deliberate change of a step's model changes its digest: regenerate them with
@@ -49,8 +49,8 @@ def kinect_v1_steps(noise_module=N):
             m.EdgeDropout(min_jump_disparity_px=0.5, probability=0.5, coherence_px=1.5,
                           planar=True),
             m.GrazingDropout(),
-            m.DisparityNoise(sigma_raw=0.4, correlated_fraction=1.0, correlation_px=1.5,
-                             incidence_scale=1.0),
+            m.DisparityNoise(sigma_raw=0.44, depth_law="nguyen", correlated_fraction=1.0,
+                             correlation_px=1.0, incidence_scale=1.0),
             m.RandomHoles(pixel_rate=1.3e-4), m.RangeLimit())
 
 
@@ -81,12 +81,16 @@ REFERENCE = {
     'LateralNoise': 'a10a223b7bb8bdef38ca4a16',
     'EdgeDropout': 'ee95dfb9f290793a5bfb4073',
     'GrazingDropout': 'dbc966e22f7257c19b8adf54',
-    'DisparityNoise': '2522b90845a60430d1330825',
+    'DisparityNoise': '48befbd5a3a832b874a15ac7',
     'RandomHoles': '385319fec491a1bcf21a55e6',
     'RangeLimit': '26f6ed29fe5fd3e3b2904a2f',
-    'chain seed 2': 'fa1e2e557498823d4c85cca6',
+    'chain seed 2': '19df969186c3b1d23532ea4b',
     'chain seed 3': '7282960915c2477ccf15cbd2',
 }
+
+
+def test_the_steps_are_the_preset():
+    assert kinect_v1_steps() == N.noise_preset("kinect_v1").steps
 
 
 @pytest.mark.parametrize("name", sorted(REFERENCE))
