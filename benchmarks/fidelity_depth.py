@@ -45,8 +45,8 @@ ROWS: list[tuple[tuple[str, ...], str, tuple[float, float] | None]] = [
     (("hole_clusters", "median_px"), "hole cluster size, median (px)", None),
     (("hole_clusters", "p90_px"), "hole cluster size, p90 (px)", None),
     (("speckle_rate",), "speckle (> 4 steps off 3x3 median)", None),
-    (("noise", "sigma_raw"), "noise sigma on smooth patches (raw units)", None),
-    (("noise", "lag1_correlation"), "noise lag-1 correlation", None),
+    (("noise", "sigma_raw"), "noise sigma on smooth patches (raw units)", (0.8, 1.2)),
+    (("noise", "lag1_correlation"), "noise lag-1 correlation", (0.8, 1.2)),
     (("median_depth_mm",), "median body depth (mm)", None),
 ]
 
