@@ -140,7 +140,7 @@ def test_depth_noise_matches_its_axial_law(scene: WallScene, wall_m: float,
                                            preset: str | None) -> None:
     """The constant law gives σz = 1.425e-3·z² m (Khoshelham & Oude Elberink 2012, §2.1),
     the calibrated chain Nguyen et al.'s 0.0012 + 0.0019·(z − 0.4)² m (§2.2), within
-    10 %; the two differ by 32 % at 1 m, so each test tells them apart."""
+    10 %; the two differ by 32 % at 1 m, so the 1 m case tells them apart."""
     clean = scene.render(wall_m)
     noise = DisparityNoise() if preset is None else noise_preset(preset)
     noisy = noise.apply(clean, sensor=SENSOR, rng=np.random.default_rng(1))
