@@ -54,9 +54,9 @@ class side by side (nearer is brighter, black is no reading).
 
 Writes ``{"accuracy", "hog_accuracy", "n_train", "n_test", ...}`` to ``--json``, with
 ``confusion`` (of ``accuracy``: rows the true classes in ``classes``' order, columns the
-predicted ones) and ``hull_hole_fraction``: per class, the share of pixels without a reading inside the
-convex hull of the segmented hand, for the training and the test crops (what the sensor,
-real or simulated, loses of a hand).
+predicted ones) and ``hull_hole_fraction``: per class, the share of pixels without a
+reading inside the convex hull of the segmented hand, for the training and the test crops
+(what the sensor, real or simulated, loses of a hand).
 """
 
 from __future__ import annotations

@@ -671,8 +671,8 @@ class DisparityNoise:
     default, constant law the total disparity error is sqrt(sigma_raw² + 1/12) ≈ 0.49
     units, which gives σz ≈ 1.42e-3·z² m: Khoshelham & Oude Elberink's 1.425e-3·z² and,
     within 10 % at 2-3 m, Nguyen et al.'s 0.0012 + 0.0019·(z − 0.4)² (the
-    "disparity-domain equivalent" of §2.2). The grid sits on whole raw units; the device's offset d_off only
-    shifts its phase, which is not observable.
+    "disparity-domain equivalent" of §2.2). The grid sits on whole raw units; the
+    device's offset d_off only shifts its phase, which is not observable.
 
     Passes the depth through unchanged for a sensor without a baseline (ToF).
 
