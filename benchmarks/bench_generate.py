@@ -217,7 +217,7 @@ STAGE_GROUPS: tuple[tuple[str, Any], ...] = (
     ("skeleton noise (incl. SDK transform, visibility)", lambda k: k.startswith("skeleton: ")),
     ("user mask, joint sites, Recording", lambda k: k in ("user mask + joint sites",
                                                           "assemble recording")),
-    ("save (npz, zlib level 1)", lambda k: k.startswith("save")),
+    ("save (npz, deflate level 1)", lambda k: k.startswith("save")),
 )
 
 
@@ -225,7 +225,7 @@ def _stage_order(names: list[str]) -> list[str]:
     """Detailed stage names in pipeline order (noise steps where they ran)."""
     fixed = ["perform (IK)", "setup (camera, background)", "kinematics", "render"]
     tail = ["noise: to_depth_mm", "user mask + joint sites", "skeleton: transform + visibility",
-            "skeleton: noise", "assemble recording", "save (npz, zlib 1)"]
+            "skeleton: noise", "assemble recording", "save (npz, deflate level 1)"]
     steps = [n for n in names if n not in fixed and n not in tail]
     return [n for n in fixed + steps + tail if n in names]
 
@@ -286,7 +286,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
             mujoco.mj_kinematics(m, data)
             mujoco.mj_camlight(m, data)
             t1 = pc()
-            clean = renderer.render_m(data)
+            clean = renderer.render_m(data, background_m=background_m)
             clean_m[k] = clean
             t2 = pc()
             # simulate()'s depth path step by step: the seen depth (the window fill),
@@ -343,7 +343,7 @@ def child_stages(p: dict[str, Any]) -> dict[str, Any]:
         t = pc()
         save_recording(Path(p["save_dir"]) / "stage.npz", rec, skeleton_px=skeleton_px,
                        skeleton_clean_px=skeleton_clean_px)
-        T["save (npz, zlib 1)"] += pc() - t
+        T["save (npz, deflate level 1)"] += pc() - t
         return {"rec": rec, "skeleton_px": skeleton_px, "qpos": qpos, "n": n}
 
     baseline_spec = None

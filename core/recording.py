@@ -48,6 +48,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from isal import isal_zlib
 from numpy.typing import NDArray
 
 from .atomic import atomic_path
@@ -244,7 +245,8 @@ def save_recording(path: str | os.PathLike[str], rec: Recording, *,
                    compresslevel: int = 1) -> Path:
     """Write ``rec`` to ``path`` atomically (temporary file in the same folder, then rename).
 
-    ``compresslevel`` is zlib's (1 = fastest); depth frames dominate the file size.
+    ``compresslevel`` is zlib's (1 = fastest); depth frames dominate the file size. Level
+    1 deflates with ISA-L (:func:`_deflate_fast`), the others with zlib.
     """
     path = Path(path)
     arrays: dict[str, NDArray[Any]] = {
@@ -267,11 +269,27 @@ def save_recording(path: str | os.PathLike[str], rec: Recording, *,
             tmp, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=compresslevel) as zf:
         for key, value in arrays.items():
             with zf.open(f"{key}.npy", "w", force_zip64=True) as member:
+                if compresslevel == 1:
+                    _deflate_fast(member)
                 np.lib.format.write_array(member, np.require(value, requirements="C"),
                                           allow_pickle=False)
     return path
 
 
+def _deflate_fast(member: Any) -> None:
+    """Deflate the zip member ``member``, just opened for writing, with ISA-L's level 1
+    instead of zlib's: the same format (a raw deflate stream every zip reader inflates) in
+    about a third of the CPU time, for depth frames within 5 % of the size.
+
+    :mod:`zipfile` has no public hook for its compressor, so this replaces the zlib
+    compressor its member writer holds (``_compressor``, Python 3.6 to 3.13); should
+    that ever change, the member is written by zlib as before.
+    """
+    if isinstance(getattr(member, "_compressor", None), _ZLIB_COMPRESS):
+        member._compressor = isal_zlib.compressobj(1, zlib.DEFLATED, -zlib.MAX_WBITS)
+
+
+_ZLIB_COMPRESS = type(zlib.compressobj())
 _REQUIRED = ("skeleton_m", "tracking_state", "fps", "meta")
 
 

@@ -173,7 +173,7 @@ def render_performance(spec: Any, sign: Sign, perf: Performance, *, meta: dict[s
         data.qpos[:] = qpos[k]
         mujoco.mj_kinematics(m, data)
         mujoco.mj_camlight(m, data)
-        clean = renderer.render_m(data)
+        clean = renderer.render_m(data, background_m=background_m)
         clean_m[k] = clean
         seen = spec.noise.seen_depth(clean, sensor=sensor)   # the user image is labelled on it
         depth_mm[k] = to_depth_mm(spec.noise.apply(seen, sensor=sensor, rng=rng_depth,

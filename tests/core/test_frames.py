@@ -6,6 +6,7 @@ import subprocess
 import sys
 import textwrap
 import zipfile
+import zlib
 
 import numpy as np
 import pytest
@@ -46,6 +47,25 @@ def test_frames_read_lazily_equal_the_loaded_recording(tmp_path):
         np.testing.assert_array_equal(mask, whole.user_mask[t])
     with np.load(path) as npz:
         assert recording_nbytes(path) == sum(npz[k].nbytes for k in npz.files)
+
+
+def test_level_1_deflates_with_isal_into_a_standard_zip(tmp_path):
+    """The default level deflates with ISA-L, not zlib, and any zip reader reads it."""
+    rng = np.random.default_rng(0)
+    rec = _long_recording(20)
+    rec.depth_mm[:] = 2000 + rng.integers(0, 40, rec.depth_mm.shape)   # noisy, like depth
+    fast = save_recording(tmp_path / "fast.npz", rec)
+    slow = save_recording(tmp_path / "slow.npz", rec, compresslevel=2)
+    with zipfile.ZipFile(fast) as zf:
+        assert zf.testzip() is None                          # every member's CRC
+        data = zf.read("depth_mm.npy")
+        assert zf.getinfo("depth_mm.npy").compress_type == zipfile.ZIP_DEFLATED
+    zlib1 = zlib.compressobj(1, zlib.DEFLATED, -15)
+    assert zlib1.compress(data) + zlib1.flush() not in fast.read_bytes()   # not zlib's
+    with np.load(fast) as npz, np.load(slow) as ref:
+        for key in ref.files:
+            np.testing.assert_array_equal(npz[key], ref[key])
+    np.testing.assert_array_equal(load_recording(fast).depth_mm, rec.depth_mm)
 
 
 def test_a_corrupt_depth_member_is_a_one_line_error_naming_the_file(tmp_path):

@@ -36,3 +36,15 @@ def test_limit_worker_threads_limits_blas_and_opencv_keeps_user_settings():
     assert set(got["blas"]) == {1}
     assert got["cv2"] == 1
     assert got["lp"] == "3" and got["omp"] == "1"
+
+
+def test_one_thread_rasterises_in_the_rendering_thread():
+    script = ("import os\n"
+              "from jsl.core.threads import limit_worker_threads\n"
+              "limit_worker_threads({n})\n"
+              "print(os.environ['LP_NUM_THREADS'])\n")
+    env = {k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}
+    for n, want in ((1, "0"), (2, "2")):
+        out = subprocess.run([sys.executable, "-c", script.format(n=n)], env=env,
+                             capture_output=True, text=True, check=True, timeout=60)
+        assert out.stdout.strip() == want

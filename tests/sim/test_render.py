@@ -1,5 +1,6 @@
 """The depth renderer gives ``mujoco.Renderer``'s depth maps bit for bit (mirrored, far
-plane as inf), leaves the model's settings alone and refuses to render once closed."""
+plane as inf), with or without the room rendered once beforehand, leaves the model's
+settings alone and refuses to render once closed."""
 
 from __future__ import annotations
 
@@ -50,5 +51,20 @@ def test_same_bits_as_mujoco_renderer(resolution):
             assert got.dtype == np.float32 and got.shape == (sensor.height, sensor.width)
             assert got.tobytes() == want.tobytes()
             assert 0.05 < np.isfinite(got).mean()
+        # The signer laid over the room rendered once: the whole scene's bits, in poses
+        # where the arm is in front of the body and the feet touch the floor.
+        background = renderer.render_m(data, signer=False)
+        for flex in (1.2, 0.3, 2.0):
+            data.qpos[sm.qpos_addr("r_shoulder_flex")] = flex
+            mujoco.mj_kinematics(m, data)
+            mujoco.mj_camlight(m, data)
+            want = _reference_m(m, data, sensor, signer=True)
+            got = renderer.render_m(data, background_m=background)
+            assert got.tobytes() == want.tobytes()
+            assert np.isfinite(got).sum() > np.isfinite(background).sum() * 0.5
+        with pytest.raises(ValueError, match="shape"):
+            renderer.render_m(data, background_m=background[1:])
+        with pytest.raises(ValueError, match="signer=False"):
+            renderer.render_m(data, signer=False, background_m=background)
     with pytest.raises(RuntimeError, match="close"):
         renderer.render_m(data)
