@@ -244,11 +244,6 @@ def _strip(frames: list[FrameFeatures | None], features: str) -> list[FrameFeatu
     return frames
 
 
-def _n_values(frames: Sequence[FrameFeatures]) -> int:
-    """How many feature values ``frames`` hold: what a fit on them costs, roughly."""
-    return sum(f.arm.size + (0 if f.hand is None else f.hand.size) for f in frames)
-
-
 def _confusion(truth: Sequence[str], pred: Sequence[str], classes: Sequence[str]) -> list[list[int]]:
     index = {c: i for i, c in enumerate(classes)}
     cm = np.zeros((len(classes), len(classes)), int)
@@ -441,14 +436,8 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                      "n_train": len(tasks[i][3]),
                      "accuracy": float(np.mean(np.asarray(truth) == np.asarray(pred)))})
 
-    # The largest training sets first, so that no worker is left alone with a long fit.
-    order = sorted(range(len(tasks)), key=lambda i: -_n_values(tasks[i][3]))
-    done = _pool_map(_fit_predict, [tasks[i] for i in order], workers, desc="train+test",
-                     progress=progress, mapper=mapper,
-                     on_result=lambda j, out: finished(order[j], out))
-    answers: list[dict[str, dict[str, Any]]] = [{}] * len(tasks)
-    for i, out in zip(order, done):
-        answers[i] = out
+    answers = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress,
+                        mapper=mapper, on_result=finished)
     preds = [answers[i][k[1]] for i, k in zip(owner, keys)]
 
     results: dict[str, Any] = {}
