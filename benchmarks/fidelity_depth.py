@@ -123,6 +123,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--frames", type=int, default=24,
                     help="simulated frames, spread over the sign (default 24: a frame "
                          "holds one or two of the lone one-pixel holes)")
+    ap.add_argument("--resolution", default="320x240", choices=("320x240", "640x480"),
+                    help="the simulated sensor's; 640x480 is decimated by 2 before the "
+                         "analysis, as the real frames are (default 320x240)")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--json", type=Path, help="write every number here")
     args = ap.parse_args(argv)
@@ -142,13 +145,15 @@ def main(argv: list[str] | None = None) -> int:
 
     if args.frames < 1:
         ap.error("--frames must be at least 1")
+    resolution = tuple(int(v) for v in args.resolution.split("x"))
     sim = {name: simulated_depth_statistics(args.seed, noise=name, distance_mm=900.0,
-                                            frames=args.frames)
+                                            frames=args.frames, resolution=resolution)
            for name in ("kinect_v1", "kinect_v1_legacy")}
     cal, old = sim["kinect_v1"], sim["kinect_v1_legacy"]
 
     print(f"Depth fidelity, real ({real['frames']} frames) vs simulated (seed {args.seed}, "
-          f"{cal['frames']} frames, 320x240)\n")
+          f"{cal['frames']} frames, {args.resolution}"
+          + (", decimated to 320x240" if args.resolution != "320x240" else "") + ")\n")
     print("| statistic | real | kinect_v1 | ratio | kinect_v1_legacy | ratio | target |")
     print("|---|---|---|---|---|---|---|")
     rows = []

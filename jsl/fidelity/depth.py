@@ -91,6 +91,16 @@ def _read_one(path: Path) -> NDArray[np.uint16]:
     return d
 
 
+#: Image shape (H, W) -> the step that decimates it to the analysed 320x240.
+_DECIMATION = {(480, 640): 2, (240, 320): 1}
+
+
+def _at_320x240(image: NDArray[Any]) -> NDArray[Any]:
+    """A 640x480 image decimated by 2 (what the SDK's 320x240 stream does); 320x240 as is."""
+    step = _DECIMATION[image.shape[-2:]]
+    return image[..., ::step, ::step]
+
+
 def read_depth_frames(folder: str | Path) -> list[NDArray[np.uint16]]:
     """Every depth frame in ``folder`` (``*.bin``, ``*.png``, ``*.npy``), at 320x240, in mm.
 
@@ -109,10 +119,9 @@ def read_depth_frames(folder: str | Path) -> list[NDArray[np.uint16]]:
     frames = []
     for path in files:
         d = _read_one(path)
-        if d.shape == (480, 640):
-            d = d[::2, ::2]
-        if d.shape != (240, 320):
+        if d.shape not in _DECIMATION:
             raise DepthDataError(f"{path}: expected 640x480 or 320x240, got {d.shape}")
+        d = _at_320x240(d)
         frames.append(np.where(d < FAR_CLIP_MM, d, 0).astype(np.uint16))
     return frames
 
@@ -342,7 +351,8 @@ def real_depth_statistics(folder: str | Path) -> dict[str, Any]:
 
 def simulated_depth_statistics(seed: int, *, noise: str = "kinect_v1", sign: str = "come",
                                distance_mm: float = 900.0, frames: int = 6,
-                               stature_m: float = 1.70) -> dict[str, Any]:
+                               stature_m: float = 1.70,
+                               resolution: tuple[int, int] = (320, 240)) -> dict[str, Any]:
     """:func:`depth_statistics` of a simulated signer, plus the incidence sweep.
 
     The signer performs ``sign`` at ``distance_mm`` (the real frames show people at
@@ -350,7 +360,9 @@ def simulated_depth_statistics(seed: int, *, noise: str = "kinect_v1", sign: str
     :func:`silhouette_masks` (restricted to the true user mask dilated by 2 px).
     The same sequence is rendered once more without noise (the ``ideal`` chain, same
     seed, so the same motion) to tell sensor holes on the person from background
-    enclosed between the limbs (``interior_holes_on_body``).
+    enclosed between the limbs (``interior_holes_on_body``). ``resolution`` (W, H),
+    320x240 or 640x480, is the sensor's; a 640x480 recording is decimated by 2 before
+    the analysis, as the real frames are. The incidence sweep is at 320x240.
     """
     from jsl.sim.body import Anthropometry
     from jsl.sim.camera import sensor_preset
@@ -358,11 +370,14 @@ def simulated_depth_statistics(seed: int, *, noise: str = "kinect_v1", sign: str
     from jsl.sim.sequence import SequenceSpec, simulate
     from jsl.sim.skeleton_noise import SkeletonNoise
 
+    if tuple(resolution)[::-1] not in _DECIMATION:
+        raise ValueError(f"resolution must be 320x240 or 640x480, got {resolution}")
     sensor = sensor_preset("kinect_v1")
     chain = noise_preset(noise)
     spec = SequenceSpec(sign=sign, subject=Anthropometry.from_stature("fidelity", stature_m),
-                        distance_mm=distance_mm, repetition=0, seed=seed, sensor=sensor,
-                        noise=chain, skeleton_noise=SkeletonNoise(level=0.0))
+                        distance_mm=distance_mm, repetition=0, seed=seed,
+                        sensor=sensor.at_resolution(*resolution), noise=chain,
+                        skeleton_noise=SkeletonNoise(level=0.0))
     rec = simulate(spec).recording
     clean = simulate(dataclasses.replace(spec, noise=noise_preset("ideal"))).recording
     assert rec.depth_mm is not None and rec.user_mask is not None
@@ -371,14 +386,16 @@ def simulated_depth_statistics(seed: int, *, noise: str = "kinect_v1", sign: str
     depth, masks, clean_depth = [], [], []
     kernel = np.ones((5, 5), np.uint8)
     for k in picks:
-        d = np.where(rec.depth_mm[k] < FAR_CLIP_MM, rec.depth_mm[k], 0).astype(np.uint16)
-        region = cv2.dilate(rec.user_mask[k].astype(np.uint8), kernel).astype(bool)
+        d, user, c = (_at_320x240(a[k]) for a in (rec.depth_mm, rec.user_mask, clean.depth_mm))
+        d = np.where(d < FAR_CLIP_MM, d, 0).astype(np.uint16)
+        region = cv2.dilate(user.astype(np.uint8), kernel).astype(bool)
         depth.append(d)
         masks.append(silhouette_masks(d, region=region))
-        clean_depth.append(np.where(clean.depth_mm[k] < FAR_CLIP_MM, clean.depth_mm[k], 0))
+        clean_depth.append(np.where(c < FAR_CLIP_MM, c, 0))
     stats = depth_statistics(depth, masks, clean_depth)
     stats["incidence"] = incidence_statistics(chain, sensor, seed=seed)
     stats["setup"] = {"noise": noise, "sign": sign, "distance_mm": distance_mm,
-                      "frames": frames, "stature_m": stature_m, "seed": seed}
+                      "frames": frames, "stature_m": stature_m, "seed": seed,
+                      "resolution": f"{resolution[0]}x{resolution[1]}"}
     return stats
 

@@ -152,3 +152,14 @@ def test_simulated_statistics_hit_the_committed_real_ones() -> None:
     # the rest of the holes is background seen between the limbs, present without noise
     total = sim["interior_holes_on_body"] + sim["enclosed_background"]
     assert total == pytest.approx(sim["interior_hole_fraction"])
+
+
+def test_a_640x480_render_is_decimated_like_the_real_frames() -> None:
+    """At 640x480 the simulated frames are analysed at 320x240, as the real ones are: the
+    same silhouette within a few per cent (not four times the pixels)."""
+    low = simulated_depth_statistics(3, distance_mm=900.0, frames=2)
+    high = simulated_depth_statistics(3, distance_mm=900.0, frames=2, resolution=(640, 480))
+    assert high["setup"]["resolution"] == "640x480"
+    assert high["body_pixels"] == pytest.approx(low["body_pixels"], rel=0.05)
+    with pytest.raises(ValueError, match="640x480"):
+        simulated_depth_statistics(3, frames=2, resolution=(512, 424))
