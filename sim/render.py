@@ -17,7 +17,7 @@ The room is static and a sequence keeps its camera, so a sequence renders the ro
 (``signer=False``) and each frame's signer alone over it (``background_m``): the nearest
 surface at each pixel is the nearer of the two, so the depth map is the whole scene's bit
 for bit, and the software rasteriser fills the signer's pixels instead of every pixel
-(25-40 % less CPU per render at 320x240, by the pose).
+(2.9 instead of 3.9 CPU ms per 320x240 render in the generation benchmark).
 """
 
 from __future__ import annotations
