@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import platform
+import tempfile
 from collections.abc import Callable, Collection, Sequence
 from dataclasses import replace
 from pathlib import Path
@@ -201,6 +202,59 @@ def _with_copies(frames: list[FrameFeatures], copies: list[list[FrameFeatures | 
 
 
 # ---------------------------------------------------------------------------- fitting
+
+class _HandsOnDisk(list):
+    """A list of :class:`FrameFeatures` whose large hand arrays are also in ``.npy`` files
+    of this machine (``paths``, None for an array that is not). Pickled for a worker
+    process, it carries the file names instead of those arrays and unpickles as a plain
+    list of the same features with their hands memory-mapped from the files (so from the
+    page cache the processes share): a fit task crosses the pipe in kilobytes instead of
+    the hundreds of megabytes of its descriptors, and each array is written once however
+    many folds read it."""
+
+    def __init__(self, frames: Sequence[FrameFeatures], paths: Sequence[str | None]):
+        super().__init__(frames)
+        self.paths = list(paths)
+
+    def __reduce__(self) -> tuple[Callable, tuple]:
+        light = [f if p is None else replace(f, hand=None) for f, p in zip(self, self.paths)]
+        return _open_hands, (light, self.paths)
+
+
+def _open_hands(frames: list[FrameFeatures], paths: list[str | None]) -> list[FrameFeatures]:
+    return [f if p is None else replace(f, hand=np.load(p, mmap_mode="r"))
+            for f, p in zip(frames, paths)]
+
+
+#: Hand arrays at least this large go to disk for the workers (:class:`_HandsOnDisk`).
+_ON_DISK_BYTES = 1 << 16
+
+
+def _hands_on_disk(tasks: list[tuple], folder: Path) -> list[tuple]:
+    """The fit tasks of :func:`_fit_predict` with their training and test features as
+    :class:`_HandsOnDisk` lists, each large hand array written once to ``folder``;
+    ``tasks`` as they are if the folder cannot take them."""
+    paths: dict[int, str] = {}
+
+    def on_disk(frames: list[FrameFeatures]) -> _HandsOnDisk:
+        out: list[str | None] = []
+        for f in frames:
+            if f.hand is None or f.hand.nbytes < _ON_DISK_BYTES:
+                out.append(None)
+                continue
+            if id(f.hand) not in paths:          # the arrays live as long as ``tasks``
+                path = str(folder / f"{len(paths)}.npy")
+                np.save(path, f.hand, allow_pickle=False)
+                paths[id(f.hand)] = path
+            out.append(paths[id(f.hand)])
+        return _HandsOnDisk(frames, out)
+
+    try:
+        return [(*t[:3], on_disk(t[3]), t[4], t[5], {k: on_disk(v) for k, v in t[6].items()},
+                 t[7]) for t in tasks]
+    except OSError:            # e.g. a full temporary folder: send the arrays themselves
+        return tasks
+
 
 def _fit_predict(task: tuple) -> dict[str, dict[str, Any]]:
     """One fit, its predictions per test set: ``{features: {test name: labels}}``.
@@ -436,8 +490,11 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                      "n_train": len(tasks[i][3]),
                      "accuracy": float(np.mean(np.asarray(truth) == np.asarray(pred)))})
 
-    answers = _pool_map(_fit_predict, tasks, workers, desc="train+test", progress=progress,
-                        mapper=mapper, on_result=finished)
+    with tempfile.TemporaryDirectory(prefix="jsl-hands-", ignore_cleanup_errors=True) as tmp:
+        if mapper is None and workers > 1 and len(tasks) > 1:    # a local process pool
+            tasks = _hands_on_disk(tasks, Path(tmp))
+        answers = _pool_map(_fit_predict, tasks, workers, desc="train+test",
+                            progress=progress, mapper=mapper, on_result=finished)
     preds = [answers[i][k[1]] for i, k in zip(owner, keys)]
 
     results: dict[str, Any] = {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +15,10 @@ from jsl.core.dataset import Dataset, write_manifest
 from jsl.core.recording import save_recording
 from jsl.recognizer.augment import farther
 from jsl.recognizer.config import HmmConfig
-from jsl.recognizer.experiment import (ExperimentError, _fit_groups, _fit_predict, evaluate,
-                                       system_recognizer, train_model)
+from jsl.recognizer import experiment
+from jsl.recognizer.experiment import (ExperimentError, _fit_groups, _fit_predict,
+                                       _hands_on_disk, evaluate, system_recognizer,
+                                       train_model)
 from jsl.recognizer.features import FrameFeatures, extract_frames
 from jsl.recognizer.model_io import load_model, read_model_header
 
@@ -57,6 +60,32 @@ def test_two_stream_fit_answers_the_arm_and_hand_ablations():
     assert shared["arm"] != shared["hand"]          # the comparison can tell them apart
     # without a second stream (the paper's pipeline) every subset is its own fit
     assert _fit_groups("proposed_paper", ("both", "arm")) == [("both",), ("arm",)]
+
+
+def test_tasks_for_the_pool_carry_hand_files_and_give_the_same_predictions(tmp_path,
+                                                                           monkeypatch):
+    """A fit task for the local pool pickles with file names instead of hand arrays
+    (each written once, also when two tasks share it), unpickles as the same features
+    with memory-mapped hands, and predicts what the task itself predicts; a folder that
+    cannot take the files leaves the tasks as they are."""
+    monkeypatch.setattr(experiment, "_ON_DISK_BYTES", 0)
+    train, y = _frames(4, seed=0)
+    test, _ = _frames(6, seed=1, hand_shift=1)
+    task = ("proposed", ("both", "arm", "hand"), FAST, train, y, None, {"test": test}, 0)
+    other = ("proposed", ("both", "arm", "hand"), FAST, train[:6], y[:6], None,
+             {"test": test[:3]}, 0)
+    stored, _ = _hands_on_disk([task, other], tmp_path)
+    assert len(list(tmp_path.glob("*.npy"))) == len(train) + len(test)
+    blob = pickle.dumps(stored)
+    assert len(blob) < len(pickle.dumps(task)) / 5
+    back = pickle.loads(blob)
+    assert type(back[3]) is list and isinstance(back[3][0].hand, np.memmap)
+    for got, want in zip(back[3] + back[6]["test"], train + test):
+        np.testing.assert_array_equal(got.hand, want.hand)
+        np.testing.assert_array_equal(got.arm, want.arm)
+        assert got.label == want.label
+    assert _fit_predict(back) == _fit_predict(task)
+    assert _hands_on_disk([task], tmp_path / "missing")[0] is task
 
 
 # ------------------------------------------------- training copies from farther away
