@@ -21,6 +21,7 @@ import os
 import platform
 import tempfile
 from collections.abc import Callable, Collection, Sequence
+from contextlib import nullcontext
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -490,8 +491,10 @@ def evaluate(dataset_dir: str | os.PathLike[str], *, methods: Sequence[str] | No
                      "n_train": len(tasks[i][3]),
                      "accuracy": float(np.mean(np.asarray(truth) == np.asarray(pred)))})
 
-    with tempfile.TemporaryDirectory(prefix="jsl-hands-", ignore_cleanup_errors=True) as tmp:
-        if mapper is None and workers > 1 and len(tasks) > 1:    # a local process pool
+    local_pool = mapper is None and workers > 1 and len(tasks) > 1
+    with (tempfile.TemporaryDirectory(prefix="jsl-hands-", ignore_cleanup_errors=True)
+          if local_pool else nullcontext()) as tmp:
+        if tmp is not None:
             tasks = _hands_on_disk(tasks, Path(tmp))
         answers = _pool_map(_fit_predict, tasks, workers, desc="train+test",
                             progress=progress, mapper=mapper, on_result=finished)

@@ -1511,8 +1511,8 @@ def noise_preset(name: str = "kinect_v1") -> DepthNoise:
       LateralNoise(0.5 px, coherent over 2 px, at edges only), EdgeDropout(0.5 px
       jump by the planarity test, p = 0.5, coherent over 1.5 px), GrazingDropout(70-88
       deg), DisparityNoise(Nguyen's axial law, 0.44 raw at 2 m, 1/8 px, all of it
-      correlated over 1 px, Nguyen's incidence term), RandomHoles(2 per frame, radius 1-4 px, lone
-      pixels 1.3e-4), RangeLimit.
+      correlated over 1 px, Nguyen's incidence term), RandomHoles(2 per frame, radius
+      1-4 px, lone pixels 1.3e-4), RangeLimit.
     - ``"kinect_v1_legacy"``: the chain before calibration, every step at its
       defaults: ProjectorShadow, LateralNoise(0.5 px), EdgeDropout(0.5 px jump,
       p = 0.5), DisparityNoise(0.4 raw, 1/8 px), RandomHoles(2 per frame), RangeLimit.
